@@ -1,0 +1,53 @@
+"""The one place that initialises Taichi.
+
+Every part of vesselnet (library, CLI, tests, examples) calls :func:`init` before it
+builds a solver.  Taichi allows one runtime per process (a second ``ti.init`` wipes all
+fields), so the first call wins and later calls only check that they ask for the same
+thing.  Double precision (``default_fp=ti.f64``) and ``fast_math=False`` are fixed:
+well-balancing to round-off and reproducible Newton iterations depend on them.
+"""
+from __future__ import annotations
+
+import os
+
+import taichi as ti
+
+_STATE = {"arch": None}
+
+
+def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = True) -> str:
+    """Initialise Taichi once per process and return the architecture in use.
+
+    Parameters
+    ----------
+    arch : "cpu" (default) or "cuda"; ``None`` reads ``VESSELNET_ARCH`` (default cpu).
+        "cuda" falls back to the CPU with a warning when no CUDA device is present.
+    threads : CPU threads (default: all cores).
+    """
+    if arch is None:
+        arch = os.environ.get("VESSELNET_ARCH", "cpu")
+    arch = arch.lower()
+    if arch not in ("cpu", "cuda"):
+        raise ValueError(f"arch must be 'cpu' or 'cuda', got {arch!r}")
+    if _STATE["arch"] is not None:
+        return _STATE["arch"]
+    kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False,
+                  log_level=ti.WARN if quiet else ti.INFO)
+    if threads:
+        kwargs["cpu_max_num_threads"] = int(threads)
+    if arch == "cuda":
+        ti.init(arch=ti.cuda, **kwargs)
+        used = "cuda" if ti.lang.impl.current_cfg().arch == ti.cuda else "cpu"
+        if used != "cuda":
+            import warnings
+            warnings.warn("CUDA requested but not available; running on the CPU")
+    else:
+        ti.init(arch=ti.cpu, **kwargs)
+        used = "cpu"
+    _STATE["arch"] = used
+    return used
+
+
+def current_arch() -> str | None:
+    """The architecture Taichi was initialised with, or None before :func:`init`."""
+    return _STATE["arch"]

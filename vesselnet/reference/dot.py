@@ -1,0 +1,73 @@
+"""DOT (Dumbser-Osher-Toro) path-conservative fluctuations for the augmented system, NumPy.
+
+Q = (A, q = Au, p).  Quasi-linear matrix M(Q) = dF/dQ + B with F = (q, q^2/A, 0) and the
+non-conservative products B: (A/rho) dp/dx in momentum and d(A) dq/dx in the p equation,
+d = E0 G(A) = K0 (m alpha^m - n alpha^n)/A.  Eigenvalues u - c, 0, u + c with c^2 = A d/rho;
+for subcritical flow |M| = M (M - u I)/c (closed form, no eigenvectors).
+
+The straight segment path Psi(s) = QL + s (QR - QL) is integrated with 3-point
+Gauss-Legendre; the wall parameters (A0, K0) move along the same linear path.  We return
+the two parts of the fluctuations separately,
+
+    C = sum_j w_j M(Psi_j) dQ,      V = sum_j w_j |M(Psi_j)| dQ,
+    D^- = (C - V)/2,                D^+ = (C + V)/2,
+
+because the IMEX partition treats the p row of C (which depends on A and q only) implicitly
+and the p row of V (numerical dissipation) explicitly.
+"""
+import numpy as np
+
+GL3_S = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
+GL3_W = np.array([5 / 18, 8 / 18, 5 / 18])
+
+
+def d_of(A, A0, K0, m, n):
+    a = A / A0
+    return K0 * (m * a**m - n * a**n) / A
+
+
+def matrix_M(A, q, A0, K0, m, n, rho):
+    """M(Q), shape (..., 3, 3)."""
+    A = np.asarray(A, float)
+    u = q / A
+    d = d_of(A, A0, K0, m, n)
+    M = np.zeros(A.shape + (3, 3))
+    M[..., 0, 1] = 1.0
+    M[..., 1, 0] = -u * u
+    M[..., 1, 1] = 2 * u
+    M[..., 1, 2] = A / rho
+    M[..., 2, 1] = d
+    return M
+
+
+def matrix_absM(A, q, A0, K0, m, n, rho):
+    """|M| = M (M - u I)/c, valid for |u| < c."""
+    M = matrix_M(A, q, A0, K0, m, n, rho)
+    u = q / A
+    c = np.sqrt(A * d_of(A, A0, K0, m, n) / rho)
+    Mu = M - u[..., None, None] * np.eye(3)
+    return (M @ Mu) / c[..., None, None]
+
+
+def fluctuation_parts(QL, QR, parL, parR, m, n, rho):
+    """C and V at an interface.  QL, QR: (..., 3); parL, parR: dicts with A0, K0 (arrays)."""
+    QL = np.asarray(QL, float)
+    QR = np.asarray(QR, float)
+    dQ = QR - QL
+    C = np.zeros_like(QL)
+    V = np.zeros_like(QL)
+    for s, w in zip(GL3_S, GL3_W):
+        Q = QL + s * dQ
+        A0 = parL["A0"] + s * (parR["A0"] - parL["A0"])
+        K0 = parL["K0"] + s * (parR["K0"] - parL["K0"])
+        M = matrix_M(Q[..., 0], Q[..., 1], A0, K0, m, n, rho)
+        aM = matrix_absM(Q[..., 0], Q[..., 1], A0, K0, m, n, rho)
+        C += w * np.einsum("...ij,...j->...i", M, dQ)
+        V += w * np.einsum("...ij,...j->...i", aM, dQ)
+    return C, V
+
+
+def fluctuations(QL, QR, parL, parR, m, n, rho):
+    """(D^-, D^+) of the DOT solver."""
+    C, V = fluctuation_parts(QL, QR, parL, parR, m, n, rho)
+    return 0.5 * (C - V), 0.5 * (C + V)
