@@ -97,11 +97,33 @@ def weno_gauss(vm, v0, vp, s, eps, xi, variant: ti.template()):
     return val, slope
 
 
-# ----------------------------------------------------------------------------- DOT
+# ----------------------------------------------------------------------------- tube law
+@ti.func
+def powe(a, e):
+    """a**e with fast paths for the exponents of arteries (1/2, 0); pow() is slow."""
+    r = 1.0
+    if e == 0.5:
+        r = ti.sqrt(a)
+    elif e != 0.0:
+        r = a ** e
+    return r
+
+
+@ti.func
+def law_terms(a, m, n):
+    """(alpha^m - alpha^n, m alpha^m - n alpha^n)."""
+    am = powe(a, m)
+    an = powe(a, n)
+    return am - an, m * am - n * an
+
+
 @ti.func
 def d_coeff(A, A0, K0, m, n):
-    a = A / A0
-    return K0 * (m * a ** m - n * a ** n) / A
+    _e, g = law_terms(A / A0, m, n)
+    return K0 * g / A
+
+
+# ----------------------------------------------------------------------------- DOT
 
 
 @ti.func
@@ -129,12 +151,16 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
             M0 = dq
             M1 = -u * u * dA + 2.0 * u * dq + A / rho * dp
             M2 = d * dq
-            # |M| dQ = M (M dQ - u dQ) / c   (subcritical flow)
-            y0 = M0 - u * dA
-            y1 = M1 - u * dq
-            y2 = M2 - u * dp
+            # |M| = a1 M + a2 M^2 (eigenvalues u - c, 0, u + c), valid in any flow regime
+            l1 = u - c
+            l3 = u + c
+            s1 = ti.math.sign(l1)
+            s3 = ti.math.sign(l3)
+            a1 = (s1 * l3 - s3 * l1) / (l3 - l1)
+            a2 = (s3 - s1) / (l3 - l1)
             C += w * ti.Vector([M0, M1, M2])
-            V += w * ti.Vector([y1, -u * u * y0 + 2.0 * u * y1 + A / rho * y2, d * y1]) / c
+            V += w * (a1 * ti.Vector([M0, M1, M2])
+                      + a2 * ti.Vector([M1, -u * u * M0 + 2.0 * u * M1 + A / rho * M2, d * M1]))
         else:
             C[2] += w * d * dq
     return C, V
@@ -210,8 +236,8 @@ def residual(st: ti.template(), par: ti.template(), slot, i, eps, variant: ti.te
         Kig = par[P_KI + 2 + g, i]
         p0g = par[P_P0 + 2 + g, i]
         Ip += 0.5 * d_coeff(Ag, A0g, K0g, m, n) * qs
-        a = Ag / A0g
-        Fbar += 0.5 * (p0g + Kig * (a ** m - a ** n))
+        e, _g = law_terms(Ag / A0g, m, n)
+        Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
             _pg, ps = weno_gauss(pm1, p00, pp1, sp, eps, xi, variant)
             Iq += 0.5 * Ag / rho * ps
@@ -332,13 +358,12 @@ def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: t
         if s == j:
             m = par[P_M, j]
             n = par[P_N, j]
-            a = A / par[P_A0C, j]
-            c2 = par[P_K0C, j] * (m * a ** m - n * a ** n) / par[P_RHO, j]
+            _e, g = law_terms(A / par[P_A0C, j], m, n)
+            c2 = par[P_K0C, j] * g / par[P_RHO, j]
             u = q / A
             ok = A > 0.0 and c2 > 0.0 and p5 == p5 and q == q and ti.abs(p5) < 1e300
             if ok:
                 c = ti.sqrt(c2)
-                ok = ti.abs(u) < c
                 dt_j = ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j])
                 ti.atomic_min(scal[S_DTNEXT], dt_j)
             if not ok:
@@ -401,8 +426,8 @@ def compute_dt(st: arr3, par: arr2, src: iarr1, scal: arr1, ints: iarr1):
             m = par[P_M, j]
             n = par[P_N, j]
             A = st[b, 0, j]
-            a = A / par[P_A0C, j]
-            c = ti.sqrt(par[P_K0C, j] * (m * a ** m - n * a ** n) / par[P_RHO, j])
+            _e, g = law_terms(A / par[P_A0C, j], m, n)
+            c = ti.sqrt(par[P_K0C, j] * g / par[P_RHO, j])
             u = st[b, 1, j] / A
             ti.atomic_min(scal[S_DTNEXT],
                           ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]))

@@ -3,13 +3,18 @@
 Orchestration in plain Python; the numerics are in kernels.py (Taichi) and mirrored in
 reference/ (NumPy).  Vessels are laid side by side in one flat cell array with two ghost
 cells per side; one global time step (the smallest over all vessels) follows the paper's
-rule
+rule (section 4.1)
 
-    dt = max( CFL dx / max|u +- c| ,  nu (dx / L)^2 T )      (section 4.1, CFL = 0.9, nu = 0.5)
+    dt = max( CFL dx / max|u +- c| ,  nu (dx / L)^2 T )       CFL = 0.9, T = 1 s
 
 with the wave speed c of the instantaneous modulus E0 and the dimensionless mesh size
-dx/L, T = 1 s.  Nothing in it depends on tau_r, which is the asymptotic-preserving property:
-the relaxation is implicit and solved in closed form.
+dx/L.  Nothing in it depends on tau_r, which is the asymptotic-preserving property: the
+relaxation is implicit and solved in closed form.
+
+The paper uses nu = 0.5; our default is nu = 0 (pure hyperbolic CFL).  The parabolic
+branch only matters where it exceeds the E0 CFL limit, and there the DOT dissipation,
+which scales with c ~ sqrt(E0), is explicit: the paper's KV accuracy test (E0 = 5e8 Pa)
+blows up at Nx = 15 with nu = 0.5 (dt = 2.2 ms against a CFL limit of 0.36 ms).
 """
 from __future__ import annotations
 
@@ -30,7 +35,8 @@ NG = 2             # ghost cells per side
 
 
 class SimulationError(RuntimeError):
-    """The state became non-physical; the message names vessel, cell, position and time."""
+    """The state became non-physical (A <= 0 or NaN); the message names vessel, cell,
+    position and time."""
 
 
 @dataclass
@@ -46,15 +52,15 @@ class Solver:
     Parameters
     ----------
     vessels : list of :class:`vesselnet.vessel.Vessel`
-    cfl, nu : stability constants of the time-step rule (paper: 0.9 and 0.5; nu = 0 turns
-        the parabolic branch off).
+    cfl, nu : stability constants of the time-step rule (paper: 0.9 and 0.5).  nu = 0
+        (default) turns the parabolic branch off; see the module docstring.
     weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems).
     weno : 'z' (WENO-Z weights, default) or 'js' (Jiang-Shu).
     mode : 'serial' (many steps per launch, serial loops), 'parallel' (one step per
         launch, parallel loops over cells) or 'auto' (serial below 4,000 cells).
     """
 
-    def __init__(self, vessels, *, cfl=0.9, nu=0.5, weno_eps=1e-6, weno="z", mode="auto",
+    def __init__(self, vessels, *, cfl=0.9, nu=0.0, weno_eps=1e-6, weno="z", mode="auto",
                  arch=None):
         if isinstance(vessels, Vessel):
             vessels = [vessels]
@@ -215,7 +221,7 @@ class Solver:
         raise SimulationError(
             f"non-physical state in vessel {v['name']!r} at cell {i} (x = {v['x'][i]:.6g} m) "
             f"at t = {t:.6g} s: A = {A:.6g} m^2, q = {q:.6g} m^3/s, p = {p:.6g} Pa "
-            f"(A <= 0, NaN, or supercritical flow |u| >= c)")
+            f"(A <= 0 or NaN)")
 
     # ------------------------------------------------------------------ output
     def state(self, which=0) -> dict:

@@ -3,7 +3,7 @@
 Q = (A, q = Au, p).  Quasi-linear matrix M(Q) = dF/dQ + B with F = (q, q^2/A, 0) and the
 non-conservative products B: (A/rho) dp/dx in momentum and d(A) dq/dx in the p equation,
 d = E0 G(A) = K0 (m alpha^m - n alpha^n)/A.  Eigenvalues u - c, 0, u + c with c^2 = A d/rho;
-for subcritical flow |M| = M (M - u I)/c (closed form, no eigenvectors).
+|M| in closed form as a polynomial in M (no eigenvectors, see matrix_absM).
 
 The straight segment path Psi(s) = QL + s (QR - QL) is integrated with 3-point
 Gauss-Legendre; the wall parameters (A0, K0) move along the same linear path.  We return
@@ -41,12 +41,17 @@ def matrix_M(A, q, A0, K0, m, n, rho):
 
 
 def matrix_absM(A, q, A0, K0, m, n, rho):
-    """|M| = M (M - u I)/c, valid for |u| < c."""
+    """|M| = a1 M + a2 M^2 with P(lambda) = a1 lambda + a2 lambda^2 interpolating |lambda| at
+    the eigenvalues u - c, 0, u + c: a1 = (s1 l3 - s3 l1)/(l3 - l1), a2 = (s3 - s1)/(l3 - l1),
+    s = sign(l).  Valid in any flow regime; for |u| < c it is M (M - u I)/c."""
     M = matrix_M(A, q, A0, K0, m, n, rho)
     u = q / A
     c = np.sqrt(A * d_of(A, A0, K0, m, n) / rho)
-    Mu = M - u[..., None, None] * np.eye(3)
-    return (M @ Mu) / c[..., None, None]
+    l1, l3 = u - c, u + c
+    s1, s3 = np.sign(l1), np.sign(l3)
+    a1 = (s1 * l3 - s3 * l1) / (l3 - l1)
+    a2 = (s3 - s1) / (l3 - l1)
+    return a1[..., None, None] * M + a2[..., None, None] * (M @ M)
 
 
 def fluctuation_parts(QL, QR, parL, parR, m, n, rho):
