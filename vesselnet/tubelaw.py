@@ -30,10 +30,10 @@ def check_exponents(m, n, where: str = "tube law"):
     m = np.asarray(m, float)
     n = np.asarray(n, float)
     if np.any(~np.isfinite(m)) or np.any(m <= 0):
-        raise ValueError(f"{where}: exponent m must be > 0, got m = {np.min(m)!r}")
+        raise ValueError(f"{where}: exponent m must be > 0, got m = {float(np.min(m))!r}")
     if np.any(~np.isfinite(n)) or np.any(n < -2) or np.any(n > 0):
         bad = n[(n < -2) | (n > 0) | ~np.isfinite(n)].flat[0]
-        raise ValueError(f"{where}: exponent n must lie in [-2, 0], got n = {bad!r}")
+        raise ValueError(f"{where}: exponent n must lie in [-2, 0], got n = {float(bad)!r}")
 
 
 def wall_factor(A0, h0, kind: str = "artery"):

@@ -69,7 +69,7 @@ class Vessel:
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
             raise ValueError(f"vessel {self.name!r}: {field_name} must be {what}, got "
-                             f"{field_name} = {v[i]!r} at cell {i}")
+                             f"{field_name} = {float(v[i])!r} at cell {i}")
 
     def build(self) -> dict:
         """Validated per-cell arrays for the solver (raises ValueError naming the field)."""
@@ -118,8 +118,8 @@ class Vessel:
         over = Kinf > K0 * (1 + 1e-12)
         if np.any(over):
             i = int(np.flatnonzero(over)[0])
-            raise ValueError(f"vessel {nm!r}: Einf must not exceed E0, got Kinf = {Kinf[i]!r} > "
-                             f"K0 = {K0[i]!r} at cell {i}")
+            raise ValueError(f"vessel {nm!r}: Einf must not exceed E0, got Kinf = {float(Kinf[i])!r} > "
+                             f"K0 = {float(K0[i])!r} at cell {i}")
         A = A0.copy() if self.A is None else self._cells("A", self.A)
         self._require("A", A, lambda v: v > 0, "> 0 [m^2]")
         q = self._cells("q", self.q)

@@ -55,7 +55,7 @@ def _arr(name, value, law, *, positive=False, nonneg=False):
         bad |= v < 0
     if np.any(bad):
         what = "> 0" if positive else ">= 0" if nonneg else "finite"
-        raise ValueError(f"{law} wall: {name} must be {what}, got {name} = {v[bad].flat[0]!r}")
+        raise ValueError(f"{law} wall: {name} must be {what}, got {name} = {float(v[bad].flat[0])!r}")
     return v
 
 
@@ -67,8 +67,8 @@ def check_sls(E0, Einf, tau_r, law="sls"):
     E0b, Einfb = np.broadcast_arrays(E0, Einf)
     over = Einfb > E0b * (1 + 1e-12)
     if np.any(over):
-        raise ValueError(f"{law} wall: Einf must not exceed E0, got Einf = {Einfb[over].flat[0]!r} "
-                         f"> E0 = {E0b[over].flat[0]!r}")
+        raise ValueError(f"{law} wall: Einf must not exceed E0, got Einf = {float(Einfb[over].flat[0])!r} "
+                         f"> E0 = {float(E0b[over].flat[0])!r}")
     tb, Eb, Ib = np.broadcast_arrays(tau_r, E0, Einf)
     if np.any((tb > 0) & (Eb == Ib)):
         pass  # relaxation towards the same modulus: harmless, behaves elastically

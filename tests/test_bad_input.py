@@ -1,0 +1,59 @@
+"""Bad input gives a clear ValueError naming the field and value; a blow-up is reported
+with vessel, cell, position and time instead of NaNs."""
+import numpy as np
+import pytest
+
+import vesselnet as vn
+from vesselnet import wall
+
+
+def vessel(**kw):
+    base = dict(length=0.2, ncells=20, A0=3e-4, wall=wall.sls(1e6, 8e5, 0.01), h0=1e-3, p0=0.0,
+                name="aorta")
+    base.update(kw)
+    return vn.Vessel(**base)
+
+
+@pytest.mark.parametrize("kw,msg", [
+    (dict(A0=-1e-4), r"vessel 'aorta': A0 must be > 0 \[m\^2\], got A0 = -0.0001 at cell 0"),
+    (dict(A0=np.r_[np.full(19, 3e-4), 0.0]), r"A0 must be > 0 .* at cell 19"),
+    (dict(A=np.full(20, -2e-4)), r"A must be > 0"),
+    (dict(h0=0.0), r"h0 must be > 0"),
+    (dict(length=-1.0), r"length must be > 0"),
+    (dict(ncells=2), r"ncells must be an integer >= 4"),
+    (dict(rho=0.0), r"rho must be > 0"),
+    (dict(m=-1.0, n=0.0), r"exponent m must be > 0"),
+    (dict(m=0.5, n=0.3), r"exponent n must lie in \[-2, 0\], got n = 0.3"),
+    (dict(wall=vn.wall.WallLaw(-1e6, 5e5, 0.1)), r"E0 must be > 0, got E0 = -1000000.0"),
+    (dict(wall=vn.wall.WallLaw(1e6, 2e6, 0.1)), r"Einf must not exceed E0"),
+    (dict(wall=vn.wall.WallLaw(1e6, 5e5, -0.1)), r"tau_r must be >= 0, got tau_r = -0.1"),
+    (dict(q=50.0), r"initial flow is supercritical at cell 0"),
+    (dict(p=np.full(20, np.nan)), r"p must be finite"),
+    (dict(bc="closed"), r"bc must be one of"),
+    (dict(A0=np.ones(7) * 3e-4), r"A0 must be a scalar or have 20 values"),
+])
+def test_bad_vessel_parameters(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        vn.Solver(vessel(**kw))
+
+
+@pytest.mark.parametrize("kw,msg", [(dict(cfl=1.5), "cfl"), (dict(nu=-1), "nu"),
+                                    (dict(weno_eps=0), "weno_eps"), (dict(weno="eno"), "weno"),
+                                    (dict(mode="fast"), "mode")])
+def test_bad_solver_options(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        vn.Solver(vessel(), **kw)
+
+
+def test_blow_up_is_reported_with_vessel_cell_position_and_time():
+    # two strong streams collide in a very soft tube; the large time step (cfl = 1 with a
+    # parabolic branch far beyond the CFL limit) makes the scheme unstable
+    N = 40
+    x = (np.arange(N) + 0.5) / N * 0.2
+    v = vessel(ncells=N, q=np.where(x < 0.1, 1.0, -1.0) * 3e-4 * 1.5, wall=wall.elastic(2e5),
+               name="soft")
+    s = vn.Solver(v, cfl=1.0, nu=200.0)
+    with pytest.raises(vn.SimulationError) as err:
+        s.run(0.5)
+    msg = str(err.value)
+    assert "vessel 'soft'" in msg and "at cell" in msg and "x = " in msg and "t = " in msg
