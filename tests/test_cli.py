@@ -1,0 +1,22 @@
+"""The console script's subcommands and exit codes."""
+import json
+
+from vesselnet import cli
+
+
+def test_riemann_json(capsys):
+    assert cli.main(["riemann", "RP4", "--ncells", "50", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["problem"] == "RP4" and out["steps"] > 0
+    assert 0 < out["L1"]["A"] < 0.05
+
+
+def test_bad_problem_exits_2_with_one_line(capsys):
+    assert cli.main(["riemann", "RP9"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("vesselnet: error: unknown Riemann problem 'RP9'") and "\n" not in err
+
+
+def test_info(capsys):
+    assert cli.main(["info"]) == 0
+    assert "vesselnet" in capsys.readouterr().out
