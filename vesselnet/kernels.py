@@ -22,6 +22,7 @@ serial loops (fastest for small meshes); `step_parallel` runs one step with para
 import taichi as ti
 
 from . import imex
+from . import junctions as J
 
 # static per-cell rows
 P_A0, P_K0, P_KI, P_P0 = 0, 4, 8, 12           # each 4 rows: left face, right face, g-, g+
@@ -29,15 +30,17 @@ P_TAU, P_M, P_N, P_RHO, P_DX = 16, 17, 18, 19, 20
 P_SA, P_SQ, P_SP = 21, 22, 23                   # reconstruction scales of A, q, p
 P_A0C, P_K0C = 24, 25                           # cell averages of A0, K0 (wave speed)
 P_DTPAR, P_CFLDX = 26, 27                       # nu (dx/L)^2 Tbar and CFL dx
-NPAR = 28
+P_FRIC = 28                                     # wall friction 2 (gamma + 2) pi mu / rho [m^2/s]
+NPAR = 29
 # residual rows
 R_LA, R_LQ, R_LPD = 0, 3, 6                     # stages 1..3
 R_LPNC, R_REL = 9, 13                           # stages 1..4
 NRES = 17
 # scalars
 S_T, S_DT, S_DTNEXT, S_TEND, S_EPS, S_BADT = 0, 1, 2, 3, 4, 5
-I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL = 0, 1, 2, 3, 4
-STATUS_OK, STATUS_NONPHYSICAL = 0, 1
+I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL, I_NNODE, I_BADNODE, I_SPLIT, I_NSAMP = range(9)
+NINTS = 16
+STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
 WENO_Z, WENO_JS = 0, 1
 
 GL3_S = (0.5 - 15 ** 0.5 / 10, 0.5, 0.5 + 15 ** 0.5 / 10)
@@ -46,12 +49,14 @@ XI = 1.0 / (2.0 * 3 ** 0.5)                     # interior Gauss points -/+ XI
 XIS = (-XI, XI)
 D1_VAL = 0.5                                    # value weights at -/+ XI: (1/2, 1/2)
 AE = [[float(v) for v in row] for row in imex.A_EX]
+CE = [float(v) for v in imex.C_EX]
 AI = [[float(v) for v in row] for row in imex.A_IM]
 
 arr3 = ti.types.ndarray(dtype=ti.f64, ndim=3)
 arr2 = ti.types.ndarray(dtype=ti.f64, ndim=2)
 arr1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
 iarr1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
+iarr2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
 
 
 # ----------------------------------------------------------------------------- WENO3
@@ -168,12 +173,16 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
 
 # ----------------------------------------------------------------------------- residual
 @ti.func
-def residual(st: ti.template(), par: ti.template(), slot, i, eps, variant: ti.template(),
-             full: ti.template()):
+def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.template(), slot, i,
+             eps, variant: ti.template(), full: ti.template()):
     """Residual parts of cell i for the state in `slot`.
 
     Returns (LA, Lq, Lpnc, Lpd, Fbar); with full = False only Lpnc and Fbar are computed
     (they depend on A and q only).  See reference/scheme.py for the formulas.
+
+    A face at a boundary node (bf[0 or 1, i] = end index >= 0) uses the star state of that
+    end, bs[:, end], as its outer state; its p-row central part is then treated explicitly
+    (it goes to Lpd, since the star state depends on p through Gamma_3).
     """
     rho = par[P_RHO, i]
     m = par[P_M, i]
@@ -218,12 +227,32 @@ def residual(st: ti.template(), par: ti.template(), slot, i, eps, variant: ti.te
         p_li = weno_left(pm1, p00, pp1, sp, eps, variant)
         p_ri = weno_right(pm1, p00, pp1, sp, eps, variant)
         p_lp = weno_left(p00, pp1, pp2, sp, eps, variant)
-    CL, VL = dot_parts(A_rm, q_rm, p_rm, A_li, q_li, p_li,
-                       par[P_A0 + 1, i - 1], par[P_K0 + 1, i - 1], par[P_A0, i], par[P_K0, i],
+    eL = bf[0, i]
+    eR = bf[1, i]
+    # outer states of the two faces: the neighbour's reconstruction, or at a boundary node
+    # the star state of that vessel end (with this cell's face parameters)
+    oAL, oqL, opL = A_rm, q_rm, p_rm
+    A0L, K0L = par[P_A0 + 1, i - 1], par[P_K0 + 1, i - 1]
+    oAR, oqR, opR = A_lp, q_lp, p_lp
+    A0R, K0R = par[P_A0, i + 1], par[P_K0, i + 1]
+    if eL >= 0:
+        oAL, oqL, opL = bs[0, eL], bs[1, eL], bs[2, eL]
+        A0L, K0L = par[P_A0, i], par[P_K0, i]
+    if eR >= 0:
+        oAR, oqR, opR = bs[0, eR], bs[1, eR], bs[2, eR]
+        A0R, K0R = par[P_A0 + 1, i], par[P_K0 + 1, i]
+    CL, VL = dot_parts(oAL, oqL, opL, A_li, q_li, p_li, A0L, K0L, par[P_A0, i], par[P_K0, i],
                        m, n, rho, full)
-    CR, VR = dot_parts(A_ri, q_ri, p_ri, A_lp, q_lp, p_lp,
-                       par[P_A0 + 1, i], par[P_K0 + 1, i], par[P_A0, i + 1], par[P_K0, i + 1],
-                       m, n, rho, full)
+    CR, VR = dot_parts(A_ri, q_ri, p_ri, oAR, oqR, opR, par[P_A0 + 1, i], par[P_K0 + 1, i],
+                       A0R, K0R, m, n, rho, full)
+    # at a node the interface state is the star state: the whole jump enters the cell
+    # (D+ = C on the left, D- = C on the right), so the mass flux there is the star flux
+    if eL >= 0:
+        VL = CL
+    if eR >= 0:
+        VR = -CR
+    bLf = ti.select(eL >= 0, 1.0, 0.0)
+    bRf = ti.select(eR >= 0, 1.0, 0.0)
     Iq = 0.0
     Ip = 0.0
     Fbar = 0.0
@@ -241,7 +270,7 @@ def residual(st: ti.template(), par: ti.template(), slot, i, eps, variant: ti.te
         if ti.static(full):
             _pg, ps = weno_gauss(pm1, p00, pp1, sp, eps, xi, variant)
             Iq += 0.5 * Ag / rho * ps
-    Lpnc = -(0.5 * CL[2] + 0.5 * CR[2] + Ip) / dx
+    Lpnc = -(0.5 * CL[2] * (1.0 - bLf) + 0.5 * CR[2] * (1.0 - bRf) + Ip) / dx
     LA = 0.0
     Lq = 0.0
     Lpd = 0.0
@@ -249,8 +278,9 @@ def residual(st: ti.template(), par: ti.template(), slot, i, eps, variant: ti.te
         fA = q_ri - q_li
         fq = q_ri * q_ri / A_ri - q_li * q_li / A_li
         LA = -(0.5 * (CL[0] + VL[0]) + 0.5 * (CR[0] - VR[0]) + fA) / dx
-        Lq = -(0.5 * (CL[1] + VL[1]) + 0.5 * (CR[1] - VR[1]) + fq + Iq) / dx
-        Lpd = -(0.5 * VL[2] - 0.5 * VR[2]) / dx
+        Lq = -(0.5 * (CL[1] + VL[1]) + 0.5 * (CR[1] - VR[1]) + fq + Iq) / dx \
+            - par[P_FRIC, i] * q00 / A00
+        Lpd = -(0.5 * VL[2] - 0.5 * VR[2] + 0.5 * CL[2] * bLf + 0.5 * CR[2] * bRf) / dx
     return LA, Lq, Lpnc, Lpd, Fbar
 
 
@@ -291,14 +321,15 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
 
 @ti.func
 def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-               ncell, k: ti.template(), b, dt, eps, variant: ti.template()):
-    """Full residual of stage k, stored; then A, q of stage k+1 (into slot k+1)."""
+               bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
+               variant: ti.template()):
+    """Full residual of stage k, stored; then A, q of stage k+1 (into slot k+2)."""
     for j in range(ncell):
         s = src[j]
         slot = b                      # stage 1 is Q^n; stage k+1 (0-based k) lives in slot k+1
         if ti.static(k > 0):
             slot = k + 1
-        LA, Lq, Lpnc, Lpd, Fbar = residual(st, par, slot, s, eps, variant, True)
+        LA, Lq, Lpnc, Lpd, Fbar = residual(st, par, bf, bs, slot, s, eps, variant, True)
         if s == j:
             res[R_LA + k, j] = LA
             res[R_LQ + k, j] = Lq
@@ -313,11 +344,12 @@ def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: t
 
 @ti.func
 def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-            ncell, k: ti.template(), b, dt, eps, variant: ti.template()):
+            bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
+            variant: ti.template()):
     """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
     for j in range(ncell):
         s = src[j]
-        _a, _b, Lpnc, _c, Fbar = residual(st, par, k + 1, s, eps, variant, False)
+        _a, _b, Lpnc, _c, Fbar = residual(st, par, bf, bs, k + 1, s, eps, variant, False)
         p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar)
         if s == j:
             res[R_LPNC + k, j] = Lpnc
@@ -327,13 +359,13 @@ def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.t
 
 @ti.func
 def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-               scal: ti.template(), ints: ti.template(), ncell, b, dt, eps,
-               variant: ti.template()):
+               bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
+               ncell, b, dt, eps, variant: ti.template()):
     """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
     nb = 1 - b
     for j in range(ncell):
         s = src[j]
-        _a, _b, Lpnc4, _c, F4 = residual(st, par, 4, s, eps, variant, False)
+        _a, _b, Lpnc4, _c, F4 = residual(st, par, bf, bs, 4, s, eps, variant, False)
         p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
         # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
         tau = par[P_TAU, s]
@@ -371,49 +403,349 @@ def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: t
                 ti.atomic_min(ints[I_BADCELL], j)
 
 
+# ----------------------------------------------------------------------------- nodes
 @ti.func
-def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-               scal: ti.template(), ints: ti.template(), variant: ti.template()):
-    """One BPR(3,4,3) step.  Six loops:
-       full(1) -> p(2) -> full(2) -> p(3) -> full(3) -> p(4) + stage 5 + next dt."""
-    ncell = ints[I_NCELL]
-    b = ints[I_PAR]
-    eps = scal[S_EPS]
+def _ce(k):
+    """CE[k] for a run-time stage index."""
+    r = 0.0
+    for kk in ti.static(range(len(CE))):
+        if k == kk:
+            r = CE[kk]
+    return r
+
+
+@ti.func
+def _ae(k, j):
+    """AE[k][j] for run-time indices (stages 0..2 of the explicit tableau)."""
+    r = 0.0
+    for kk in ti.static(range(3)):
+        for jj in ti.static(range(kk)):
+            if ti.static(AE[kk][jj] != 0.0):
+                if k == kk and j == jj:
+                    r = AE[kk][jj]
+    return r
+
+
+@ti.func
+def _wave(wave: ti.template(), w0, wn, period, t):
+    """Periodic piecewise-linear waveform (times wave[0, w0:w0+wn] within one period)."""
+    tt = t - period * ti.floor(t / period)
+    v = wave[1, w0]
+    if wn > 1:
+        k = w0
+        while k < w0 + wn - 1 and wave[0, k + 1] < tt:
+            k += 1
+        if k >= w0 + wn - 1:
+            # between the last sample and the period end: wrap to the first sample
+            t0 = wave[0, w0 + wn - 1]
+            t1 = wave[0, w0] + period
+            v = wave[1, w0 + wn - 1] + (wave[1, w0] - wave[1, w0 + wn - 1]) * (tt - t0) / (t1 - t0)
+        elif tt <= wave[0, w0]:
+            t0 = wave[0, w0 + wn - 1] - period
+            t1 = wave[0, w0]
+            v = wave[1, w0 + wn - 1] + (wave[1, w0] - wave[1, w0 + wn - 1]) * (tt - t0) / (t1 - t0)
+        else:
+            t0 = wave[0, k]
+            t1 = wave[0, k + 1]
+            v = wave[1, k] + (wave[1, k + 1] - wave[1, k]) * (tt - t0) / (t1 - t0)
+    return v
+
+
+@ti.func
+def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, variant: ti.template()):
+    """Boundary-extrapolated (A, u, p) at the node-side face of end cell c (WENO3).
+
+    The left-face value is the right-face formula on the mirrored stencil (exactly), so
+    one reconstruction per variable serves both ends."""
+    cm = c - 1
+    cp = c + 1
+    if s < 0:
+        cm = c + 1
+        cp = c - 1
+    A = weno_right(st[slot, 0, cm], st[slot, 0, c], st[slot, 0, cp], par[P_SA, c], eps, variant)
+    q = weno_right(st[slot, 1, cm], st[slot, 1, c], st[slot, 1, cp], par[P_SQ, c], eps, variant)
+    p = weno_right(st[slot, 2, cm], st[slot, 2, c], st[slot, 2, cp], par[P_SP, c], eps, variant)
+    face = 1 if s > 0 else 0
+    return A, q / A, p, par[P_A0 + face, c], par[P_K0 + face, c]
+
+
+@ti.func
+def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
+                node_f: ti.template(), ends: ti.template(), eb: ti.template(),
+                wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
+                b, dt, eps, variant: ti.template()):
+    """Star states of every vessel end at every boundary node, for stage k (0-based,
+    a run-time value: this code is compiled once per kernel, not once per stage).
+
+    Every node type is one scalar condition per end, h(A) = 0 (see junctions.py):
+        h = cQ Q(A) + cP p(A) + cK rho u(A)^2 / 2 + cU u(A) + c0,
+    with u(A) = u_b - s int_{A_b}^{A} c/a, p(A) = Gamma_3 + psi_E0(A), Q = A u.  A junction
+    wraps it in an outer Newton on the common head H (c0 = -H), whose residual is the
+    mass sum.  One Newton routine serves every type, which keeps the kernel small.
+    """
+    slot = b
+    if k > 0:
+        slot = k + 1
+    tk = scal[S_T] + _ce(k) * dt
+    for nd in range(ints[I_NNODE]):
+        typ = node_i[J.NI_TYPE, nd]
+        ne = node_i[J.NI_NENDS, nd]
+        e0 = node_i[J.NI_END0, nd]
+        static = node_i[J.NI_STATIC, nd]
+        # boundary-extrapolated states, Gamma_3, and the initial head of a junction
+        num = 0.0
+        den = 0.0
+        qscale = 0.0
+        for e in range(e0, e0 + ne):
+            c = ends[0, e]
+            s = ti.cast(ends[1, e], ti.f64)
+            Ab, ub, pb, A0, K0 = _end_state(st, par, slot, c, s, eps, variant)
+            m = par[P_M, c]
+            n = par[P_N, c]
+            rho = par[P_RHO, c]
+            eb[0, e] = Ab
+            eb[1, e] = ub
+            eb[2, e] = pb - J.psi(Ab, A0, K0, m, n)        # Gamma_3
+            eb[3, e] = A0
+            eb[4, e] = K0
+            eb[5, e] = Ab                                   # Newton iterate
+            cb = J.celerity(Ab, A0, K0, m, n, rho)
+            w = Ab / (rho * cb)
+            num += w * (pb + (1.0 - static) * 0.5 * rho * ub * ub)
+            den += w
+            qscale += Ab * cb
+        # coefficients of h for the single-end types
+        cQ = 0.0
+        cP = 0.0
+        cK = 0.0
+        cU = 0.0
+        c0 = 0.0
+        H = num / den
+        nouter = 1
+        PC = 0.0
+        if typ == J.NODE_JUNCTION:
+            cP = 1.0
+            cK = 1.0 - static
+            nouter = J.MAX_OUTER
+        elif typ == J.NODE_FLOW:
+            qin = _wave(wave, node_i[J.NI_WAVE0, nd], node_i[J.NI_WAVEN, nd],
+                        node_f[J.NF_PERIOD, nd], tk)
+            cQ = 1.0
+            c0 = ti.cast(ends[1, e0], ti.f64) * qin
+        elif typ == J.NODE_PRESSURE:
+            cP = 1.0
+            c0 = -_wave(wave, node_i[J.NI_WAVE0, nd], node_i[J.NI_WAVEN, nd],
+                        node_f[J.NF_PERIOD, nd], tk)
+        elif typ == J.NODE_RCR or typ == J.NODE_RESIST:
+            PC = node_f[J.NF_POUT, nd]
+            if typ == J.NODE_RCR:
+                PC = node_f[J.NF_PC, nd]
+                for jj in ti.static(range(3)):
+                    if jj < k:
+                        PC += dt * _ae(k, jj) * node_f[J.NF_F0 + jj, nd]
+            cQ = node_f[J.NF_R1, nd] * ti.cast(ends[1, e0], ti.f64)
+            cP = -1.0
+            c0 = PC
+        elif typ == J.NODE_REFLECT:
+            # incoming invariant = -Rt x outgoing one: int_{A0}^{A*} c/a = (1 + Rt) W_out/(2 s)
+            c = ends[0, e0]
+            s = ti.cast(ends[1, e0], ti.f64)
+            Ib = J.cint(eb[3, e0], eb[0, e0], eb[3, e0], eb[4, e0], par[P_M, c], par[P_N, c],
+                        par[P_RHO, c])
+            Wout = eb[1, e0] + s * Ib
+            cU = -s
+            c0 = Ib + s * eb[1, e0] - (1.0 + node_f[J.NF_RT, nd]) * Wout / (2.0 * s)
+        converged = 0
+        resid = 0.0
+        for _it in range(nouter):
+            if converged == 0:
+                if typ == J.NODE_JUNCTION:
+                    c0 = -H
+                g = 0.0
+                dg = 0.0
+                inner_ok = 1
+                for e in range(e0, e0 + ne):
+                    c = ends[0, e]
+                    s = ti.cast(ends[1, e], ti.f64)
+                    m = par[P_M, c]
+                    n = par[P_N, c]
+                    rho = par[P_RHO, c]
+                    Ab = eb[0, e]
+                    ub = eb[1, e]
+                    G3 = eb[2, e]
+                    A0 = eb[3, e]
+                    K0 = eb[4, e]
+                    A = eb[5, e]
+                    ok = 0
+                    u = ub
+                    cs = 0.0
+                    for _i in range(J.MAX_INNER + 1):
+                        if ok == 0:
+                            u = ub - s * J.cint(Ab, A, A0, K0, m, n, rho)
+                            cs = J.celerity(A, A0, K0, m, n, rho)
+                            du = -s * cs / A
+                            h = cQ * A * u + cP * (G3 + J.psi(A, A0, K0, m, n)) \
+                                + cK * 0.5 * rho * u * u + cU * u + c0
+                            dh = cQ * (u + A * du) + cP * rho * cs * cs / A + cK * rho * u * du \
+                                + cU * du
+                            step = h / dh
+                            if ti.abs(step) <= J.TOL * A:
+                                ok = 1                    # keep A: u and c belong to it
+                            else:
+                                A_new = A - step
+                                if A_new <= 0.0:
+                                    A_new = 0.5 * A       # damping: stay in A > 0
+                                A = A_new
+                    inner_ok = inner_ok * ok
+                    eb[6, e] = u
+                    eb[5, e] = A
+                    g += s * A * u
+                    # dA/dH = 1/h'(A), so d(s A u)/dH = s (u - s c) / h'
+                    dh = cP * rho * cs * cs / A + cK * rho * u * (-s * cs / A)
+                    dg += s * (u - s * cs) / dh
+                if typ == J.NODE_JUNCTION:
+                    resid = ti.abs(g) / qscale
+                    if resid < 1e-13 and inner_ok == 1:
+                        converged = 1
+                    else:
+                        H -= g / dg
+                else:
+                    converged = inner_ok
+        for e in range(e0, e0 + ne):
+            c = ends[0, e]
+            s = ti.cast(ends[1, e], ti.f64)
+            m = par[P_M, c]
+            n = par[P_N, c]
+            A = eb[5, e]
+            u = eb[6, e]
+            bs[0, e] = A
+            bs[1, e] = A * u
+            bs[2, e] = eb[2, e] + J.psi(A, eb[3, e], eb[4, e], m, n)
+            if typ == J.NODE_RCR:
+                node_f[J.NF_F0 + k, nd] = (s * A * u - (PC - node_f[J.NF_POUT, nd])
+                                           / node_f[J.NF_R2, nd]) / node_f[J.NF_C, nd]
+        node_f[J.NF_RES, nd] = resid
+        if converged == 0:
+            ints[I_STATUS] = STATUS_NODE
+            ti.atomic_min(ints[I_BADNODE], nd)
+
+
+@ti.func
+def _loop_node_update(node_i: ti.template(), node_f: ti.template(), ints: ti.template(), dt):
+    """Windkessel pressures: P_C^{n+1} = P_C^n + dt sum_j b_j F_j (explicit tableau)."""
+    for nd in range(ints[I_NNODE]):
+        if node_i[J.NI_TYPE, nd] == J.NODE_RCR:
+            for jj in ti.static(range(3)):
+                if ti.static(AE[4][jj] != 0.0):
+                    node_f[J.NF_PC, nd] += dt * AE[4][jj] * node_f[J.NF_F0 + jj, nd]
+
+
+@ti.func
+def _prologue(scal: ti.template(), ints: ti.template()):
+    """dt of this step (clipped to t_end, or split into equal steps that land on it)."""
     dt = ti.min(scal[S_DTNEXT], scal[S_TEND] - scal[S_T])
+    if ints[I_SPLIT] != 0:
+        rem = scal[S_TEND] - scal[S_T]
+        nst = ti.ceil(rem / scal[S_DTNEXT] * (1.0 - 1e-12))
+        dt = rem / ti.max(nst, 1.0)
     scal[S_DT] = dt
     scal[S_DTNEXT] = 1e300
-    _loop_full(st, res, par, src, ncell, 0, b, dt, eps, variant)
-    _loop_p(st, res, par, src, ncell, 1, b, dt, eps, variant)
-    _loop_full(st, res, par, src, ncell, 1, b, dt, eps, variant)
-    _loop_p(st, res, par, src, ncell, 2, b, dt, eps, variant)
-    _loop_full(st, res, par, src, ncell, 2, b, dt, eps, variant)
-    _loop_last(st, res, par, src, scal, ints, ncell, b, dt, eps, variant)
+
+
+@ti.func
+def _epilogue(scal: ti.template(), ints: ti.template(), dt):
     if ints[I_STATUS] == STATUS_OK:
         scal[S_T] = scal[S_T] + dt
         if scal[S_TEND] - scal[S_T] < 1e-13 * ti.max(1.0, ti.abs(scal[S_TEND])):
             scal[S_T] = scal[S_TEND]
     else:
         scal[S_BADT] = scal[S_T] + dt
-    ints[I_PAR] = 1 - b
+    ints[I_PAR] = 1 - ints[I_PAR]
     ints[I_STEPS] = ints[I_STEPS] + 1
 
 
-@ti.kernel
-def step_parallel(st: arr3, res: arr2, par: arr2, src: iarr1, scal: arr1, ints: iarr1,
-                  variant: ti.template()):
-    """One time step with parallel loops over cells."""
-    _step_body(st, res, par, src, scal, ints, variant)
+@ti.func
+def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+           bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
+           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template()):
+    """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
+    one also completes the step (stage 4 p, stage 5, Windkessels, time)."""
+    ncell = ints[I_NCELL]
+    b = ints[I_PAR]
+    eps = scal[S_EPS]
+    dt = scal[S_DT]
+    _loop_full(st, res, par, src, bf, bs, ncell, k, b, dt, eps, variant)
+    if ti.static(k < 2):
+        _loop_p(st, res, par, src, bf, bs, ncell, k + 1, b, dt, eps, variant)
+    else:
+        _loop_last(st, res, par, src, bf, bs, scal, ints, ncell, b, dt, eps, variant)
+        _loop_node_update(node_i, node_f, ints, dt)
+        _epilogue(scal, ints, dt)
+
+
+@ti.func
+def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+               bf: ti.template(), bs: ti.template(), node_i: ti.template(), node_f: ti.template(),
+               ends: ti.template(), eb: ti.template(), wave: ti.template(), scal: ti.template(),
+               ints: ti.template(), variant: ti.template()):
+    """One BPR(3,4,3) step (serial kernels): for stage k = 0, 1, 2 the node star states,
+    the full residual and the next implicit p; the node code appears once."""
+    _prologue(scal, ints)
+    for kr in range(3):
+        _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR],
+                    scal[S_DT], scal[S_EPS], variant)
+        if kr == 0:
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+        elif kr == 1:
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+        else:
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
 
 
 @ti.kernel
-def advance_serial(st: arr3, res: arr2, par: arr2, src: iarr1, scal: arr1, ints: iarr1,
+def par_begin(scal: arr1, ints: iarr1):
+    """Parallel mode, step start: the time step."""
+    _prologue(scal, ints)
+
+
+@ti.kernel
+def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
+              node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+              k: ti.i32, variant: ti.template()):
+    """Parallel mode: node star states of stage k (parallel over nodes)."""
+    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR],
+                scal[S_DT], scal[S_EPS], variant)
+
+
+@ti.kernel
+def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
+              node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+              k: ti.template(), variant: ti.template()):
+    """Parallel mode: stage k's loops (parallel over cells)."""
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant)
+
+
+def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
+                  variant):
+    """One time step with parallel loops: 7 launches (step start, then nodes and cells for
+    each of the three stages); launch costs are small next to the cells of a big mesh."""
+    args = (st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints)
+    par_begin(scal, ints)
+    for k in range(3):
+        par_nodes(*args, k, variant)
+        par_stage(*args, k, variant)
+
+
+@ti.kernel
+def advance_serial(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
+                   node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
                    max_steps: ti.i32, variant: ti.template()):
     """Up to max_steps time steps in one launch (serial loops), stopping at t_end or on
-    a non-physical state."""
+    a non-physical state or a failed node."""
     ti.loop_config(serialize=True)
     for _ in range(max_steps):
         if ints[I_STATUS] == STATUS_OK and scal[S_T] < scal[S_TEND]:
-            _step_body(st, res, par, src, scal, ints, variant)
+            _step_body(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, variant)
 
 
 @ti.kernel
@@ -431,3 +763,87 @@ def compute_dt(st: arr3, par: arr2, src: iarr1, scal: arr1, ints: iarr1):
             u = st[b, 1, j] / A
             ti.atomic_min(scal[S_DTNEXT],
                           ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]))
+
+
+@ti.kernel
+def gather(st: arr3, ints: iarr1, cells: iarr1, out: arr2):
+    """Copy the current (A, q, p) of the listed cells into out[3, len(cells)]."""
+    b = ints[I_PAR]
+    for k in range(cells.shape[0]):
+        for v in ti.static(range(3)):
+            out[v, k] = st[b, v, cells[k]]
+
+
+@ti.kernel
+def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
+                node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+                variant: ti.template()):
+    """Star states of all node ends for the current state and time (for output)."""
+    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
+                scal[S_EPS], variant)
+
+
+@ti.func
+def _sample(st: ti.template(), bs: ti.template(), ints: ti.template(), pc0: ti.template(),
+            pc1: ti.template(), pw: ti.template(), out: ti.template(), ks):
+    """out[ks, :, k] = (A, q, p) at sample point k: a star state of a node end (pc0 < 0:
+    end -pc0-1) or a linear interpolation between the centres of cells pc0 and pc1."""
+    b = ints[I_PAR]
+    for k in range(pc0.shape[0]):
+        c0 = pc0[k]
+        if c0 < 0:
+            for v in ti.static(range(3)):
+                out[ks, v, k] = bs[v, -c0 - 1]
+        else:
+            w = pw[k]
+            for v in ti.static(range(3)):
+                out[ks, v, k] = (1.0 - w) * st[b, v, c0] + w * st[b, v, pc1[k]]
+
+
+@ti.kernel
+def advance_sampled(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
+                    node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
+                    ints: iarr1, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3,
+                    variant: ti.template()):
+    """Advance through the sample times (steps landing exactly on each) and record the
+    sample points at each, all in one launch (serial loops).  Stops on a failure;
+    ints[I_NSAMP] counts the samples taken.  At a sample time the node star states are
+    solved for the current state (dt = 0) through the same call as the steps', so the
+    node code is compiled once."""
+    ti.loop_config(serialize=True)
+    for ks in range(times.shape[0]):
+        scal[S_TEND] = times[ks]
+        going = 1
+        while going == 1 and ints[I_STATUS] == STATUS_OK:
+            fin = 0
+            if scal[S_T] >= scal[S_TEND]:
+                fin = 1
+            else:
+                _prologue(scal, ints)
+            for kr in range(3):
+                if fin == 0 or kr == 0:
+                    dtk = scal[S_DT] * (1.0 - fin)
+                    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
+                                ints[I_PAR], dtk, scal[S_EPS], variant)
+                    if fin == 1:
+                        if ints[I_STATUS] == STATUS_OK:
+                            _sample(st, bs, ints, pc0, pc1, pw, out, ks)
+                            ints[I_NSAMP] = ks + 1
+                        going = 0
+                    elif kr == 0:
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+                    elif kr == 1:
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+                    else:
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
+
+
+@ti.kernel
+def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
+               node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
+               ints: iarr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3, ks: ti.i32,
+               variant: ti.template()):
+    """Record the sample points for the current state into out[ks] (parallel mode)."""
+    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
+                scal[S_EPS], variant)
+    _sample(st, bs, ints, pc0, pc1, pw, out, ks)

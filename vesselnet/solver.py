@@ -25,7 +25,9 @@ import numpy as np
 import taichi as ti
 
 from . import backend
+from . import junctions as J
 from . import kernels as K
+from .nodes import KINDS, Node
 from .reference import scheme as ref
 from .vessel import Vessel
 
@@ -35,8 +37,9 @@ NG = 2             # ghost cells per side
 
 
 class SimulationError(RuntimeError):
-    """The state became non-physical (A <= 0 or NaN); the message names vessel, cell,
-    position and time."""
+    """The state became non-physical (A <= 0 or NaN), or a boundary node did not converge;
+    the message names vessel, cell, position and time, or the node, its vessels and the
+    residual."""
 
 
 @dataclass
@@ -47,11 +50,17 @@ class RunInfo:
 
 
 class Solver:
-    """Advance a batch of independent vessels with the AP IMEX finite-volume scheme.
+    """Advance vessels, optionally coupled by joins and boundary nodes, with the AP IMEX
+    finite-volume scheme.
 
     Parameters
     ----------
     vessels : list of :class:`vesselnet.vessel.Vessel`
+    joins : list of (a, b) vessel indices: the outlet of a is glued to the inlet of b as
+        an interior face of the scheme (DOT path across any change of properties; the two
+        must share m, n and rho).  Such a chain is one vessel for the scheme.
+    nodes : list of :class:`vesselnet.nodes.Node` (junctions, inflow, outlets).  A vessel
+        end that is neither joined nor at a node is transmissive.
     cfl, nu : stability constants of the time-step rule (paper: 0.9 and 0.5).  nu = 0
         (default) turns the parabolic branch off; see the module docstring.
     weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems).
@@ -60,8 +69,8 @@ class Solver:
         launch, parallel loops over cells) or 'auto' (serial below 4,000 cells).
     """
 
-    def __init__(self, vessels, *, cfl=0.9, nu=0.0, weno_eps=1e-6, weno="z", mode="auto",
-                 arch=None):
+    def __init__(self, vessels, *, joins=(), nodes=(), cfl=0.9, nu=0.0, weno_eps=1e-6,
+                 weno="z", mode="auto", arch=None):
         if isinstance(vessels, Vessel):
             vessels = [vessels]
         if not vessels:
@@ -78,31 +87,106 @@ class Solver:
         self.cfl, self.nu, self.weno_eps, self.weno = cfl, nu, weno_eps, weno
         self._variant = K.WENO_Z if weno == "z" else K.WENO_JS
         self.vessels = [v.build() for v in vessels]
-        names = [v["name"] for v in self.vessels]
+        self._names = [v["name"] for v in self.vessels]
+        self.joins = [tuple(j) for j in joins]
+        self.nodes = [nd.check() for nd in nodes]
+        self._check_topology()
         self._build_layout()
+        self._build_nodes()
         total = self.ncells_total
         self.mode = ("serial" if total < 4000 else "parallel") if mode == "auto" else mode
         if self.mode not in ("serial", "parallel"):
             raise ValueError(f"mode must be 'auto', 'serial' or 'parallel', got {mode!r}")
-        self._names = names
         self._upload()
+
+    # ------------------------------------------------------------------ topology
+    def _check_topology(self):
+        nv = len(self.vessels)
+        used = {}
+        for a, b in self.joins:
+            for i in (a, b):
+                if not (0 <= i < nv):
+                    raise ValueError(f"join ({a}, {b}): no vessel {i}")
+            va, vb = self.vessels[a], self.vessels[b]
+            for key in ("m", "n", "rho"):
+                if va[key] != vb[key]:
+                    raise ValueError(f"join of {va['name']!r} and {vb['name']!r}: {key} differs "
+                                     f"({va[key]} vs {vb[key]}); couple them with a junction")
+            for end in ((a, +1), (b, -1)):
+                if end in used:
+                    raise ValueError(f"vessel {self.vessels[end[0]]['name']!r}: its "
+                                     f"{'outlet' if end[1] > 0 else 'inlet'} is coupled twice")
+                used[end] = "join"
+        for nd in self.nodes:
+            for vi, side in nd.ends:
+                if not (0 <= vi < nv) or side not in (-1, 1):
+                    raise ValueError(f"node {nd.name!r}: bad vessel end ({vi}, {side})")
+                if (vi, side) in used:
+                    raise ValueError(f"vessel {self.vessels[vi]['name']!r}: its "
+                                     f"{'outlet' if side > 0 else 'inlet'} is coupled twice")
+                if self.vessels[vi]["bc"] == "periodic":
+                    raise ValueError(f"vessel {self.vessels[vi]['name']!r} is periodic and "
+                                     f"cannot have boundary nodes")
+                used[(vi, side)] = nd.name
+
+    def _chains(self):
+        """Vessel index -> chain id (vessels glued by joins share reconstruction scales)."""
+        parent = list(range(len(self.vessels)))
+
+        def root(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+        for a, b in self.joins:
+            parent[root(a)] = root(b)
+        return [root(i) for i in range(len(self.vessels))]
 
     # ------------------------------------------------------------------ layout
     def _build_layout(self):
-        offsets, src, par_cols, st0 = [], [], [], []
-        off = 0
+        offsets, off = [], 0
         for v in self.vessels:
-            N = v["ncells"]
+            v["offset"] = off + NG
             offsets.append(off)
-            idx = np.arange(N) + off + NG
+            off += v["ncells"] + 2 * NG
+        self.ncells_total = n = off
+        # ghost cells alias a vessel cell: periodic partner, joined neighbour or end cell
+        src = np.arange(n)
+        for v in self.vessels:
+            o, N = v["offset"], v["ncells"]
             if v["bc"] == "periodic":
-                ghost_l, ghost_r = idx[-NG:], idx[:NG]
+                src[o - NG:o] = np.arange(o + N - NG, o + N)
+                src[o + N:o + N + NG] = np.arange(o, o + NG)
             else:
-                ghost_l, ghost_r = np.full(NG, idx[0]), np.full(NG, idx[-1])
-            src.append(np.concatenate([ghost_l, idx, ghost_r]))
-            scales = self._scales(v)
+                src[o - NG:o] = o
+                src[o + N:o + N + NG] = o + N - 1
+        for a, b in self.joins:
+            va, vb = self.vessels[a], self.vessels[b]
+            oa, Na, ob = va["offset"], va["ncells"], vb["offset"]
+            src[oa + Na:oa + Na + NG] = np.arange(ob, ob + NG)
+            src[ob - NG:ob] = np.arange(oa + Na - NG, oa + Na)
+        self._src = src.astype(np.int32)
+        # per-cell values on the flat layout; ghosts take their source cell's values
+        flat = {}
+        for key in ("A0", "K0", "Kinf", "p0", "tau", "A", "q", "p"):
+            arr = np.zeros(n)
+            for v in self.vessels:
+                arr[v["offset"]:v["offset"] + v["ncells"]] = v[key]
+            flat[key] = arr[src]
+        chain = self._chains()
+        chain_scales = {}
+        for c in set(chain):
+            members = [self.vessels[i] for i in range(len(self.vessels)) if chain[i] == c]
+            Abar = float(np.mean(np.concatenate([v["A"] for v in members])))
+            U = sum(v["length"] for v in members) / T_BAR
+            chain_scales[c] = (Abar, Abar * U, P_BAR * U * U)
+        par = np.zeros((K.NPAR, n))
+        for iv, v in enumerate(self.vessels):
+            o, N = v["offset"], v["ncells"]
+            cols = slice(o - NG, o + N + NG)
+            scales = chain_scales[chain[iv]]
             v["scales"] = scales
-            padded = {k: ref.pad(v[k], v["bc"]) for k in ("A0", "K0", "Kinf", "p0", "tau")}
+            padded = {k: flat[k][cols] for k in ("A0", "K0", "Kinf", "p0", "tau")}
             rpar = ref.reconstruct_params(padded, scales, self.weno_eps, self.weno)
             P = np.zeros((K.NPAR, N + 2 * NG))
             for name, row in (("A0", K.P_A0), ("K0", K.P_K0), ("Kinf", K.P_KI), ("p0", K.P_P0)):
@@ -114,22 +198,51 @@ class Solver:
             P[K.P_A0C], P[K.P_K0C] = padded["A0"], padded["K0"]
             P[K.P_DTPAR] = self.nu * (v["dx"] / v["length"]) ** 2 * T_BAR
             P[K.P_CFLDX] = self.cfl * v["dx"]
-            par_cols.append(P)
-            st0.append(np.stack([ref.pad(v[k], v["bc"]) for k in ("A", "q", "p")]))
-            v["offset"] = off + NG
-            off += N + 2 * NG
-        self.ncells_total = off
-        self._src = np.concatenate(src).astype(np.int32)
-        self._par = np.concatenate(par_cols, axis=1)
-        self._st0 = np.concatenate(st0, axis=1)
+            P[K.P_FRIC] = v["fric"]
+            par[:, cols] = P
+        self._par = par
+        self._st0 = np.stack([flat["A"], flat["q"], flat["p"]])
 
-    @staticmethod
-    def _scales(v):
-        """Dimensionless reconstruction scales (paper appendix): A/Abar, q/(Abar U), p/(rho U^2)
-        with Abar = mean initial A, U = L/T, rho = 1050 kg/m^3."""
-        Abar = float(np.mean(v["A"]))
-        U = v["length"] / T_BAR
-        return (Abar, Abar * U, P_BAR * U * U)
+    def _build_nodes(self):
+        """Flat node arrays: node_i/node_f rows per node, ends (cell, side), waveforms."""
+        nn = len(self.nodes)
+        ne = sum(len(nd.ends) for nd in self.nodes)
+        self.nnodes, self.nends = nn, ne
+        node_i = np.zeros((J.NNI, max(nn, 1)), np.int32)
+        node_f = np.zeros((J.NNF, max(nn, 1)))
+        ends = np.zeros((2, max(ne, 1)), np.int32)
+        bf = np.full((2, self.ncells_total), -1, np.int32)
+        t_list, v_list = [np.zeros(1)], [np.zeros(1)]
+        nw = 1
+        e = 0
+        self._end_of = {}
+        for k, nd in enumerate(self.nodes):
+            node_i[J.NI_TYPE, k] = KINDS[nd.kind]
+            node_i[J.NI_NENDS, k] = len(nd.ends)
+            node_i[J.NI_END0, k] = e
+            node_i[J.NI_STATIC, k] = int(nd.static)
+            node_f[J.NF_R1, k], node_f[J.NF_R2, k], node_f[J.NF_C, k] = nd.R1, nd.R2, nd.C
+            node_f[J.NF_POUT, k], node_f[J.NF_RT, k] = nd.p_out, nd.Rt
+            node_f[J.NF_PERIOD, k] = nd.period
+            if nd.kind in ("flow", "pressure"):
+                t = np.asarray(nd.wave_t, float)
+                node_i[J.NI_WAVE0, k], node_i[J.NI_WAVEN, k] = nw, len(t)
+                t_list.append(t)
+                v_list.append(np.asarray(nd.wave_v, float))
+                nw += len(t)
+            for vi, side in nd.ends:
+                v = self.vessels[vi]
+                cell = v["offset"] + (v["ncells"] - 1 if side > 0 else 0)
+                ends[0, e], ends[1, e] = cell, side
+                bf[1 if side > 0 else 0, cell] = e
+                self._end_of[(vi, side)] = e
+                e += 1
+            if nd.kind == "rcr":
+                vi, side = nd.ends[0]
+                cell = self.vessels[vi]["offset"] + (self.vessels[vi]["ncells"] - 1 if side > 0 else 0)
+                node_f[J.NF_PC, k] = self._st0[2, cell] if nd.P_C0 is None else nd.P_C0
+        self._node_i, self._node_f, self._ends, self._bf = node_i, node_f, ends, bf
+        self._wave = np.stack([np.concatenate(t_list), np.concatenate(v_list)])
 
     def _upload(self):
         n = self.ncells_total
@@ -137,8 +250,16 @@ class Solver:
         self.res = ti.ndarray(ti.f64, shape=(K.NRES, n))
         self.par = ti.ndarray(ti.f64, shape=(K.NPAR, n))
         self.src = ti.ndarray(ti.i32, shape=(n,))
+        self.bf = ti.ndarray(ti.i32, shape=(2, n))
+        ne = max(self.nends, 1)
+        self.bs = ti.ndarray(ti.f64, shape=(3, ne))
+        self.eb = ti.ndarray(ti.f64, shape=(7, ne))
+        self.ends = ti.ndarray(ti.i32, shape=(2, ne))
+        self.node_i = ti.ndarray(ti.i32, shape=self._node_i.shape)
+        self.node_f = ti.ndarray(ti.f64, shape=self._node_f.shape)
+        self.wave = ti.ndarray(ti.f64, shape=self._wave.shape)
         self.scal = ti.ndarray(ti.f64, shape=(8,))
-        self.ints = ti.ndarray(ti.i32, shape=(8,))
+        self.ints = ti.ndarray(ti.i32, shape=(K.NINTS,))
         st = np.zeros((5, 3, n))
         st[0] = self._st0
         st[1] = self._st0
@@ -146,14 +267,27 @@ class Solver:
         self.res.from_numpy(np.zeros((K.NRES, n)))
         self.par.from_numpy(self._par)
         self.src.from_numpy(self._src)
+        self.bf.from_numpy(self._bf)
+        self.bs.from_numpy(np.zeros((3, ne)))
+        self.eb.from_numpy(np.zeros((7, ne)))
+        self.ends.from_numpy(self._ends)
+        self.node_i.from_numpy(self._node_i)
+        self.node_f.from_numpy(self._node_f)
+        self.wave.from_numpy(self._wave)
         scal = np.zeros(8)
         scal[K.S_EPS] = self.weno_eps
         self.scal.from_numpy(scal)
-        ints = np.zeros(8, np.int32)
+        ints = np.zeros(K.NINTS, np.int32)
         ints[K.I_NCELL] = n
         ints[K.I_BADCELL] = n
+        ints[K.I_NNODE] = self.nnodes
+        ints[K.I_BADNODE] = max(self.nnodes, 1)
         self.ints.from_numpy(ints)
         K.compute_dt(self.st, self.par, self.src, self.scal, self.ints)
+
+    def _arrays(self):
+        return (self.st, self.res, self.par, self.src, self.bf, self.bs, self.node_i,
+                self.node_f, self.ends, self.eb, self.wave, self.scal, self.ints)
 
     # ------------------------------------------------------------------ running
     @property
@@ -169,25 +303,30 @@ class Solver:
         """The time step the next step will take (before clipping to the end time)."""
         return float(self.scal.to_numpy()[K.S_DTNEXT])
 
-    def run(self, t_end: float, *, chunk: int = 5000, progress=None) -> RunInfo:
-        """Advance to time t_end [s].  `progress(t)` is called between chunks of steps."""
+    def run(self, t_end: float, *, chunk: int = 5000, progress=None, land=False) -> RunInfo:
+        """Advance to time t_end [s].  `progress(t)` is called between chunks of steps.
+
+        land=True spreads the remaining time over equal steps so that the last one is
+        not a sliver (used when sampling at fixed times)."""
         if not np.isfinite(t_end):
             raise ValueError(f"t_end must be finite, got {t_end!r}")
         scal = self.scal.to_numpy()
         scal[K.S_TEND] = float(t_end)
         self.scal.from_numpy(scal)
+        ints = self.ints.to_numpy()
+        ints[K.I_SPLIT] = int(land)
+        self.ints.from_numpy(ints)
         start = time.perf_counter()
-        steps0 = self.steps
+        steps0 = int(ints[K.I_STEPS])
+        arrays = self._arrays()
         while True:
             if self.mode == "serial":
-                K.advance_serial(self.st, self.res, self.par, self.src, self.scal, self.ints,
-                                 chunk, self._variant)
+                K.advance_serial(*arrays, chunk, self._variant)
                 ints = self.ints.to_numpy()
                 t = self.t
             else:
                 for _ in range(chunk):
-                    K.step_parallel(self.st, self.res, self.par, self.src, self.scal, self.ints,
-                                    self._variant)
+                    K.step_parallel(*arrays, self._variant)
                     sc = self.scal.to_numpy()
                     t = sc[K.S_T]
                     if t >= t_end:
@@ -196,13 +335,13 @@ class Solver:
                         break
                 ints = self.ints.to_numpy()
             if ints[K.I_STATUS] != K.STATUS_OK:
-                self._raise_blowup(ints)
+                self._raise_failure(ints)
             if progress is not None:
                 progress(t)
             if t >= t_end:
                 break
-        ti.sync()
-        return RunInfo(steps=self.steps - steps0, t=self.t, wall_s=time.perf_counter() - start)
+        return RunInfo(steps=int(ints[K.I_STEPS]) - steps0, t=t,
+                       wall_s=time.perf_counter() - start)
 
     def _locate(self, cell):
         for v in self.vessels:
@@ -212,10 +351,19 @@ class Solver:
                 return v, i
         raise IndexError(cell)
 
-    def _raise_blowup(self, ints):
+    def _raise_failure(self, ints):
+        t = float(self.scal.to_numpy()[K.S_BADT])
+        if ints[K.I_STATUS] == K.STATUS_NODE:
+            k = int(ints[K.I_BADNODE])
+            nd = self.nodes[k]
+            res = float(self.node_f.to_numpy()[J.NF_RES, k])
+            names = [self.vessels[vi]["name"] for vi, _ in nd.ends]
+            raise SimulationError(
+                f"{nd.kind} node {nd.name!r} (vessels {', '.join(names)}) did not converge at "
+                f"t = {t:.6g} s: relative mass residual {res:.3g} after {J.MAX_OUTER} Newton "
+                f"iterations")
         cell = int(ints[K.I_BADCELL])
         v, i = self._locate(cell)
-        t = float(self.scal.to_numpy()[K.S_BADT])
         st = self.st.to_numpy()[1 - int(ints[K.I_PAR])]   # the new (rejected) state
         A, q, p = st[:, cell]
         raise SimulationError(
@@ -234,3 +382,72 @@ class Solver:
         sl = slice(v["offset"], v["offset"] + v["ncells"])
         A, q, p = st[0, sl].copy(), st[1, sl].copy(), st[2, sl].copy()
         return dict(x=v["x"].copy(), A=A, q=q, u=q / A, p=p)
+
+    def volume(self) -> float:
+        """Total blood volume in the vessels [m^3] (sum of A dx over all cells)."""
+        b = int(self.ints.to_numpy()[K.I_PAR])
+        A = self.st.to_numpy()[b, 0]
+        return float(sum(np.sum(A[v["offset"]:v["offset"] + v["ncells"]]) * v["dx"]
+                         for v in self.vessels))
+
+    def end_states(self) -> np.ndarray:
+        """Star states (A, q, p) at every node end for the current state, shape (3, nends);
+        columns follow the order of the nodes' ends."""
+        K.node_states(*self._arrays(), self._variant)
+        return self.bs.to_numpy()[:, :self.nends]
+
+    def end_index(self, vessel: int, side: int):
+        """Column of end_states() for a vessel end, or None when that end has no node."""
+        return self._end_of.get((vessel, side))
+
+    def windkessel_pressures(self) -> np.ndarray:
+        """Capacitor pressure P_C [Pa] of every node (0 for non-RCR nodes)."""
+        return self.node_f.to_numpy()[J.NF_PC, :self.nnodes].copy()
+
+    # ------------------------------------------------------------------ sampling
+    def sample_points(self, points):
+        """Kernel arguments for points [(vessel index, s in [0, 1])]: a node end's star
+        state at s = 0 or 1 when that end has a node, else linear interpolation of the
+        cell averages between cell centres (constant beyond the end centres)."""
+        pc0, pc1, pw = [], [], []
+        for vi, s in points:
+            v = self.vessels[vi]
+            side = -1 if s <= 0.0 else (1 if s >= 1.0 else 0)
+            e = self._end_of.get((vi, side)) if side else None
+            if e is not None:
+                pc0.append(-e - 1)
+                pc1.append(0)
+                pw.append(0.0)
+                continue
+            xc = s * v["ncells"] - 0.5
+            i0 = int(np.clip(np.floor(xc), 0, v["ncells"] - 2))
+            w = float(np.clip(xc - i0, 0.0, 1.0))
+            pc0.append(v["offset"] + i0)
+            pc1.append(v["offset"] + i0 + 1)
+            pw.append(w)
+        arrs = []
+        for data, dt in ((pc0, ti.i32), (pc1, ti.i32), (pw, ti.f64)):
+            a = ti.ndarray(dt, shape=(len(data),))
+            a.from_numpy(np.asarray(data, np.int32 if dt == ti.i32 else np.float64))
+            arrs.append(a)
+        return arrs
+
+    def run_sampled(self, times, pts, out):
+        """Advance through the increasing sample times [s], recording the points `pts`
+        (from sample_points) into the ti.ndarray out[len(times), 3, npoints]."""
+        tarr = ti.ndarray(ti.f64, shape=(len(times),))
+        tarr.from_numpy(np.asarray(times, float))
+        ints = self.ints.to_numpy()
+        ints[K.I_SPLIT] = 1
+        ints[K.I_NSAMP] = 0
+        self.ints.from_numpy(ints)
+        if self.mode == "serial":
+            K.advance_sampled(*self._arrays(), tarr, *pts, out, self._variant)
+            ints = self.ints.to_numpy()
+        else:
+            for ks, t in enumerate(times):
+                self.run(t, land=True)
+                K.sample_now(*self._arrays(), *pts, out, ks, self._variant)
+            ints = self.ints.to_numpy()
+        if ints[K.I_STATUS] != K.STATUS_OK:
+            self._raise_failure(ints)

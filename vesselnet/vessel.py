@@ -54,6 +54,8 @@ class Vessel:
     n: Optional[float] = None
     bc: str = "transmissive"
     name: str = "vessel"
+    mu: float = 0.0          # blood viscosity [Pa s]; 0 turns wall friction off
+    gamma: float = 9.0       # velocity-profile parameter (openBF's gamma; 2 = Poiseuille)
 
     def _cells(self, field_name, value):
         v = np.asarray(value, float)
@@ -135,7 +137,13 @@ class Vessel:
             i = int(np.flatnonzero(sup)[0])
             raise ValueError(f"vessel {nm!r}: initial flow is supercritical at cell {i} "
                              f"(|u| = {abs(q[i] / A[i]):.4g} m/s >= c = {c[i]:.4g} m/s)")
+        if not (np.isfinite(self.mu) and self.mu >= 0):
+            raise ValueError(f"vessel {nm!r}: mu must be >= 0 [Pa s], got {self.mu!r}")
+        if not (np.isfinite(self.gamma) and self.gamma > -2):
+            raise ValueError(f"vessel {nm!r}: gamma must be > -2, got {self.gamma!r}")
+        # wall shear of the profile u(r) ~ 1 - (r/R)^(gamma+2): q_t = ... - fric q / A
+        fric = 2.0 * (self.gamma + 2.0) * np.pi * self.mu / self.rho
         dx = self.length / self.ncells
-        return dict(name=nm, A0=A0, K0=K0, Kinf=Kinf, p0=p0, tau=tau, A=A, q=q, p=p,
+        return dict(fric=float(fric), name=nm, A0=A0, K0=K0, Kinf=Kinf, p0=p0, tau=tau, A=A, q=q, p=p,
                     m=float(m), n=float(n), rho=float(self.rho), dx=dx, length=float(self.length),
                     ncells=int(self.ncells), bc=self.bc, x=(np.arange(self.ncells) + 0.5) * dx)
