@@ -1,12 +1,15 @@
-"""Command line: ``vesselnet info`` and ``vesselnet riemann RPk``.
+"""Command line: ``vesselnet run|check|plot|info|riemann``.
 
-Exit codes: 0 success; 1 a run failed (non-physical state); 2 bad input or usage.
+Exit codes: 0 success; 1 a run failed (non-physical state, junction failure); 2 bad input
+or usage.  Errors are one line on stderr.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+
+import numpy as np
 
 
 def _info(args):
@@ -52,12 +55,103 @@ def _riemann(args):
     return 0
 
 
+def _check(args):
+    from .network import load_network
+    net = load_network(args.network)
+    solver = net.build_solver(dx=args.dx)
+    val = net._validated
+    print(f"{args.network}: network {net.name!r} is valid")
+    print(f"  vessels   {len(solver.vessels)}  ({sum(v['ncells'] for v in solver.vessels)} cells)")
+    roles = {}
+    for name, nd in val["nodes"].items():
+        roles.setdefault(nd["role"], []).append(str(name))
+    for role in ("inlet", "junction", "join", "outlet"):
+        names = roles.get(role, [])
+        print(f"  {role + 's':<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))
+    print(f"  period    {net.period:g} s")
+    print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl})")
+    if args.verbose:
+        for v in solver.vessels:
+            c = np.sqrt(v["K0"] * 0.5 / v["rho"]) if v["m"] == 0.5 and v["n"] == 0 else None
+            print(f"    {v['name']:<24} L = {v['length'] * 100:7.2f} cm  cells {v['ncells']:4d}  "
+                  f"A0 = {v['A0'].mean() * 1e6:8.3f} mm^2" +
+                  (f"  c0 = {c.mean():6.2f} m/s" if c is not None else ""))
+    return 0
+
+
+def _run(args):
+    import time
+    from pathlib import Path
+
+    from .network import load_network
+    from .plot import waveforms
+    from .simulate import simulate
+    net = load_network(args.network)
+    out = Path(args.out) if args.out else Path("results") / net.name
+    t0 = time.perf_counter()
+    res = simulate(net, cycles=args.cycles, until_periodic=args.until_periodic,
+                   tol_mmHg=args.tol, sample_rate=args.sample_rate, snapshots=args.snapshots,
+                   dx=args.dx, arch=args.arch, progress=not args.quiet)
+    res.save(out)
+    waveforms(res, out / "waveforms.png")
+    s = res.summary
+    print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s), "
+          f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
+          f"({s['wall_s_per_cycle']:.3g} s per cycle)")
+    last = s["change_mmHg"][-1]
+    print(f"  periodicity: last change {last if last is None else round(last, 4)} mmHg "
+          f"({'below' if s['periodic'] else 'above'} {s['tol_mmHg']} mmHg)")
+    for v, ss, n in res.labels:
+        if n not in ("inlet", "mid", "outlet"):
+            st = res.stats(v, ss)
+            print(f"  {n:<10} {v}@{ss:g}: P {st['P_sys_mmHg']:.1f}/{st['P_dia_mmHg']:.1f} mmHg "
+                  f"(mean {st['P_mean_mmHg']:.1f}), mean Q {st['Q_mean_mLs']:.2f} mL/s")
+    print(f"  results in {out}/")
+    return 0
+
+
+def _plot(args):
+    from pathlib import Path
+
+    from .plot import spacetime, waveforms
+    from .results import Results
+    res = Results.load(args.results)
+    out = Path(args.results)
+    print(waveforms(res, out / "waveforms.png"))
+    if args.vessel:
+        print(spacetime(res, args.vessel, out / f"spacetime_{args.vessel}_{args.quantity}.png",
+                        args.quantity))
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="vesselnet", description="1D blood flow with viscoelastic walls")
     ap.add_argument("--arch", choices=["cpu", "cuda"], default=None, help="Taichi backend (default cpu)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("info", help="versions and backend")
     p.set_defaults(func=_info)
+    p = sub.add_parser("run", help="simulate a network over cardiac cycles")
+    p.add_argument("network", help="network JSON file")
+    p.add_argument("--cycles", type=int, default=None, help="cycles (default: the file's, else 10)")
+    p.add_argument("--until-periodic", action="store_true",
+                   help="stop when the change between cycles is below --tol")
+    p.add_argument("--tol", type=float, default=None, help="periodicity tolerance [mmHg]")
+    p.add_argument("--sample-rate", type=float, default=None, help="samples per second (default 1000)")
+    p.add_argument("--snapshots", action="store_true", help="record every cell (space-time plots)")
+    p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
+    p.add_argument("--out", default=None, help="output folder (default results/NAME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
+    p = sub.add_parser("check", help="validate a network and print what it holds")
+    p.add_argument("network")
+    p.add_argument("--dx", type=float, default=None)
+    p.add_argument("-v", "--verbose", action="store_true", help="one line per vessel")
+    p.set_defaults(func=_check)
+    p = sub.add_parser("plot", help="figures of a results folder")
+    p.add_argument("results", help="folder written by 'vesselnet run'")
+    p.add_argument("--vessel", default=None, help="vessel for a space-time picture (needs --snapshots)")
+    p.add_argument("--quantity", default="P", choices=["P", "Q", "A"])
+    p.set_defaults(func=_plot)
     p = sub.add_parser("riemann", help="run a Riemann problem of the paper (Tables 2-3)")
     p.add_argument("problem", help="RP1 .. RP5")
     p.add_argument("--case", default="a", choices=["a", "b", "c"])

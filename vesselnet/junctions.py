@@ -29,7 +29,8 @@ NF_R1, NF_R2, NF_C, NF_POUT, NF_RT, NF_PERIOD, NF_PC, NF_F0, NF_RES = 0, 1, 2, 3
 NNF = 11
 MAX_OUTER = 40
 MAX_INNER = 40
-TOL = 1e-12
+TOL = 1e-14          # relative step of the per-end Newton on A (the last step is not applied)
+TOL_MASS = 1e-13     # junction mass residual relative to sum A c
 
 GL6_X = (-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
          0.2386191860831969, 0.6612093864662645, 0.9324695142031521)

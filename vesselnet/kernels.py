@@ -496,6 +496,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
         num = 0.0
         den = 0.0
         qscale = 0.0
+        pscale = 0.0
         for e in range(e0, e0 + ne):
             c = ends[0, e]
             s = ti.cast(ends[1, e], ti.f64)
@@ -514,6 +515,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             num += w * (pb + (1.0 - static) * 0.5 * rho * ub * ub)
             den += w
             qscale += Ab * cb
+            pscale = ti.max(pscale, rho * cb * cb)
         # coefficients of h for the single-end types
         cQ = 0.0
         cP = 0.0
@@ -604,11 +606,14 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                     dh = cP * rho * cs * cs / A + cK * rho * u * (-s * cs / A)
                     dg += s * (u - s * cs) / dh
                 if typ == J.NODE_JUNCTION:
+                    # converged when the mass residual is at round-off, or the head update is
+                    # below round-off of the pressure scale rho c^2
                     resid = ti.abs(g) / qscale
-                    if resid < 1e-13 and inner_ok == 1:
+                    dH = g / dg
+                    if inner_ok == 1 and (resid < J.TOL_MASS or ti.abs(dH) < 1e-14 * pscale):
                         converged = 1
                     else:
-                        H -= g / dg
+                        H -= dH
                 else:
                     converged = inner_ok
         for e in range(e0, e0 + ne):

@@ -353,7 +353,8 @@ class Solver:
 
     def _raise_failure(self, ints):
         t = float(self.scal.to_numpy()[K.S_BADT])
-        if ints[K.I_STATUS] == K.STATUS_NODE:
+        if ints[K.I_STATUS] == K.STATUS_NODE or 0 <= ints[K.I_BADNODE] < self.nnodes:
+            # a failed node is the cause of whatever else went wrong in that step
             k = int(ints[K.I_BADNODE])
             nd = self.nodes[k]
             res = float(self.node_f.to_numpy()[J.NF_RES, k])
