@@ -124,6 +124,14 @@ def _plot(args):
     return 0
 
 
+def _bench(args):
+    from . import bench
+    if args.suite != "boileau":
+        raise ValueError(f"unknown benchmark suite {args.suite!r}; available: boileau")
+    bench.main(args.cases, data=args.data, as_json=args.json, out=args.out, dx=args.dx)
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="vesselnet", description="1D blood flow with viscoelastic walls")
     ap.add_argument("--arch", choices=["cpu", "cuda"], default=None, help="Taichi backend (default cpu)")
@@ -152,6 +160,14 @@ def main(argv=None) -> int:
     p.add_argument("--vessel", default=None, help="vessel for a space-time picture (needs --snapshots)")
     p.add_argument("--quantity", default="P", choices=["P", "Q", "A"])
     p.set_defaults(func=_plot)
+    p = sub.add_parser("bench", help="validation: 'bench boileau [B1 B2 B3 B4]'")
+    p.add_argument("suite", help="boileau")
+    p.add_argument("cases", nargs="*", help="B1 B2 B3 B4 (default all)")
+    p.add_argument("--data", default=None, help="folder holding data_raw/ (default ../shared)")
+    p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
+    p.add_argument("--out", default=None, help="output folder (default results/boileau)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_bench)
     p = sub.add_parser("riemann", help="run a Riemann problem of the paper (Tables 2-3)")
     p.add_argument("problem", help="RP1 .. RP5")
     p.add_argument("--case", default="a", choices=["a", "b", "c"])
