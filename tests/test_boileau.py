@@ -60,3 +60,45 @@ def test_against_boileau_finite_volume_reference(case, tmp_path):
         assert r["Q_rms"] <= 0.01, (site, r)
         assert r["cycles"] <= 30
     assert len(list(tmp_path.glob("*.png"))) == len(res)
+
+
+OPENBF = {"adan56.json": "boileau2015/adan56/adan56.yaml",
+          "circle_of_willis.json": "alastruey2007/circle_of_willis.yaml",
+          "matthys37.json": "matthys2007/invitro_model.yaml",
+          "pwdb116.json": "Charlton2019/config.yml"}
+
+
+def _openbf_h0(R):
+    return R * (0.2802 * np.exp(-505.3 * R) + 0.1324 * np.exp(-11.14 * R))
+
+
+@needs_data
+@pytest.mark.parametrize("fname", sorted(OPENBF))
+def test_openbf_conversions_keep_stiffness_and_wave_speed(fname):
+    yaml = pytest.importorskip("yaml")
+    src = yaml.safe_load(open(bench.data_dir() / "data_raw/INSIGNEO_openBF/models" / OPENBF[fname]))
+    rho = float(src["blood"]["rho"])
+    by_label = {str(v["label"]).strip(): v for v in src["network"]}
+    solver = vn.load_network(NET / fname).build_solver(dx=0.01)
+    assert len(solver.vessels) == len(by_label)
+    for v in solver.vessels:
+        s = by_label[v["name"]]
+        R0 = float(s.get("Rp", s.get("R0")))
+        h0 = float(s["h0"]) if "h0" in s else _openbf_h0(R0)
+        # openBF: P = Pext + beta (sqrt(A/A0) - 1), beta = sqrt(pi/A0) h0 E / (1 - 1/4) at A0
+        beta = h0 * float(s["E"]) / (R0 * 0.75)
+        A0 = np.pi * R0 ** 2
+        # our first cell average is slightly inside the taper: compare the extrapolated value
+        assert v["p0"][0] == pytest.approx(float(s.get("Pext", 0.0)))
+        A = 1.2 * v["A0"][0]
+        p_ours = tubelaw.F(A, v["A0"][0], v["Kinf"][0], v["p0"][0], 0.5, 0.0) - v["p0"][0]
+        K_here = beta if "Rd" not in s or s["Rd"] == s.get("Rp") else None
+        if K_here is not None:
+            assert p_ours == pytest.approx(beta * (np.sqrt(1.2) - 1), rel=1e-6)
+            assert v["A0"][0] == pytest.approx(A0, rel=1e-9)
+        c_ours = tubelaw.wave_speed(v["A0"][0], v["A0"][0], v["K0"][0], 0.5, 0.0, v["rho"])
+        K_src = (float(s["h0"]) if "h0" in s else _openbf_h0(np.sqrt(v["A0"][0] / np.pi))) \
+            * float(s["E"]) / (np.sqrt(v["A0"][0] / np.pi) * 0.75)
+        # tapered vessels: thickness interpolated linearly between the law's end values
+        assert c_ours == pytest.approx(np.sqrt(K_src / (2 * rho)), rel=2e-3)
+        assert v["rho"] == rho

@@ -40,6 +40,15 @@ CASES = {
 }
 
 
+# whole-body networks: periodic state and pressures at the published sites
+NETWORK_CASES = {"B5": "matthys37.json", "B6": "adan56.json", "CoW": "circle_of_willis.json",
+                 "PWDB": "pwdb116.json"}
+# viscoelastic variants: damping and hysteresis against the elastic network
+SLS_CASES = {"B2-SLS": ("boileau_b2_carotid_sls.json", "boileau_b2_carotid.json"),
+             "B4-SLS": ("boileau_b4_aortic_bifurcation_sls.json", "boileau_b4_aortic_bifurcation.json"),
+             "B6-SLS": ("adan56_sls.json", "adan56.json")}
+
+
 def data_dir(explicit=None):
     """The folder holding data_raw/ (None when absent)."""
     for cand in (explicit, os.environ.get("VESSELNET_DATA"), ROOT.parent / "shared",
@@ -83,6 +92,10 @@ def run_case(name, *, data=None, cycles=None, dx=None, tol_mmHg=0.01, progress=F
     where the reference file is present, else a 'skipped' reason)."""
     if name == "B1":
         return {"analytic": run_b1(dx=dx)}
+    if name in NETWORK_CASES:
+        return run_network(NETWORK_CASES[name], dx=dx, progress=progress)
+    if name in SLS_CASES:
+        return run_sls(*SLS_CASES[name], dx=dx, progress=progress)
     case = CASES[name]
     net = load_network(NETWORKS / case["network"])
     t0 = time.perf_counter()
@@ -107,6 +120,57 @@ def run_case(name, *, data=None, cycles=None, dx=None, tol_mmHg=0.01, progress=F
             if figures:
                 _figure(Path(figures) / f"{name}_{site}.png", f"{name} {site}", t, P, Q, tr, Pr, Qr)
         out[site] = row
+    return out
+
+
+def run_network(fname, *, dx=None, cycles=15, tol_mmHg=1.0, progress=False):
+    """Run to a periodic state (change below tol_mmHg, at most `cycles`); per probe the
+    systolic, diastolic and mean pressure."""
+    net = load_network(NETWORKS / fname)
+    t0 = time.perf_counter()
+    res = simulate(net, cycles=cycles, until_periodic=True, tol_mmHg=tol_mmHg, dx=dx,
+                   progress=progress)
+    wall = time.perf_counter() - t0
+    out = {}
+    for v, s, n in res.labels:
+        if n in ("inlet", "mid", "outlet"):
+            continue
+        st = res.stats(v, s)
+        out[n] = {**st, "cycles": res.summary["cycles"], "periodic": res.summary["periodic"],
+                  "change_mmHg": res.summary["change_mmHg"][-1], "wall_s": wall,
+                  "cells": res.summary["cells"]}
+    return out
+
+
+def _loop_area(A, P):
+    """Area of the (A, p) loop over one cycle (shoelace), relative to its bounding box."""
+    a = 0.5 * abs(np.sum(A * np.roll(P, -1) - np.roll(A, -1) * P))
+    return float(a / (np.ptp(A) * np.ptp(P)))
+
+
+def run_sls(fname, elastic, *, dx=None, cycles=15, progress=False):
+    """Viscoelastic variant against its elastic network: pulse pressure and hysteresis
+    (relative area of the p-A loop) at every probe."""
+    out = {}
+    runs = {}
+    for key, f in (("sls", fname), ("elastic", elastic)):
+        net = load_network(NETWORKS / f)
+        t0 = time.perf_counter()
+        runs[key] = (simulate(net, cycles=cycles, until_periodic=True, tol_mmHg=0.1, dx=dx,
+                              progress=progress), time.perf_counter() - t0)
+    res, wall = runs["sls"]
+    ref, _ = runs["elastic"]
+    for v, s, n in res.labels:
+        if n in ("inlet", "mid", "outlet"):
+            continue
+        _, P = res.probe(v, "P", s)
+        _, A = res.probe(v, "A", s)
+        _, Pe = ref.probe(v, "P", s)
+        _, Ae = ref.probe(v, "A", s)
+        out[n] = {"PP_sls_mmHg": float(np.ptp(P) / MMHG), "PP_elastic_mmHg": float(np.ptp(Pe) / MMHG),
+                  "PP_change": float(np.ptp(P) / np.ptp(Pe) - 1.0),
+                  "loop_sls": _loop_area(A, P), "loop_elastic": _loop_area(Ae, Pe),
+                  "cycles": res.summary["cycles"], "wall_s": wall}
     return out
 
 
@@ -170,6 +234,16 @@ def table(results) -> str:
                              f"{r['p_theory']:.3f} ({100 * r['p_err']:+.3f}%), shape loss "
                              f"{100 * r['p_shape_loss']:.2f}% from x = {r['x'][0]:g} to {r['x'][-1]:g} m, "
                              f"{r['cells']} cells, {r['wall_s']:.1f} s")
+            elif "PP_change" in r:
+                lines.append(f"{case:6s} {site:24s} pulse pressure {r['PP_sls_mmHg']:.2f} mmHg (SLS) vs "
+                             f"{r['PP_elastic_mmHg']:.2f} (elastic), {100 * r['PP_change']:+.1f}%; p-A loop area "
+                             f"{r['loop_sls']:.4f} vs {r['loop_elastic']:.4f}; {r['cycles']} cycles, "
+                             f"{r['wall_s']:.1f} s")
+            elif "P_mean_mmHg" in r and "P_rms" not in r and "skipped" not in r:
+                lines.append(f"{case:6s} {site:24s} P {r['P_sys_mmHg']:6.1f}/{r['P_dia_mmHg']:5.1f} mmHg, "
+                             f"mean {r['P_mean_mmHg']:5.1f}, Q {r['Q_mean_mLs']:7.2f} mL/s; "
+                             f"{r['cycles']} cycles (last change {r['change_mmHg']:.3f} mmHg), "
+                             f"{r['cells']} cells, {r['wall_s']:.0f} s")
             elif "skipped" in r:
                 lines.append(f"{case:4s} {site:10s}  skipped: {r['skipped']}  "
                              f"(P {r['P_sys_mmHg']:.1f}/{r['P_dia_mmHg']:.1f} mmHg)")
@@ -181,10 +255,11 @@ def table(results) -> str:
 
 
 def main(cases, *, data=None, as_json=False, out=None, dx=None, progress=True):
-    cases = cases or ["B1", "B2", "B3", "B4"]
+    cases = cases or ["B1", "B2", "B3", "B4", "B2-SLS", "B4-SLS", "CoW", "B5", "PWDB", "B6", "B6-SLS"]
+    known = ["B1", *CASES, *NETWORK_CASES, *SLS_CASES]
     for c in cases:
-        if c != "B1" and c not in CASES:
-            raise ValueError(f"unknown case {c!r}; choose from B1, {', '.join(CASES)}")
+        if c not in known:
+            raise ValueError(f"unknown case {c!r}; choose from {', '.join(known)}")
     out = Path(out) if out else Path("results") / "boileau"
     results = {c: run_case(c, data=data, dx=dx, progress=progress and not as_json, figures=out)
                for c in cases}

@@ -99,6 +99,7 @@ SCHEMA = {
                     "stiffness": _stiffness_schema,
                     "p0": _num,
                     "gamma": {"type": "number", "exclusiveMinimum": -2},
+                    "poisson": {"type": "number", "minimum": 0, "exclusiveMaximum": 1},
                     "ncells": {"type": "integer", "minimum": 4},
                     "dx": _pos,
                     "comment": {"type": "string"},
@@ -582,6 +583,9 @@ def _make_vessel(v, data, dx=None) -> Vessel:
         R = lambda x: np.sqrt((a0 + (a1 - a0) * x / L) / np.pi)   # noqa: E731
     m0, n0 = _law_exponents(v)
     law = _wall_law(v.get("wall"), v["id"])
+    if "poisson" in v:        # thin-wall law with Poisson ratio nu: K = E h0 / (R0 (1 - nu^2))
+        f = 1.0 / (1.0 - float(v["poisson"]) ** 2)
+        law = walls.WallLaw(np.asarray(law.E0) * f, np.asarray(law.Einf) * f, law.tau_r, law.law)
     kw = dict(length=L, ncells=N, A0=A0, wall=law, kind=v["kind"], p0=float(v["p0"]), rho=rho,
               mu=mu, gamma=float(v["gamma"]), name=v["id"], m=m0, n=n0)
     if "stiffness" in v:
@@ -662,8 +666,8 @@ def _waveform(wf, typ, period, where, base):
     v = v * vscale
     if len(t) > 1 and np.any(np.diff(t) <= 0):
         i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-        raise NetworkError(f"{where}: waveform times must increase, got t[{i}] = {t[i]!r} s "
-                           f"after {t[i - 1]!r} s")
+        raise NetworkError(f"{where}: waveform times must increase, got t[{i}] = {float(t[i])!r} s "
+                           f"after {float(t[i - 1])!r} s")
     if t[0] < -1e-12 or t[-1] > period * (1 + 1e-9):
         raise NetworkError(f"{where}: waveform times must lie in [0, period = {period} s], got "
                            f"[{t[0]}, {t[-1]}] s")

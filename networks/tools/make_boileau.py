@@ -116,6 +116,24 @@ def main():
                      {"name": "iliac_mid", "vessel": "iliac_1", "s": 0.5}],
           "simulation": {"cycles": 15, "sample_rate": 1000.0, "periodic_tol_mmHg": 0.01}},
          "boileau_b4_aortic_bifurcation")
+    for name in ("boileau_b2_carotid", "boileau_b4_aortic_bifurcation"):
+        sls_variant(name)
+
+
+SLS_WALL = {"law": "sls", "E0": 1.4286, "Einf": 1.0, "tau_r": 0.02}
+SLS_NOTE = ("Viscoelastic variant: Standard Linear Solid wall with E0/Einf = 0.7619/0.5333 = 1.4286 and "
+            "tau_r = 0.02 s, the thoracic-aorta values of Bertaglia & Pareschi (Table 4), from Bertaglia et al. 2020 "
+            "and Xiao et al. 2014; the published beta is kept as the asymptotic (elastic-equilibrium) stiffness.")
+
+
+def sls_variant(name):
+    path = ROOT / "networks" / f"{name}.json"
+    net = json.loads(path.read_text())
+    net["name"] = name + "_sls"
+    net["source"]["viscoelastic"] = SLS_NOTE
+    for v in net["vessels"]:
+        v["wall"] = dict(SLS_WALL)
+    dump(net, name + "_sls")
 
 
 if __name__ == "__main__":
