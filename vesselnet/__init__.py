@@ -4,6 +4,7 @@ Multiscale viscoelastic (Standard Linear Solid) wall model and its asymptotic-pr
 IMEX Runge-Kutta finite-volume scheme (Bertaglia & Pareschi), in Taichi kernels.
 """
 from . import tubelaw, wall
+from .ensemble import simulate_ensemble
 from .network import Network, NetworkError, load_network
 from .nodes import Node
 from .results import Results
@@ -12,5 +13,5 @@ from .solver import RunInfo, SimulationError, Solver
 from .vessel import Vessel, cell_average
 
 __version__ = "0.1.0"
-__all__ = ["Network", "NetworkError", "load_network", "simulate", "Results", "Node",
+__all__ = ["Network", "NetworkError", "load_network", "simulate", "simulate_ensemble", "Results", "Node",
            "Solver", "Vessel", "SimulationError", "RunInfo", "cell_average", "tubelaw", "wall"]

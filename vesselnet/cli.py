@@ -132,6 +132,24 @@ def _bench(args):
     return 0
 
 
+def _sweep(args):
+    from pathlib import Path
+
+    from .ensemble import read_variants, simulate_ensemble
+    from .network import load_network
+    net = load_network(args.network)
+    variants = read_variants(args.variants)
+    res = simulate_ensemble(net, variants, cycles=args.cycles, dx=args.dx,
+                            sample_rate=args.sample_rate, waveforms=args.waveforms,
+                            progress=not args.quiet, arch=args.arch)
+    out = res.save(Path(args.out))
+    s = res.summary
+    print(f"{net.name}: {s['members']} members, {s['cells']} cells, {s['steps']} steps, "
+          f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
+          f"summary in {out}/summary.csv")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="vesselnet", description="1D blood flow with viscoelastic walls")
     ap.add_argument("--arch", choices=["cpu", "cuda"], default=None, help="Taichi backend (default cpu)")
@@ -168,6 +186,17 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=None, help="output folder (default results/boileau)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_bench)
+    p = sub.add_parser("sweep", help="run many variants of a network together")
+    p.add_argument("network")
+    p.add_argument("variants", help="CSV: columns among stiffness, radius, length, R, C, period, "
+                                    "stroke_volume, tau_r (scale factors) and name")
+    p.add_argument("--out", required=True)
+    p.add_argument("--cycles", type=int, default=10)
+    p.add_argument("--dx", type=float, default=None)
+    p.add_argument("--sample-rate", type=float, default=1000.0)
+    p.add_argument("--waveforms", action="store_true", help="also write the last-cycle waveforms")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_sweep)
     p = sub.add_parser("riemann", help="run a Riemann problem of the paper (Tables 2-3)")
     p.add_argument("problem", help="RP1 .. RP5")
     p.add_argument("--case", default="a", choices=["a", "b", "c"])

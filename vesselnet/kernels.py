@@ -397,7 +397,8 @@ def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: t
             if ok:
                 c = ti.sqrt(c2)
                 dt_j = ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j])
-                ti.atomic_min(scal[S_DTNEXT], dt_j)
+                if dt_j < scal[S_DTNEXT]:      # read first: rare writes, no cache-line contention
+                    ti.atomic_min(scal[S_DTNEXT], dt_j)
             if not ok:
                 ints[I_STATUS] = STATUS_NONPHYSICAL
                 ti.atomic_min(ints[I_BADCELL], j)

@@ -314,11 +314,20 @@ class Network:
     def build_solver(self, *, cfl=None, dx=None, arch=None, mode="auto", **kw):
         """The Solver for this network (vessels, joins and boundary nodes) at rest."""
         from .solver import Solver
-        val = self.validate()._validated
         sim = self.data.get("simulation", {})
         cfl = cfl if cfl is not None else sim.get("cfl", 0.9)
+        vessels, joins, nodes = self.build_parts(dx=dx)
+        return Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, arch=arch, mode=mode, **kw)
+
+    def build_parts(self, *, dx=None, offset=0, prefix=""):
+        """(vessels, joins, nodes) for the solver; vessel indices start at `offset` and node
+        names get `prefix` (several networks side by side form an ensemble)."""
+        val = self.validate()._validated
         vessels = [_make_vessel(v, self.data, dx=dx) for v in val["vessels"]]
-        index = {v["id"]: k for k, v in enumerate(val["vessels"])}
+        if prefix:
+            for v in vessels:
+                v.name = prefix + v.name
+        index = {v["id"]: k + offset for k, v in enumerate(val["vessels"])}
         joins, nodes = [], []
         for name, nd in val["nodes"].items():
             ends = [(index[vid], side) for vid, side in nd["ends"]]
@@ -327,18 +336,18 @@ class Network:
                 (a, sa), (b, sb) = ends
                 joins.append((a, b) if sa > 0 else (b, a))
             elif role == "junction":
-                nodes.append(Node(str(name), "junction", ends, static=nd.get("static", False)))
+                nodes.append(Node(prefix + str(name), "junction", ends, static=nd.get("static", False)))
             elif role == "inlet":
                 inl = nd["inlet"]
-                nodes.append(Node(str(name), inl["type"], ends, period=inl["period"],
+                nodes.append(Node(prefix + str(name), inl["type"], ends, period=inl["period"],
                                   wave_t=inl["t"], wave_v=inl["v"]))
             elif role == "outlet":
                 o = nd["outlet"]
                 kind = {"rcr": "rcr", "resistance": "resistance", "reflection": "reflection"}[o["type"]]
-                nodes.append(Node(str(name), kind, ends, R1=o.get("R1", o.get("R", 0.0)),
+                nodes.append(Node(prefix + str(name), kind, ends, R1=o.get("R1", o.get("R", 0.0)),
                                   R2=o.get("R2", 0.0), C=o.get("C", 0.0), p_out=o.get("p_out", 0.0),
                                   Rt=o.get("Rt", 0.0)))
-        return Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, arch=arch, mode=mode, **kw)
+        return vessels, joins, nodes
 
 
 # ============================================================================ loading

@@ -1,0 +1,64 @@
+"""Ensembles: identical members equal a single run, scalings act as physics says, the
+sweep command and its input errors."""
+import numpy as np
+import pytest
+
+import vesselnet as vn
+from vesselnet.cli import main
+from vesselnet.ensemble import scaled
+from pathlib import Path
+
+NET = Path(__file__).resolve().parents[1] / "networks" / "boileau_b2_carotid.json"
+
+
+def test_identical_members_equal_a_single_run():
+    net = vn.load_network(NET)
+    ens = vn.simulate_ensemble(net, [{}, {}], cycles=3, dx=0.02, sample_rate=500)
+    single = vn.simulate_ensemble(net, [{}], cycles=3, dx=0.02, sample_rate=500)
+    a, b = ens.rows
+    c = single.rows[0]
+    for key in a:
+        if key.endswith("mmHg") or key.endswith("m_s"):
+            assert a[key] == b[key] == pytest.approx(c[key], rel=1e-12), key
+
+
+def test_scalings_change_pressure_and_wave_speed_as_expected():
+    net = vn.load_network(NET)
+    ens = vn.simulate_ensemble(net, [{"name": "base"}, {"name": "stiff", "stiffness": 1.44},
+                                     {"name": "resistive", "R": 1.2}], cycles=6, dx=0.02,
+                               sample_rate=1000)
+    base, stiff, res = ens.rows
+    # PWV ~ sqrt(stiffness): factor 1.2 (foot-to-foot over 6 cm: a few % tolerance)
+    assert stiff["midpoint:PWV_m_s"] / base["midpoint:PWV_m_s"] == pytest.approx(1.2, rel=0.06)
+    # mean pressure ~ Q (R1 + R2): 20% more resistance -> ~20% higher mean pressure
+    assert res["midpoint:P_mean_mmHg"] / base["midpoint:P_mean_mmHg"] == pytest.approx(1.2, rel=0.03)
+    assert 5.0 < base["midpoint:PWV_m_s"] < 12.0
+
+
+def test_scaled_network_keeps_stroke_volume_when_period_changes():
+    net = vn.load_network(NET)
+    longer = scaled(net, {"period": 1.25})
+    t0, q0 = net._validated["nodes"]["in"]["inlet"]["t"], net._validated["nodes"]["in"]["inlet"]["v"]
+    longer.validate()
+    t1, q1 = longer._validated["nodes"]["in"]["inlet"]["t"], longer._validated["nodes"]["in"]["inlet"]["v"]
+    assert longer.period == pytest.approx(1.25 * net.period)
+    sv0 = np.trapezoid(np.append(q0, q0[0]), np.append(t0, net.period))
+    sv1 = np.trapezoid(np.append(q1, q1[0]), np.append(t1, longer.period))
+    assert sv1 == pytest.approx(sv0, rel=1e-12)
+
+
+def test_sweep_command_and_bad_variants(tmp_path, capsys):
+    var = tmp_path / "v.csv"
+    var.write_text("name,stiffness,C\na,1,1\nb,1.1,0.9\n")
+    rc = main(["sweep", str(NET), str(var), "--out", str(tmp_path / "out"), "--cycles", "2",
+               "--dx", "0.03", "--quiet"])
+    assert rc == 0
+    lines = (tmp_path / "out" / "summary.csv").read_text().splitlines()
+    assert len(lines) == 3 and "midpoint:P_sys_mmHg" in lines[0]
+    var.write_text("name,stifness\na,1\n")
+    rc = main(["sweep", str(NET), str(var), "--out", str(tmp_path / "o2")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "unknown column(s) ['stifness']" in err
+    var.write_text("stiffness\n-1\n")
+    rc = main(["sweep", str(NET), str(var), "--out", str(tmp_path / "o2")])
+    assert rc == 2 and "line 2, column stiffness: must be > 0" in capsys.readouterr().err

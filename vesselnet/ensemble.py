@@ -1,0 +1,270 @@
+"""Ensembles: many variants of one network advanced together in the same kernels.
+
+Each member is a copy of the network with its own parameters (scalings of stiffness,
+radii, lengths, Windkessel R and C, heart period, stroke volume, relaxation time); the
+members are laid side by side in one flat cell array, so one kernel launch advances all
+of them (parallel over cells on large ensembles).  The time step is common to all members
+(the smallest of their CFL limits): members with stiffer walls set the pace.  Each member
+keeps its own inflow period.
+
+Per member the summary holds, at every probe, the systolic, diastolic and mean pressure
+[mmHg] over its last cycle, the local pulse wave velocity PWV (Bramwell-Hill: the wave
+speed of the tube law at the probe's mean area, instantaneous modulus) and the
+foot-to-foot PWV_ff from the inlet (foot = the instant of the steepest pressure rise;
+only meaningful over long paths such as carotid-femoral) [m/s].
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import time
+from pathlib import Path
+
+import networkx as nx
+import numpy as np
+import taichi as ti
+
+from . import tubelaw
+from .network import MMHG, Network, load_network, write_atomic
+from .solver import Solver
+
+SCALINGS = ("stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r")
+
+
+def scaled(network: Network, variant: dict) -> Network:
+    """A copy of the network with the variant's scale factors applied (1 = unchanged)."""
+    bad = set(variant) - set(SCALINGS) - {"name"}
+    if bad:
+        raise ValueError(f"unknown variant field(s) {sorted(bad)}; use {', '.join(SCALINGS)}")
+    f = {k: float(variant.get(k, 1.0)) for k in SCALINGS}
+    for k, val in f.items():
+        if not (np.isfinite(val) and val > 0):
+            raise ValueError(f"variant {variant.get('name', '')!r}: {k} must be > 0, got {val!r}")
+    d = copy.deepcopy(network.data)
+    for v in d["vessels"]:
+        w = v.get("wall")
+        if w:
+            for key in ("E", "E0", "Einf"):
+                if key in w:
+                    w[key] *= f["stiffness"]
+            if "tau_r" in w:
+                w["tau_r"] *= f["tau_r"]
+        st = v.get("stiffness")
+        if st:
+            key = next(iter(st))
+            st[key] *= np.sqrt(f["stiffness"]) if key == "c0" else f["stiffness"]
+        for key in ("radius", "radius_distal"):
+            if key in v:
+                v[key] *= f["radius"]
+        for key in ("area", "area_distal"):
+            if key in v:
+                v[key] *= f["radius"] ** 2
+        v["length"] *= f["length"]
+    for o in d["outlets"]:
+        for key in ("R1", "R2", "R"):
+            if key in o:
+                o[key] *= f["R"]
+        if "C" in o:
+            o["C"] *= f["C"]
+    for inl in d["inlets"]:
+        inl["period"] *= f["period"]
+        wf = inl.get("waveform", {})
+        if "t" in wf:
+            wf["t"] = [t * f["period"] for t in wf["t"]]
+        if "file" in wf or "fourier" in wf:
+            wf["scale"] = wf.get("scale", 1.0) * f["stroke_volume"] / f["period"]
+            if "file" in wf and f["period"] != 1.0:
+                raise ValueError("period scaling of a waveform file is not supported; inline the samples")
+        elif "q" in wf:
+            # same stroke volume spread over a longer period: flow / period factor
+            wf["q"] = [q * f["stroke_volume"] / f["period"] for q in wf["q"]]
+    net = Network.from_dict(d, path=network.path)
+    return net
+
+
+class EnsembleResults:
+    def __init__(self, rows, probes, summary, waveforms=None):
+        self.rows = rows                  # one dict per member
+        self.probes = probes              # [(name, vessel, s)]
+        self.summary = summary
+        self.waveforms = waveforms        # {member: {"t": ..., probe: P}} when recorded
+
+    def save(self, out_dir):
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        buf = io.StringIO()
+        keys = list(self.rows[0])
+        w = csv.DictWriter(buf, fieldnames=keys)
+        w.writeheader()
+        for r in self.rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+        write_atomic(out / "summary.csv", buf.getvalue())
+        import json
+        write_atomic(out / "run.json", json.dumps(self.summary, indent=1))
+        if self.waveforms:
+            arrs = {}
+            for m, wv in self.waveforms.items():
+                for k, v in wv.items():
+                    arrs[f"{m}/{k}"] = v
+            b = io.BytesIO()
+            np.savez_compressed(b, **arrs)
+            write_atomic(out / "waveforms.npz", b.getvalue())
+        return out
+
+
+def _path_lengths(network: Network):
+    """Distance [m] along the vessels from the inlet node to every node."""
+    G = nx.Graph()
+    for v in network.data["vessels"]:
+        G.add_edge(v["from"], v["to"], weight=float(v["length"]))
+    return nx.single_source_dijkstra_path_length(G, network.data["inlets"][0]["node"])
+
+
+def _foot_time(t, P):
+    """Time of the steepest pressure rise, refined by a parabola through the maximum."""
+    dP = np.gradient(P, t)
+    i = int(np.argmax(dP))
+    if 0 < i < len(P) - 1:
+        y0, y1, y2 = dP[i - 1:i + 2]
+        den = y0 - 2 * y1 + y2
+        d = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+        return t[i] + d * (t[1] - t[0])
+    return t[i]
+
+
+def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=None,
+                      cfl=None, mode="auto", arch=None, waveforms=False, progress=False):
+    """Run the variants of `network` (a Network or a path) together; see the module doc.
+
+    variants : list of dicts {scaling: factor, "name": optional label}.
+    Returns EnsembleResults with one summary row per member."""
+    if not isinstance(network, Network):
+        network = load_network(network)
+    if not variants:
+        raise ValueError("simulate_ensemble needs at least one variant")
+    members = [scaled(network, v) for v in variants]
+    vessels, joins, nodes, offsets = [], [], [], []
+    for k, net in enumerate(members):
+        vs, js, ns = net.build_parts(dx=dx, offset=len(vessels), prefix=f"m{k}:")
+        offsets.append(len(vessels))
+        vessels += vs
+        joins += js
+        nodes += ns
+    sim = network.data.get("simulation", {})
+    t0 = time.perf_counter()
+    solver = Solver(vessels, joins=joins, nodes=nodes,
+                    cfl=cfl if cfl is not None else sim.get("cfl", 0.9), mode=mode, arch=arch)
+    setup = time.perf_counter() - t0
+    ids = network.vessel_ids
+    probes = [(p.get("name", f"probe{i}"), p["vessel"], float(p["s"]))
+              for i, p in enumerate(network.data.get("probes", []))]
+    if not probes:
+        probes = [(f"{vid}@0.5", vid, 0.5) for vid in ids[:3]]
+    inlet_vessel = next(i for i, v in enumerate(network.data["vessels"])
+                        if v["from"] == network.data["inlets"][0]["node"])
+    points = []
+    for k in range(len(members)):
+        points.append((offsets[k] + inlet_vessel, 0.0))
+        for _, vid, s in probes:
+            points.append((offsets[k] + ids.index(vid), s))
+    npp = len(probes) + 1
+    periods = np.array([m.period for m in members])
+    Tmax = float(periods.max())
+    t_end = cycles * Tmax
+    window = min(2 * Tmax, t_end)
+    ns = int(round(window * sample_rate))
+    times = t_end - window + (np.arange(ns) + 1) * (window / ns)
+    pts = solver.sample_points(points)
+    out = ti.ndarray(ti.f64, shape=(ns, 3, len(points)))
+    bar = None
+    if progress:
+        try:
+            from tqdm import tqdm
+            bar = tqdm(total=int(np.ceil(t_end / Tmax)), desc=f"{len(members)} members", unit="cycle")
+        except ImportError:
+            bar = None
+    t_run = time.perf_counter()
+    c = 0
+    while (c + 1) * Tmax <= t_end - window + 1e-12:
+        c += 1
+        solver.run(c * Tmax)
+        if bar:
+            bar.update(1)
+    solver.run_sampled(times, pts, out)
+    if bar:
+        bar.update(bar.total - bar.n)
+        bar.close()
+    wall = time.perf_counter() - t_run
+    data = out.to_numpy()
+    dist = [_path_lengths(m) for m in members]
+    rows, wf = [], {}
+    for k, (net, var) in enumerate(zip(members, variants)):
+        T = periods[k]
+        n_last = int(round(T / (window / ns)))
+        P = data[:, 2, k * npp:(k + 1) * npp]
+        last = P[-n_last:]
+        prev = P[-2 * n_last:-n_last] if 2 * n_last <= ns else None
+        tt = times[-n_last:]
+        row = {"member": k, "name": var.get("name", f"m{k}")}
+        row.update({s: float(var.get(s, 1.0)) for s in SCALINGS})
+        row["change_mmHg"] = float(np.max(np.abs(last - prev)) / MMHG) if prev is not None else float("nan")
+        t_in = _foot_time(tt, last[:, 0])
+        for j, (pname, vid, s) in enumerate(probes):
+            Pj = last[:, j + 1]
+            row[f"{pname}:P_sys_mmHg"] = float(Pj.max() / MMHG)
+            row[f"{pname}:P_dia_mmHg"] = float(Pj.min() / MMHG)
+            row[f"{pname}:P_mean_mmHg"] = float(Pj.mean() / MMHG)
+            vdata = next(v for v in net.data["vessels"] if v["id"] == vid)
+            L = dist[k][vdata["from"]] + s * float(vdata["length"])
+            delay = (_foot_time(tt, Pj) - t_in) % T
+            # foot-to-foot from the inlet (meaningful over long paths, e.g. carotid-femoral)
+            row[f"{pname}:PWV_ff_m_s"] = float(L / delay) if delay > 0 and L > 0 else float("nan")
+            # local (Bramwell-Hill) wave speed at the probe's mean area, instantaneous modulus
+            sv = solver.vessels[offsets[k] + ids.index(vid)]
+            i = min(int(s * sv["ncells"]), sv["ncells"] - 1)
+            A_mean = float(np.mean(data[-n_last:, 0, k * npp + j + 1]))
+            c_loc = tubelaw.wave_speed(A_mean, sv["A0"][i], sv["K0"][i], sv["m"], sv["n"], sv["rho"])
+            row[f"{pname}:PWV_m_s"] = float(c_loc)
+        rows.append(row)
+        if waveforms:
+            wf[f"m{k}"] = {"t": tt - tt[0], **{pname: last[:, j + 1] for j, (pname, _, _) in
+                                                enumerate(probes)}}
+    summary = {"members": len(members), "cells": solver.ncells_total, "steps": solver.steps,
+               "dt_s": solver.dt, "wall_s": wall, "setup_s": setup, "cycles": cycles,
+               "member_cycles": float(np.sum(t_end / periods)),
+               "member_cycles_per_s": float(np.sum(t_end / periods)) / wall if wall > 0 else None,
+               "mode": solver.mode}
+    return EnsembleResults(rows, probes, summary, wf or None)
+
+
+def read_variants(path) -> list:
+    """Variants from a CSV file: a header of scalings (and optionally 'name'), one row per
+    member.  Errors name the file, the row and the column."""
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"{path}: no such file")
+    rows = []
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        if not reader.fieldnames:
+            raise ValueError(f"{path}: empty file (need a header of {', '.join(SCALINGS)})")
+        bad = [c for c in reader.fieldnames if c not in SCALINGS and c != "name"]
+        if bad:
+            raise ValueError(f"{path}: unknown column(s) {bad}; use {', '.join(SCALINGS)} and name")
+        for i, r in enumerate(reader, 2):
+            v = {}
+            for key, val in r.items():
+                if key == "name":
+                    v["name"] = val
+                    continue
+                try:
+                    v[key] = float(val)
+                except (TypeError, ValueError):
+                    raise ValueError(f"{path}: line {i}, column {key}: not a number: {val!r}") from None
+                if not v[key] > 0:
+                    raise ValueError(f"{path}: line {i}, column {key}: must be > 0, got {val}")
+            rows.append(v)
+    if not rows:
+        raise ValueError(f"{path}: no variants")
+    return rows
