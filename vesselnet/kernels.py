@@ -37,7 +37,7 @@ R_LA, R_LQ, R_LPD = 0, 3, 6                     # stages 1..3
 R_LPNC, R_REL = 9, 13                           # stages 1..4
 NRES = 17
 # scalars
-S_T, S_DT, S_DTNEXT, S_TEND, S_EPS, S_BADT = 0, 1, 2, 3, 4, 5
+S_T, S_DT, S_DTNEXT, S_TEND, S_EPS, S_BADT, S_TPREV = 0, 1, 2, 3, 4, 5, 6
 I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL, I_NNODE, I_BADNODE, I_SPLIT, I_NSAMP = range(9)
 NINTS = 16
 STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
@@ -853,3 +853,59 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
                 scal[S_EPS], variant)
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
+
+
+@ti.kernel
+def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
+                   node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
+                   ints: iarr1, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3,
+                   buf: arr3, variant: ti.template()):
+    """Advance to the last sample time with the scheme's own time step and record the
+    sample points at every sample time by linear interpolation in time between the two
+    steps around it (one launch, serial loops).  The point values at each step come from
+    the step's own stage-1 node solve, so sampling costs no extra node solve.
+    buf[0] / buf[1]: the point values at the previous / current step."""
+    ti.loop_config(serialize=True)
+    for _once in range(1):
+        nsamp = times.shape[0]
+        scal[S_TEND] = times[nsamp - 1]
+        ks = 0
+        first = 1
+        while ks < nsamp and ints[I_STATUS] == STATUS_OK:
+            fin = 0
+            if scal[S_T] >= scal[S_TEND]:
+                fin = 1
+            else:
+                _prologue(scal, ints)
+            for kr in range(3):
+                if fin == 0 or kr == 0:
+                    dtk = scal[S_DT] * (1.0 - fin)
+                    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
+                                ints[I_PAR], dtk, scal[S_EPS], variant)
+                    if kr == 0 and ints[I_STATUS] == STATUS_OK:
+                        _sample(st, bs, ints, pc0, pc1, pw, buf, 1)
+                        t = scal[S_T]
+                        if first == 1:
+                            scal[S_TPREV] = t
+                            first = 0
+                        tp = scal[S_TPREV]
+                        while ks < nsamp and times[ks] <= t * (1.0 + 1e-14):
+                            w = 1.0
+                            if t > tp:
+                                w = ti.min(ti.max((times[ks] - tp) / (t - tp), 0.0), 1.0)
+                            for v in ti.static(range(3)):
+                                for k in range(pc0.shape[0]):
+                                    out[ks, v, k] = (1.0 - w) * buf[0, v, k] + w * buf[1, v, k]
+                            ks += 1
+                            ints[I_NSAMP] = ks
+                        for v in ti.static(range(3)):
+                            for k in range(pc0.shape[0]):
+                                buf[0, v, k] = buf[1, v, k]
+                        scal[S_TPREV] = t
+                    if fin == 0:
+                        if kr == 0:
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+                        elif kr == 1:
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+                        else:
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)

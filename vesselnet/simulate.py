@@ -32,7 +32,7 @@ def _progress_bar(total, enabled, desc):
 
 def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sample_rate=None,
              snapshots=False, cfl=None, dx=None, arch=None, mode="auto", progress=False,
-             on_cycle=None) -> Results:
+             on_cycle=None, exact_sampling=False) -> Results:
     """Simulate `network` (a Network or a path to a JSON file) over cardiac cycles.
 
     cycles : number of cycles (default: the file's simulation.cycles, else 10); with
@@ -45,6 +45,8 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
     dx : override the mesh size [m] of every vessel.
     progress : show a progress bar over cycles (stderr).
     on_cycle(cycle, change_mmHg) : called after each cycle.
+    exact_sampling : land the time steps on every sample time (dt <= 1/sample_rate) instead
+        of interpolating the samples linearly in time between the scheme's own steps.
     """
     if not isinstance(network, Network):
         network = load_network(network)
@@ -89,7 +91,7 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
     try:
         for c in range(cycles):
             times = c * T + (np.arange(ns) + 1) * (T / ns)
-            solver.run_sampled(times, pts, out)
+            solver.run_sampled(times, pts, out, exact=exact_sampling)
             cur = out.to_numpy()
             P = cur[:, 2, :nprobe]
             change = float(np.max(np.abs(P - prev[:, 2, :nprobe])) / MMHG) if prev is not None else None

@@ -433,16 +433,27 @@ class Solver:
             arrs.append(a)
         return arrs
 
-    def run_sampled(self, times, pts, out):
+    def run_sampled(self, times, pts, out, exact=False):
         """Advance through the increasing sample times [s], recording the points `pts`
-        (from sample_points) into the ti.ndarray out[len(times), 3, npoints]."""
+        (from sample_points) into the ti.ndarray out[len(times), 3, npoints].
+
+        exact=False (serial mode): the scheme keeps its own time step and each sample is
+        interpolated linearly in time between the two steps around it.  exact=True: the
+        steps land on every sample time (the time step is capped by the sampling
+        interval).  Parallel mode always lands exactly."""
         tarr = ti.ndarray(ti.f64, shape=(len(times),))
         tarr.from_numpy(np.asarray(times, float))
         ints = self.ints.to_numpy()
         ints[K.I_SPLIT] = 1
         ints[K.I_NSAMP] = 0
         self.ints.from_numpy(ints)
-        if self.mode == "serial":
+        if self.mode == "serial" and not exact:
+            npts = pts[0].shape[0]
+            if getattr(self, "_buf", None) is None or self._buf.shape[2] != npts:
+                self._buf = ti.ndarray(ti.f64, shape=(2, 3, npts))
+            K.advance_interp(*self._arrays(), tarr, *pts, out, self._buf, self._variant)
+            ints = self.ints.to_numpy()
+        elif self.mode == "serial":
             K.advance_sampled(*self._arrays(), tarr, *pts, out, self._variant)
             ints = self.ints.to_numpy()
         else:

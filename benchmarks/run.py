@@ -1,0 +1,233 @@
+"""Benchmark suite: seconds per cardiac cycle of the bundled networks, elastic and SLS walls.
+
+    python benchmarks/run.py [--json] [--quick] [--out benchmarks/output/run.json]
+
+Each case runs in its own process (clean compile time and peak memory): the network is
+built at the given mesh, the kernels are called once (compile_s: the first call, which is
+a load from Taichi's offline cache when the kernels were compiled before; the cold figure
+is measured once with the cache off), then the run goes through `measure_s` of simulated
+time with the standard sample points recorded at 1 kHz, as `vesselnet run` does, and the
+figures are scaled to one cardiac cycle.  A trivial fused stencil kernel over the same
+number of cells (three fields, a 3-point update, many steps per launch) is timed in the
+same process: `fraction_of_stencil` is the scheme's cell-stage update rate over the
+stencil's cell update rate, i.e. how close to "what Taichi can do at all" we are.
+
+Ensembles: member-cycles per second of B members of a network in one batch, against one
+member alone.
+"""
+import argparse
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+NET = ROOT / "networks"
+STAGES = 4          # residual evaluations per step that touch every cell (3 full + 1 p-only pass)
+
+# name: (file, dx [m] or None for the file's mesh, simulated seconds to measure)
+CASES = {
+    "B2_carotid": ("boileau_b2_carotid.json", 0.04, None),
+    "B2_carotid_fine": ("boileau_b2_carotid.json", None, None),
+    "B4_bifurcation": ("boileau_b4_aortic_bifurcation.json", 0.04, None),
+    "B4_bifurcation_fine": ("boileau_b4_aortic_bifurcation.json", None, None),
+    "matthys37": ("matthys37.json", 0.01, None),
+    "adan56_openbf_mesh": ("adan56.json", None, 0.1),
+    "adan56_coarse": ("adan56.json", 0.02, None),
+    "pwdb116": ("pwdb116.json", 0.01, None),
+}
+QUICK = ("B2_carotid", "B4_bifurcation", "matthys37")
+
+
+def machine():
+    import taichi as ti
+    cpu = platform.processor()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+            "taichi": ".".join(map(str, ti.__version__)), "platform": platform.platform()}
+
+
+def stencil_rate(ncells, steps=200):
+    """Cell updates per second of a trivial fused 3-point stencil over three fields."""
+    import taichi as ti
+
+    @ti.kernel
+    def stencil(a: ti.types.ndarray(dtype=ti.f64, ndim=2), b: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                nsteps: ti.i32):
+        n = a.shape[1]
+        ti.loop_config(serialize=True)
+        for _ in range(nsteps):
+            for i in range(1, n - 1):
+                for v in ti.static(range(3)):
+                    b[v, i] = a[v, i] + 0.25 * (a[v, i - 1] - 2.0 * a[v, i] + a[v, i + 1])
+            for i in range(1, n - 1):
+                for v in ti.static(range(3)):
+                    a[v, i] = b[v, i]
+
+    import numpy as np
+    a = ti.ndarray(ti.f64, shape=(3, ncells + 2))
+    b = ti.ndarray(ti.f64, shape=(3, ncells + 2))
+    a.from_numpy(np.random.rand(3, ncells + 2))
+    stencil(a, b, 2)
+    ti.sync()
+    t0 = time.perf_counter()
+    stencil(a, b, steps)
+    ti.sync()
+    return ncells * steps / (time.perf_counter() - t0)
+
+
+def sls_variant(data):
+    """Every elastic wall turned into an SLS wall (E0 = 1.4286 E, Einf = E, tau_r = 0.02 s)."""
+    for v in data["vessels"]:
+        w = v.get("wall") or {"law": "elastic", "E": 1.0}
+        if w["law"] == "elastic":
+            E = w["E"]
+            v["wall"] = {"law": "sls", "E0": 1.4286 * E, "Einf": E, "tau_r": 0.02}
+        elif w["law"] == "sls":
+            pass
+    return data
+
+
+def one_case(name, wall):
+    import numpy as np
+    import taichi as ti
+
+    import vesselnet as vn
+    from vesselnet import backend
+    fname, dx, measure = CASES[name]
+    backend.init("cpu")
+    data = json.loads((NET / fname).read_text())
+    if wall == "sls":
+        data = sls_variant(data)
+    net = vn.Network.from_dict(data, path=NET / fname)
+    solver = net.build_solver(dx=dx)
+    T = net.period
+    measure = measure or T
+    points = [(i, s) for i in range(len(solver.vessels)) for s in (0.0, 0.5, 1.0)]
+    pts = solver.sample_points(points)
+    ns = int(round(measure * 1000))
+    out = ti.ndarray(ti.f64, shape=(ns, 3, len(points)))
+    t0 = time.perf_counter()
+    solver.run_sampled([1e-6], pts, ti.ndarray(ti.f64, shape=(1, 3, len(points))))
+    compile_s = time.perf_counter() - t0
+    t_start = solver.t
+    steps0 = solver.steps
+    times = t_start + (np.arange(ns) + 1) * (measure / ns)
+    t0 = time.perf_counter()
+    solver.run_sampled(times, pts, out)
+    wall_s = time.perf_counter() - t0
+    steps = solver.steps - steps0
+    cells = solver.ncells_total
+    real_cells = int(sum(v["ncells"] for v in solver.vessels))
+    rate = real_cells * steps * STAGES / wall_s
+    st = stencil_rate(cells)
+    return {"cells": real_cells, "cells_with_ghosts": cells, "vessels": len(solver.vessels),
+            "mode": solver.mode, "steps_per_cycle": steps * T / measure, "stages": STAGES,
+            "wall_s_per_cycle": wall_s * T / measure, "measured_s": measure,
+            "cell_stage_updates_per_s": rate, "compile_s": compile_s,
+            "stencil_updates_per_s": st, "fraction_of_stencil": rate / st,
+            "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def one_ensemble(fname, members, dx, measure):
+    import taichi as ti
+
+    import vesselnet as vn
+    from vesselnet import backend
+    backend.init("cpu")
+    net = vn.load_network(NET / fname)
+    vessels, joins, nodes = [], [], []
+    for k in range(members):
+        vs, js, nd = net.build_parts(dx=dx, offset=len(vessels), prefix=f"m{k}:")
+        vessels += vs
+        joins += js
+        nodes += nd
+    solver = vn.Solver(vessels, joins=joins, nodes=nodes)
+    solver.run(1e-6)
+    t0 = time.perf_counter()
+    solver.run(solver.t + measure)
+    wall = time.perf_counter() - t0
+    T = net.period
+    return {"members": members, "cells": solver.ncells_total, "mode": solver.mode,
+            "member_cycles_per_s": members * (measure / T) / wall,
+            "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def _sub(args):
+    env = dict(os.environ)
+    r = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True, env=env)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(args)} failed:\n{r.stderr[-2000:]}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def cold_compile_s():
+    """First call with Taichi's offline cache off (a true compile), B4 network."""
+    env = dict(os.environ, TI_OFFLINE_CACHE="0")
+    r = subprocess.run([sys.executable, __file__, "--one", "B4_bifurcation", "elastic"],
+                       capture_output=True, text=True, env=env)
+    return json.loads(r.stdout.strip().splitlines()[-1])["compile_s"] if r.returncode == 0 else None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}; small ensemble")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "output" / "run.json"))
+    ap.add_argument("--one", nargs=2, metavar=("CASE", "WALL"), help=argparse.SUPPRESS)
+    ap.add_argument("--ensemble", nargs=4, metavar=("FILE", "B", "DX", "T"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.one:
+        print(json.dumps(one_case(*args.one)))
+        return
+    if args.ensemble:
+        f, b, dx, t = args.ensemble
+        print(json.dumps(one_ensemble(f, int(b), float(dx), float(t))))
+        return
+    import vesselnet  # noqa: F401  (fail early if not installed)
+    names = QUICK if args.quick else tuple(CASES)
+    result = {"machine": machine(), "cases": {}, "ensembles": {}}
+    for name in names:
+        for wall in ("elastic", "sls"):
+            key = f"{name}_{wall}"
+            result["cases"][key] = _sub(["--one", name, wall])
+            if not args.json:
+                c = result["cases"][key]
+                print(f"{key:32s} {c['cells']:6d} cells  {c['steps_per_cycle']:8.0f} steps/cycle  "
+                      f"{c['wall_s_per_cycle']:9.4f} s/cycle  {c['cell_stage_updates_per_s']:.3g} "
+                      f"cell-stage/s ({100 * c['fraction_of_stencil']:.1f}% of stencil)  compile "
+                      f"{c['compile_s']:.2f} s  {c['peak_mem_mb']:.0f} MB", flush=True)
+    result["stencil_updates_per_s"] = max(c["stencil_updates_per_s"] for c in result["cases"].values())
+    members = 16 if args.quick else 256
+    single = _sub(["--ensemble", "matthys37.json", "1", "0.02", "0.2"])
+    batch = _sub(["--ensemble", "matthys37.json", str(members), "0.02", "0.05" if not args.quick else "0.1"])
+    result["ensembles"]["matthys37"] = {
+        "members": members, "member_cycles_per_s": batch["member_cycles_per_s"],
+        "single_member_cycles_per_s": single["member_cycles_per_s"],
+        "ratio": batch["member_cycles_per_s"] / single["member_cycles_per_s"],
+        "cells": batch["cells"], "mode": batch["mode"], "peak_mem_mb": batch["peak_mem_mb"]}
+    result["cold_compile_s"] = cold_compile_s()
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(result, indent=1))
+    if args.json:
+        print(json.dumps(result))
+    else:
+        e = result["ensembles"]["matthys37"]
+        print(f"ensemble matthys37: {members} members {e['member_cycles_per_s']:.3f} member-cycles/s vs "
+              f"{e['single_member_cycles_per_s']:.3f} alone (x{e['ratio']:.2f}), {e['peak_mem_mb']:.0f} MB")
+        print(f"cold compile (B4, offline cache off): {result['cold_compile_s']} s")
+        print(f"written {args.out}")
+
+
+if __name__ == "__main__":
+    main()
