@@ -174,11 +174,16 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
 # ----------------------------------------------------------------------------- residual
 @ti.func
 def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.template(), slot, i,
-             eps, variant: ti.template(), full: ti.template()):
+             eps, variant: ti.template(), full: ti.template(), use, cf, cC, cV):
     """Residual parts of cell i for the state in `slot`.
 
-    Returns (LA, Lq, Lpnc, Lpd, Fbar); with full = False only Lpnc and Fbar are computed
-    (they depend on A and q only).  See reference/scheme.py for the formulas.
+    Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR); with full = False only Lpnc and Fbar
+    are computed (they depend on A and q only).  See reference/scheme.py for the formulas.
+
+    Face reuse (serial loops): with use = 1 the left face of cell i is taken from the
+    previous cell's right face (cf: its reconstructed values on both sides, cC, cV: its
+    fluctuation parts), which the caller passes on from the last call; the same numbers,
+    computed once instead of twice.
 
     A face at a boundary node (bf[0 or 1, i] = end index >= 0) uses the star state of that
     end, bs[:, end], as its outer state; its p-row central part is then treated explicitly
@@ -202,12 +207,17 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     qp1 = st[slot, 1, i + 1]
     qp2 = st[slot, 1, i + 2]
     # faces: right edge of i-1, both edges of i, left edge of i+1
-    A_rm = weno_right(Am2, Am1, A00, sA, eps, variant)
-    A_li = weno_left(Am1, A00, Ap1, sA, eps, variant)
+    A_rm = cf[0]
+    A_li = cf[3]
+    q_rm = cf[1]
+    q_li = cf[4]
+    if use == 0:
+        A_rm = weno_right(Am2, Am1, A00, sA, eps, variant)
+        A_li = weno_left(Am1, A00, Ap1, sA, eps, variant)
+        q_rm = weno_right(qm2, qm1, q00, sq, eps, variant)
+        q_li = weno_left(qm1, q00, qp1, sq, eps, variant)
     A_ri = weno_right(Am1, A00, Ap1, sA, eps, variant)
     A_lp = weno_left(A00, Ap1, Ap2, sA, eps, variant)
-    q_rm = weno_right(qm2, qm1, q00, sq, eps, variant)
-    q_li = weno_left(qm1, q00, qp1, sq, eps, variant)
     q_ri = weno_right(qm1, q00, qp1, sq, eps, variant)
     q_lp = weno_left(q00, qp1, qp2, sq, eps, variant)
     p_rm = 0.0
@@ -223,8 +233,11 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         p00 = st[slot, 2, i]
         pp1 = st[slot, 2, i + 1]
         pp2 = st[slot, 2, i + 2]
-        p_rm = weno_right(pm2, pm1, p00, sp, eps, variant)
-        p_li = weno_left(pm1, p00, pp1, sp, eps, variant)
+        p_rm = cf[2]
+        p_li = cf[5]
+        if use == 0:
+            p_rm = weno_right(pm2, pm1, p00, sp, eps, variant)
+            p_li = weno_left(pm1, p00, pp1, sp, eps, variant)
         p_ri = weno_right(pm1, p00, pp1, sp, eps, variant)
         p_lp = weno_left(p00, pp1, pp2, sp, eps, variant)
     eL = bf[0, i]
@@ -241,8 +254,11 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     if eR >= 0:
         oAR, oqR, opR = bs[0, eR], bs[1, eR], bs[2, eR]
         A0R, K0R = par[P_A0 + 1, i], par[P_K0 + 1, i]
-    CL, VL = dot_parts(oAL, oqL, opL, A_li, q_li, p_li, A0L, K0L, par[P_A0, i], par[P_K0, i],
-                       m, n, rho, full)
+    CL = cC
+    VL = cV
+    if use == 0:
+        CL, VL = dot_parts(oAL, oqL, opL, A_li, q_li, p_li, A0L, K0L, par[P_A0, i], par[P_K0, i],
+                           m, n, rho, full)
     CR, VR = dot_parts(A_ri, q_ri, p_ri, oAR, oqR, opR, par[P_A0 + 1, i], par[P_K0 + 1, i],
                        A0R, K0R, m, n, rho, full)
     # at a node the interface state is the star state: the whole jump enters the cell
@@ -281,7 +297,8 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         Lq = -(0.5 * (CL[1] + VL[1]) + 0.5 * (CR[1] - VR[1]) + fq + Iq) / dx \
             - par[P_FRIC, i] * q00 / A00
         Lpd = -(0.5 * VL[2] - 0.5 * VR[2] + 0.5 * CL[2] * bLf + 0.5 * CR[2] * bRf) / dx
-    return LA, Lq, Lpnc, Lpd, Fbar
+    faceR = ti.Vector([A_ri, q_ri, p_ri, A_lp, q_lp, p_lp])
+    return LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR
 
 
 # ----------------------------------------------------------------------------- stages
@@ -322,14 +339,28 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
 @ti.func
 def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
-               variant: ti.template()):
+               variant: ti.template(), serial: ti.template()):
     """Full residual of stage k, stored; then A, q of stage k+1 (into slot k+2)."""
+    cs = -10                          # face reuse: cell of the previous iteration
+    cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    cC = ti.Vector([0.0, 0.0, 0.0])
+    cV = ti.Vector([0.0, 0.0, 0.0])
     for j in range(ncell):
         s = src[j]
         slot = b                      # stage 1 is Q^n; stage k+1 (0-based k) lives in slot k+1
         if ti.static(k > 0):
             slot = k + 1
-        LA, Lq, Lpnc, Lpd, Fbar = residual(st, par, bf, bs, slot, s, eps, variant, True)
+        use = 0
+        if ti.static(serial):
+            if s == cs + 1:
+                use = 1
+        LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, variant, True,
+                                                      use, cf, cC, cV)
+        if ti.static(serial):
+            cs = s
+            cf = fR
+            cC = CR
+            cV = VR
         if s == j:
             res[R_LA + k, j] = LA
             res[R_LQ + k, j] = Lq
@@ -345,11 +376,25 @@ def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: t
 @ti.func
 def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
             bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
-            variant: ti.template()):
+            variant: ti.template(), serial: ti.template()):
     """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
+    cs = -10                          # face reuse: cell of the previous iteration
+    cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    cC = ti.Vector([0.0, 0.0, 0.0])
+    cV = ti.Vector([0.0, 0.0, 0.0])
     for j in range(ncell):
         s = src[j]
-        _a, _b, Lpnc, _c, Fbar = residual(st, par, bf, bs, k + 1, s, eps, variant, False)
+        use = 0
+        if ti.static(serial):
+            if s == cs + 1:
+                use = 1
+        _a, _b, Lpnc, _c, Fbar, fR, CR, VR = residual(st, par, bf, bs, k + 1, s, eps, variant, False,
+                                                     use, cf, cC, cV)
+        if ti.static(serial):
+            cs = s
+            cf = fR
+            cC = CR
+            cV = VR
         p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar)
         if s == j:
             res[R_LPNC + k, j] = Lpnc
@@ -360,12 +405,26 @@ def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.t
 @ti.func
 def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               ncell, b, dt, eps, variant: ti.template()):
+               ncell, b, dt, eps, variant: ti.template(), serial: ti.template()):
     """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
     nb = 1 - b
+    cs = -10                          # face reuse: cell of the previous iteration
+    cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    cC = ti.Vector([0.0, 0.0, 0.0])
+    cV = ti.Vector([0.0, 0.0, 0.0])
     for j in range(ncell):
         s = src[j]
-        _a, _b, Lpnc4, _c, F4 = residual(st, par, bf, bs, 4, s, eps, variant, False)
+        use = 0
+        if ti.static(serial):
+            if s == cs + 1:
+                use = 1
+        _a, _b, Lpnc4, _c, F4, fR, CR, VR = residual(st, par, bf, bs, 4, s, eps, variant, False,
+                                                    use, cf, cC, cV)
+        if ti.static(serial):
+            cs = s
+            cf = fR
+            cC = CR
+            cV = VR
         p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
         # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
         tau = par[P_TAU, s]
@@ -673,18 +732,19 @@ def _epilogue(scal: ti.template(), ints: ti.template(), dt):
 @ti.func
 def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
            bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template()):
+           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template(),
+           serial: ti.template()):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
     one also completes the step (stage 4 p, stage 5, Windkessels, time)."""
     ncell = ints[I_NCELL]
     b = ints[I_PAR]
     eps = scal[S_EPS]
     dt = scal[S_DT]
-    _loop_full(st, res, par, src, bf, bs, ncell, k, b, dt, eps, variant)
+    _loop_full(st, res, par, src, bf, bs, ncell, k, b, dt, eps, variant, serial)
     if ti.static(k < 2):
-        _loop_p(st, res, par, src, bf, bs, ncell, k + 1, b, dt, eps, variant)
+        _loop_p(st, res, par, src, bf, bs, ncell, k + 1, b, dt, eps, variant, serial)
     else:
-        _loop_last(st, res, par, src, bf, bs, scal, ints, ncell, b, dt, eps, variant)
+        _loop_last(st, res, par, src, bf, bs, scal, ints, ncell, b, dt, eps, variant, serial)
         _loop_node_update(node_i, node_f, ints, dt)
         _epilogue(scal, ints, dt)
 
@@ -701,11 +761,11 @@ def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: t
         _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR],
                     scal[S_DT], scal[S_EPS], variant)
         if kr == 0:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True)
         elif kr == 1:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True)
         else:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True)
 
 
 @ti.kernel
@@ -728,7 +788,7 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
               k: ti.template(), variant: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant)
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False)
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -837,11 +897,11 @@ def advance_sampled(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: a
                             ints[I_NSAMP] = ks + 1
                         going = 0
                     elif kr == 0:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True)
                     elif kr == 1:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True)
                     else:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True)
 
 
 @ti.kernel
@@ -904,8 +964,8 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                         scal[S_TPREV] = t
                     if fin == 0:
                         if kr == 0:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True)
                         elif kr == 1:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True)
                         else:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True)

@@ -27,6 +27,7 @@ from .vessel import Vessel, cell_average
 
 FORMAT = "vesselnet-network"
 VERSION = 1
+MIN_CELLS = 2      # cells of a vessel meshed by dx (short vessels would otherwise set the time step)
 MMHG = 133.322387415
 
 _num = {"type": "number"}
@@ -100,7 +101,7 @@ SCHEMA = {
                     "p0": _num,
                     "gamma": {"type": "number", "exclusiveMinimum": -2},
                     "poisson": {"type": "number", "minimum": 0, "exclusiveMaximum": 1},
-                    "ncells": {"type": "integer", "minimum": 4},
+                    "ncells": {"type": "integer", "minimum": 2},
                     "dx": _pos,
                     "comment": {"type": "string"},
                 },
@@ -533,8 +534,8 @@ def _validate(data, path) -> dict:
     for v in vessels:
         if "ncells" not in v:
             dx = v.get("dx", sim_dx)
-            v["ncells"] = max(4, int(np.ceil(v["length"] / dx - 1e-9))) if dx else \
-                max(4, int(np.ceil(v["length"] / 0.01 - 1e-9)))
+            v["ncells"] = max(MIN_CELLS, int(np.ceil(v["length"] / dx - 1e-9))) if dx else \
+                max(MIN_CELLS, int(np.ceil(v["length"] / 0.01 - 1e-9)))
     return {"vessels": vessels, "graph": G, "nodes": nodes,
             "period": periods[0] if periods else None}
 
@@ -581,7 +582,7 @@ def _make_vessel(v, data, dx=None) -> Vessel:
     rho = float(blood.get("rho", 1060.0))
     mu = float(blood.get("mu", 0.0))
     L = float(v["length"])
-    N = int(v["ncells"]) if dx is None else max(4, int(np.ceil(L / dx - 1e-9)))
+    N = int(v["ncells"]) if dx is None else max(MIN_CELLS, int(np.ceil(L / dx - 1e-9)))
     if "radius" in v:
         r0, r1 = v["radius"], v.get("radius_distal", v["radius"])
         A0 = cell_average(lambda x: np.pi * (r0 + (r1 - r0) * x / L) ** 2, L, N)

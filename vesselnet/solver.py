@@ -34,6 +34,8 @@ from .vessel import Vessel
 P_BAR = 1050.0     # reference density of the paper's dimensionless form [kg/m^3]
 T_BAR = 1.0        # reference time [s]
 NG = 2             # ghost cells per side
+# measured on 2 cores (benchmarks/growth.py): the parallel kernels win above ~20k cells
+AUTO_PARALLEL_CELLS = 20000
 
 
 class SimulationError(RuntimeError):
@@ -66,7 +68,7 @@ class Solver:
     weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems).
     weno : 'z' (WENO-Z weights, default) or 'js' (Jiang-Shu).
     mode : 'serial' (many steps per launch, serial loops), 'parallel' (one step per
-        launch, parallel loops over cells) or 'auto' (serial below 4,000 cells).
+        launch, parallel loops over cells) or 'auto' (serial below 20,000 cells).
     """
 
     def __init__(self, vessels, *, joins=(), nodes=(), cfl=0.9, nu=0.0, weno_eps=1e-6,
@@ -94,7 +96,7 @@ class Solver:
         self._build_layout()
         self._build_nodes()
         total = self.ncells_total
-        self.mode = ("serial" if total < 4000 else "parallel") if mode == "auto" else mode
+        self.mode = ("serial" if total < AUTO_PARALLEL_CELLS else "parallel") if mode == "auto" else mode
         if self.mode not in ("serial", "parallel"):
             raise ValueError(f"mode must be 'auto', 'serial' or 'parallel', got {mode!r}")
         self._upload()

@@ -1,0 +1,86 @@
+"""How the cost grows with the number of cells and with the batch size.
+
+    python benchmarks/growth.py [--quick]
+
+Cells: one long SLS vessel (the paper's accuracy case, periodic) of 1k .. 1M cells.
+Batch: B independent copies of a 200-cell vessel, B = 1 .. 1024.  For each point the
+time per step (serial and parallel modes) and the cell-stage update rate; JSON to
+benchmarks/output/growth.json and the two plots to docs/growth_cells.png and
+docs/growth_batch.png.
+"""
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+import vesselnet as vn
+from vesselnet import paper
+
+ROOT = Path(__file__).resolve().parents[1]
+STAGES = 4
+
+
+def time_per_step(vessels, mode, budget_s=3.0):
+    s = vn.Solver(vessels, mode=mode)
+    s.run(s.dt * 2)                              # compile / warm up
+    steps = 2
+    while True:
+        t0 = time.perf_counter()
+        n0 = s.steps
+        s.run(s.t + s.dt * steps * 0.999)
+        wall = time.perf_counter() - t0
+        done = s.steps - n0
+        if wall > 0.3 * budget_s or steps >= 2000:
+            return wall / max(done, 1), s.ncells_total
+        steps *= 4
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    cells = [1000, 10000, 100000] if args.quick else [1000, 3000, 10000, 30000, 100000, 300000, 1000000]
+    batches = [1, 4, 16, 64] if args.quick else [1, 4, 16, 64, 256, 1024]
+    out = {"cells": [], "batch": []}
+    for n in cells:
+        row = {"cells": n}
+        for mode in ("serial", "parallel"):
+            tps, _ = time_per_step([paper.accuracy_vessel("SLS", n)], mode)
+            row[f"{mode}_s_per_step"] = tps
+            row[f"{mode}_cell_stage_per_s"] = n * STAGES / tps
+        out["cells"].append(row)
+        print(row, flush=True)
+    for b in batches:
+        row = {"members": b, "cells": 200 * b}
+        for mode in ("serial", "parallel"):
+            tps, _ = time_per_step([paper.accuracy_vessel("SLS", 200) for _ in range(b)], mode)
+            row[f"{mode}_s_per_step"] = tps
+            row[f"{mode}_member_steps_per_s"] = b / tps
+        out["batch"].append(row)
+        print(row, flush=True)
+    (ROOT / "benchmarks" / "output").mkdir(parents=True, exist_ok=True)
+    (ROOT / "benchmarks" / "output" / "growth.json").write_text(json.dumps(out, indent=1))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    for key, xkey, ylab, fname in (("cells", "cells", "cell-stage updates / s", "growth_cells.png"),
+                                   ("batch", "members", "member steps / s", "growth_batch.png")):
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        x = [r[xkey] for r in out[key]]
+        for mode in ("serial", "parallel"):
+            col = f"{mode}_cell_stage_per_s" if key == "cells" else f"{mode}_member_steps_per_s"
+            ax.loglog(x, [r[col] for r in out[key]], "o-", label=mode)
+        ax.set(xlabel="cells" if key == "cells" else "members (200 cells each)", ylabel=ylab,
+               title=f"vesselnet, {'one vessel' if key == 'cells' else 'batch of vessels'} (2-core CPU)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(ROOT / "docs" / fname, dpi=110)
+        plt.close(fig)
+    print("written benchmarks/output/growth.json, docs/growth_cells.png, docs/growth_batch.png")
+
+
+if __name__ == "__main__":
+    main()
