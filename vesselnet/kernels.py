@@ -42,6 +42,7 @@ I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL, I_NNODE, I_BADNODE, I_SPLIT, I_NSA
 NINTS = 16
 STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
 WENO_Z, WENO_JS = 0, 1
+BLOCK = 128                                     # cells per block of the cell loops
 
 GL3_S = (0.5 - 15 ** 0.5 / 10, 0.5, 0.5 + 15 ** 0.5 / 10)
 GL3_W = (5 / 18, 8 / 18, 5 / 18)
@@ -341,36 +342,37 @@ def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: t
                bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
                variant: ti.template(), serial: ti.template()):
     """Full residual of stage k, stored; then A, q of stage k+1 (into slot k+2)."""
-    cs = -10                          # face reuse: cell of the previous iteration
-    cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    cC = ti.Vector([0.0, 0.0, 0.0])
-    cV = ti.Vector([0.0, 0.0, 0.0])
-    for j in range(ncell):
-        s = src[j]
-        slot = b                      # stage 1 is Q^n; stage k+1 (0-based k) lives in slot k+1
-        if ti.static(k > 0):
-            slot = k + 1
-        use = 0
-        if ti.static(serial):
+    # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
+    # each face is computed once and passed on to the next cell (face reuse)
+    for blk in range((ncell + BLOCK - 1) // BLOCK):
+        cs = -10                      # cell of the previous iteration in this block
+        cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        cC = ti.Vector([0.0, 0.0, 0.0])
+        cV = ti.Vector([0.0, 0.0, 0.0])
+        for j in range(blk * BLOCK, ti.min((blk + 1) * BLOCK, ncell)):
+            s = src[j]
+            slot = b                      # stage 1 is Q^n; stage k+1 (0-based k) lives in slot k+1
+            if ti.static(k > 0):
+                slot = k + 1
+            use = 0
             if s == cs + 1:
                 use = 1
-        LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, variant, True,
-                                                      use, cf, cC, cV)
-        if ti.static(serial):
+            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, variant, True,
+                                                          use, cf, cC, cV)
             cs = s
             cf = fR
             cC = CR
             cV = VR
-        if s == j:
-            res[R_LA + k, j] = LA
-            res[R_LQ + k, j] = Lq
-            res[R_LPD + k, j] = Lpd
-            if ti.static(k == 0):
-                res[R_LPNC, j] = Lpnc
-                res[R_REL, j] = st[b, 2, j] - Fbar
-        A, q = _explicit_update(st, res, s, k, b, dt, LA, Lq)
-        st[k + 2, 0, j] = A
-        st[k + 2, 1, j] = q
+            if s == j:
+                res[R_LA + k, j] = LA
+                res[R_LQ + k, j] = Lq
+                res[R_LPD + k, j] = Lpd
+                if ti.static(k == 0):
+                    res[R_LPNC, j] = Lpnc
+                    res[R_REL, j] = st[b, 2, j] - Fbar
+            A, q = _explicit_update(st, res, s, k, b, dt, LA, Lq)
+            st[k + 2, 0, j] = A
+            st[k + 2, 1, j] = q
 
 
 @ti.func
@@ -378,28 +380,29 @@ def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.t
             bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
             variant: ti.template(), serial: ti.template()):
     """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
-    cs = -10                          # face reuse: cell of the previous iteration
-    cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    cC = ti.Vector([0.0, 0.0, 0.0])
-    cV = ti.Vector([0.0, 0.0, 0.0])
-    for j in range(ncell):
-        s = src[j]
-        use = 0
-        if ti.static(serial):
+    # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
+    # each face is computed once and passed on to the next cell (face reuse)
+    for blk in range((ncell + BLOCK - 1) // BLOCK):
+        cs = -10                      # cell of the previous iteration in this block
+        cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        cC = ti.Vector([0.0, 0.0, 0.0])
+        cV = ti.Vector([0.0, 0.0, 0.0])
+        for j in range(blk * BLOCK, ti.min((blk + 1) * BLOCK, ncell)):
+            s = src[j]
+            use = 0
             if s == cs + 1:
                 use = 1
-        _a, _b, Lpnc, _c, Fbar, fR, CR, VR = residual(st, par, bf, bs, k + 1, s, eps, variant, False,
-                                                     use, cf, cC, cV)
-        if ti.static(serial):
+            _a, _b, Lpnc, _c, Fbar, fR, CR, VR = residual(st, par, bf, bs, k + 1, s, eps, variant, False,
+                                                         use, cf, cC, cV)
             cs = s
             cf = fR
             cC = CR
             cV = VR
-        p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar)
-        if s == j:
-            res[R_LPNC + k, j] = Lpnc
-            res[R_REL + k, j] = p - Fbar
-        st[k + 1, 2, j] = p
+            p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar)
+            if s == j:
+                res[R_LPNC + k, j] = Lpnc
+                res[R_REL + k, j] = p - Fbar
+            st[k + 1, 2, j] = p
 
 
 @ti.func
@@ -408,59 +411,60 @@ def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: t
                ncell, b, dt, eps, variant: ti.template(), serial: ti.template()):
     """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
     nb = 1 - b
-    cs = -10                          # face reuse: cell of the previous iteration
-    cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    cC = ti.Vector([0.0, 0.0, 0.0])
-    cV = ti.Vector([0.0, 0.0, 0.0])
-    for j in range(ncell):
-        s = src[j]
-        use = 0
-        if ti.static(serial):
+    # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
+    # each face is computed once and passed on to the next cell (face reuse)
+    for blk in range((ncell + BLOCK - 1) // BLOCK):
+        cs = -10                      # cell of the previous iteration in this block
+        cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        cC = ti.Vector([0.0, 0.0, 0.0])
+        cV = ti.Vector([0.0, 0.0, 0.0])
+        for j in range(blk * BLOCK, ti.min((blk + 1) * BLOCK, ncell)):
+            s = src[j]
+            use = 0
             if s == cs + 1:
                 use = 1
-        _a, _b, Lpnc4, _c, F4, fR, CR, VR = residual(st, par, bf, bs, 4, s, eps, variant, False,
-                                                    use, cf, cC, cV)
-        if ti.static(serial):
+            _a, _b, Lpnc4, _c, F4, fR, CR, VR = residual(st, par, bf, bs, 4, s, eps, variant, False,
+                                                        use, cf, cC, cV)
             cs = s
             cf = fR
             cC = CR
             cV = VR
-        p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
-        # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
-        tau = par[P_TAU, s]
-        X = st[b, 2, s]
-        S = 0.0
-        for jj in ti.static(range(3)):
-            if ti.static(AE[4][jj] != 0.0):
-                X += dt * AE[4][jj] * res[R_LPD + jj, s]
-        for jj in ti.static(range(3)):
-            if ti.static(AI[4][jj] != 0.0):
-                X += dt * AI[4][jj] * res[R_LPNC + jj, s]
-                S += AI[4][jj] * res[R_REL + jj, s]
-        X += dt * (AI[4][3] + AI[4][4]) * Lpnc4
-        S += AI[4][3] * (p4 - F4)
-        a55 = AI[4][4]
-        p5 = (tau * X - dt * S + dt * a55 * F4) / (tau + dt * a55)
-        A = st[4, 0, j]
-        q = st[4, 1, j]
-        st[nb, 0, j] = A
-        st[nb, 1, j] = q
-        st[nb, 2, j] = p5
-        if s == j:
-            m = par[P_M, j]
-            n = par[P_N, j]
-            _e, g = law_terms(A / par[P_A0C, j], m, n)
-            c2 = par[P_K0C, j] * g / par[P_RHO, j]
-            u = q / A
-            ok = A > 0.0 and c2 > 0.0 and p5 == p5 and q == q and ti.abs(p5) < 1e300
-            if ok:
-                c = ti.sqrt(c2)
-                dt_j = ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j])
-                if dt_j < scal[S_DTNEXT]:      # read first: rare writes, no cache-line contention
-                    ti.atomic_min(scal[S_DTNEXT], dt_j)
-            if not ok:
-                ints[I_STATUS] = STATUS_NONPHYSICAL
-                ti.atomic_min(ints[I_BADCELL], j)
+            p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
+            # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
+            tau = par[P_TAU, s]
+            X = st[b, 2, s]
+            S = 0.0
+            for jj in ti.static(range(3)):
+                if ti.static(AE[4][jj] != 0.0):
+                    X += dt * AE[4][jj] * res[R_LPD + jj, s]
+            for jj in ti.static(range(3)):
+                if ti.static(AI[4][jj] != 0.0):
+                    X += dt * AI[4][jj] * res[R_LPNC + jj, s]
+                    S += AI[4][jj] * res[R_REL + jj, s]
+            X += dt * (AI[4][3] + AI[4][4]) * Lpnc4
+            S += AI[4][3] * (p4 - F4)
+            a55 = AI[4][4]
+            p5 = (tau * X - dt * S + dt * a55 * F4) / (tau + dt * a55)
+            A = st[4, 0, j]
+            q = st[4, 1, j]
+            st[nb, 0, j] = A
+            st[nb, 1, j] = q
+            st[nb, 2, j] = p5
+            if s == j:
+                m = par[P_M, j]
+                n = par[P_N, j]
+                _e, g = law_terms(A / par[P_A0C, j], m, n)
+                c2 = par[P_K0C, j] * g / par[P_RHO, j]
+                u = q / A
+                ok = A > 0.0 and c2 > 0.0 and p5 == p5 and q == q and ti.abs(p5) < 1e300
+                if ok:
+                    c = ti.sqrt(c2)
+                    dt_j = ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j])
+                    if dt_j < scal[S_DTNEXT]:      # read first: rare writes, no cache-line contention
+                        ti.atomic_min(scal[S_DTNEXT], dt_j)
+                if not ok:
+                    ints[I_STATUS] = STATUS_NONPHYSICAL
+                    ti.atomic_min(ints[I_BADCELL], j)
 
 
 # ----------------------------------------------------------------------------- nodes
