@@ -33,7 +33,7 @@ STAGES = 4          # residual evaluations per step that touch every cell (3 ful
 CASES = {
     "B2_carotid": ("boileau_b2_carotid.json", 0.04, None),
     "B2_carotid_fine": ("boileau_b2_carotid.json", None, None),
-    "B4_bifurcation": ("boileau_b4_aortic_bifurcation.json", 0.04, None),
+    "B4_bifurcation": ("boileau_b4_aortic_bifurcation.json", 0.02, None),
     "B4_bifurcation_fine": ("boileau_b4_aortic_bifurcation.json", None, None),
     "matthys37": ("matthys37.json", 0.01, None),
     "adan56_openbf_mesh": ("adan56.json", None, 0.1),

@@ -62,3 +62,23 @@ def test_sweep_command_and_bad_variants(tmp_path, capsys):
     var.write_text("stiffness\n-1\n")
     rc = main(["sweep", str(NET), str(var), "--out", str(tmp_path / "o2")])
     assert rc == 2 and "line 2, column stiffness: must be > 0" in capsys.readouterr().err
+
+
+def test_fast_sampled_path_equals_reference_path():
+    """In-kernel sampling with the scheme's own time step (serial, many steps per launch)
+    gives bitwise the state of the plain parallel step-by-step path over the same steps."""
+    import taichi as ti
+    net = vn.load_network(Path(__file__).resolve().parents[1] / "networks" /
+                          "boileau_b4_aortic_bifurcation_sls.json")
+    fast = net.build_solver(dx=0.01, mode="serial")
+    ref = net.build_solver(dx=0.01, mode="parallel")
+    pts = fast.sample_points([(0, 0.5), (1, 1.0)])
+    times = np.arange(1, 201) * 1e-3
+    out = ti.ndarray(ti.f64, shape=(len(times), 3, 2))
+    fast.run_sampled(times, pts, out)
+    ref.run(times[-1], land=True)
+    assert fast.steps == ref.steps > 50
+    for k in range(3):
+        for key in ("A", "q", "p"):
+            assert np.array_equal(fast.state(k)[key], ref.state(k)[key])
+    assert np.array_equal(fast.windkessel_pressures(), ref.windkessel_pressures())

@@ -34,8 +34,8 @@ from .vessel import Vessel
 P_BAR = 1050.0     # reference density of the paper's dimensionless form [kg/m^3]
 T_BAR = 1.0        # reference time [s]
 NG = 2             # ghost cells per side
-# measured on 2 cores (benchmarks/growth.py): the parallel kernels win above ~20k cells
-AUTO_PARALLEL_CELLS = 20000
+# measured on 2 cores (benchmarks/growth.py): the parallel kernels win above ~60k cells
+AUTO_PARALLEL_CELLS = 60000
 
 
 class SimulationError(RuntimeError):
@@ -68,7 +68,7 @@ class Solver:
     weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems).
     weno : 'z' (WENO-Z weights, default) or 'js' (Jiang-Shu).
     mode : 'serial' (many steps per launch, serial loops), 'parallel' (one step per
-        launch, parallel loops over cells) or 'auto' (serial below 20,000 cells).
+        launch, parallel loops over cells) or 'auto' (serial below 60,000 cells).
     """
 
     def __init__(self, vessels, *, joins=(), nodes=(), cfl=0.9, nu=0.0, weno_eps=1e-6,
