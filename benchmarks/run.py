@@ -37,7 +37,7 @@ CASES = {
     "B4_bifurcation_fine": ("boileau_b4_aortic_bifurcation.json", None, None),
     "matthys37": ("matthys37.json", 0.01, None),
     "adan56_openbf_mesh": ("adan56.json", None, 0.1),
-    "adan56_coarse": ("adan56.json", 0.02, None),
+    "adan56_coarse": ("adan56.json", 0.01, None),
     "pwdb116": ("pwdb116.json", 0.01, None),
 }
 QUICK = ("B2_carotid", "B4_bifurcation", "matthys37")

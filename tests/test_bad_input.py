@@ -20,7 +20,7 @@ def vessel(**kw):
     (dict(A=np.full(20, -2e-4)), r"A must be > 0"),
     (dict(h0=0.0), r"h0 must be > 0"),
     (dict(length=-1.0), r"length must be > 0"),
-    (dict(ncells=1), r"ncells must be an integer >= 2"),
+    (dict(ncells=0), r"ncells must be an integer >= 1"),
     (dict(rho=0.0), r"rho must be > 0"),
     (dict(m=-1.0, n=0.0), r"exponent m must be > 0"),
     (dict(m=0.5, n=0.3), r"exponent n must lie in \[-2, 0\], got n = 0.3"),

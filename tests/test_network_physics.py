@@ -47,6 +47,28 @@ def test_two_joined_vessels_equal_one_vessel():
     assert np.max(np.abs(s1["q"])) > 1e-7          # a wave did pass
 
 
+@pytest.mark.parametrize("cells", [(20, 1, 39), (20, 2, 38), (1, 1, 58)])
+def test_chain_with_one_and_two_cell_vessels_equals_one_vessel(cells):
+    """Joins through very short vessels (1 or 2 cells): the chain is still exactly one vessel."""
+    t, q = pulse(None)
+    inlet = dict(wave_t=t[:-1], wave_v=q[:-1], period=10.0)
+    rcr = dict(R1=2e7, R2=1e8, C=1e-9, p_out=0.0)
+    sls = wall.sls(6e5, 4e5, 0.01)
+    dx = 0.005
+    one = vn.Solver([Vessel(length=60 * dx, ncells=60, A0=3e-4, wall=sls, h0=1e-3, name="one")],
+                    nodes=[Node("in", "flow", [(0, -1)], **inlet), Node("out", "rcr", [(0, 1)], **rcr)])
+    parts = [Vessel(length=n * dx, ncells=n, A0=3e-4, wall=sls, h0=1e-3, name=f"v{k}")
+             for k, n in enumerate(cells)]
+    chain = vn.Solver(parts, joins=[(0, 1), (1, 2)],
+                      nodes=[Node("in", "flow", [(0, -1)], **inlet), Node("out", "rcr", [(2, 1)], **rcr)])
+    one.run(0.12)
+    chain.run(0.12)
+    assert one.steps == chain.steps
+    for key in ("A", "q", "p"):
+        joined = np.concatenate([chain.state(k)[key] for k in range(3)])
+        assert np.max(np.abs(joined - one.state(0)[key])) <= 1e-11 * np.max(np.abs(one.state(0)[key]))
+
+
 def _loop_solver():
     x = (np.arange(40) + 0.5) / 40
     a = ves("a")

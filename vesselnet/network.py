@@ -27,7 +27,7 @@ from .vessel import Vessel, cell_average
 
 FORMAT = "vesselnet-network"
 VERSION = 1
-MIN_CELLS = 2      # cells of a vessel meshed by dx (short vessels would otherwise set the time step)
+MIN_CELLS = 1      # cells of a vessel meshed by dx (short vessels would otherwise set the time step)
 MMHG = 133.322387415
 
 _num = {"type": "number"}
@@ -101,7 +101,7 @@ SCHEMA = {
                     "p0": _num,
                     "gamma": {"type": "number", "exclusiveMinimum": -2},
                     "poisson": {"type": "number", "minimum": 0, "exclusiveMaximum": 1},
-                    "ncells": {"type": "integer", "minimum": 2},
+                    "ncells": {"type": "integer", "minimum": 1},
                     "dx": _pos,
                     "comment": {"type": "string"},
                 },

@@ -162,11 +162,36 @@ class Solver:
             else:
                 src[o - NG:o] = o
                 src[o + N:o + N + NG] = o + N - 1
-        for a, b in self.joins:
-            va, vb = self.vessels[a], self.vessels[b]
-            oa, Na, ob = va["offset"], va["ncells"], vb["offset"]
-            src[oa + Na:oa + Na + NG] = np.arange(ob, ob + NG)
-            src[ob - NG:ob] = np.arange(oa + Na - NG, oa + Na)
+        # joins: the ghosts beyond a joined end alias the next cells along the chain (through
+        # a 1-cell vessel into the one after it); where the chain ends, its end cell
+        after = {a: b for a, b in self.joins}
+        before = {b: a for a, b in self.joins}
+
+        def cells_after(vi):
+            out, cur = [], after.get(vi)
+            while cur is not None and len(out) < NG:
+                v = self.vessels[cur]
+                out += list(range(v["offset"], v["offset"] + v["ncells"]))
+                cur = after.get(cur)
+            return out
+
+        def cells_before(vi):
+            out, cur = [], before.get(vi)
+            while cur is not None and len(out) < NG:
+                v = self.vessels[cur]
+                out = list(range(v["offset"], v["offset"] + v["ncells"])) + out
+                cur = before.get(cur)
+            return out
+        for iv, v in enumerate(self.vessels):
+            o, N = v["offset"], v["ncells"]
+            nxt = cells_after(iv)
+            for k in range(NG):
+                if nxt:
+                    src[o + N + k] = nxt[min(k, len(nxt) - 1)]
+            prv = cells_before(iv)
+            for k in range(NG):
+                if prv:
+                    src[o - 1 - k] = prv[max(len(prv) - 1 - k, 0)]
         self._src = src.astype(np.int32)
         # per-cell values on the flat layout; ghosts take their source cell's values
         flat = {}
@@ -420,6 +445,11 @@ class Solver:
             if e is not None:
                 pc0.append(-e - 1)
                 pc1.append(0)
+                pw.append(0.0)
+                continue
+            if v["ncells"] == 1:
+                pc0.append(v["offset"])
+                pc1.append(v["offset"])
                 pw.append(0.0)
                 continue
             xc = s * v["ncells"] - 0.5

@@ -78,8 +78,8 @@ class Vessel:
         nm = self.name
         if not (np.isfinite(self.length) and self.length > 0):
             raise ValueError(f"vessel {nm!r}: length must be > 0 [m], got {self.length!r}")
-        if int(self.ncells) != self.ncells or self.ncells < 2:
-            raise ValueError(f"vessel {nm!r}: ncells must be an integer >= 2, got {self.ncells!r}")
+        if int(self.ncells) != self.ncells or self.ncells < 1:
+            raise ValueError(f"vessel {nm!r}: ncells must be an integer >= 1, got {self.ncells!r}")
         if self.bc not in BOUNDARIES:
             raise ValueError(f"vessel {nm!r}: bc must be one of {BOUNDARIES}, got {self.bc!r}")
         if not (np.isfinite(self.rho) and self.rho > 0):
