@@ -103,6 +103,43 @@ def weno_gauss(vm, v0, vp, s, eps, xi, variant: ti.template()):
     return val, slope
 
 
+@ti.func
+def weno_cell(vm, v0, vp, s, eps, variant: ti.template()):
+    """All reconstructions of one cell's stencil with the smoothness indicators and the
+    nonlinear factors computed once: (left face, right face, value at -XI, value at +XI,
+    slope at -XI, slope at +XI); the same formulas as weno_left/right/gauss."""
+    b0 = ((v0 - vm) / s) ** 2
+    b1 = ((vp - v0) / s) ** 2
+    g0 = 0.0
+    g1 = 0.0
+    if ti.static(variant == WENO_Z):
+        t = ti.abs(b0 - b1)
+        g0 = 1.0 + (t / (b0 + eps)) ** 2
+        g1 = 1.0 + (t / (b1 + eps)) ** 2
+    else:
+        g0 = 1.0 / (eps + b0) ** 2
+        g1 = 1.0 / (eps + b1) ** 2
+    dm = v0 - vm
+    dp = vp - v0
+    out = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    # faces: linear weights (2/3, 1/3) on the left, (1/3, 2/3) on the right
+    a0 = (2.0 / 3.0) * g0
+    a1 = (1.0 / 3.0) * g1
+    out[0] = (a0 * (0.5 * vm + 0.5 * v0) + a1 * (1.5 * v0 - 0.5 * vp)) / (a0 + a1)
+    a0 = (1.0 / 3.0) * g0
+    a1 = (2.0 / 3.0) * g1
+    out[1] = (a0 * (-0.5 * vm + 1.5 * v0) + a1 * (0.5 * v0 + 0.5 * vp)) / (a0 + a1)
+    # interior Gauss points: values with weights (1/2, 1/2), slopes with (1/2 -+ xi)
+    wv0 = (1.0 - D1_VAL) * g0 / ((1.0 - D1_VAL) * g0 + D1_VAL * g1)
+    for k in ti.static(range(2)):
+        xi = XIS[k]
+        out[2 + k] = wv0 * (v0 + dm * xi) + (1.0 - wv0) * (v0 + dp * xi)
+        z0 = (0.5 - xi) * g0
+        z1 = (0.5 + xi) * g1
+        out[4 + k] = (z0 * dm + z1 * dp) / (z0 + z1)
+    return out
+
+
 # ----------------------------------------------------------------------------- tube law
 @ti.func
 def powe(a, e):
@@ -212,15 +249,18 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     A_li = cf[3]
     q_rm = cf[1]
     q_li = cf[4]
+    wA = weno_cell(Am1, A00, Ap1, sA, eps, variant)
+    wq = weno_cell(qm1, q00, qp1, sq, eps, variant)
     if use == 0:
         A_rm = weno_right(Am2, Am1, A00, sA, eps, variant)
-        A_li = weno_left(Am1, A00, Ap1, sA, eps, variant)
+        A_li = wA[0]
         q_rm = weno_right(qm2, qm1, q00, sq, eps, variant)
-        q_li = weno_left(qm1, q00, qp1, sq, eps, variant)
-    A_ri = weno_right(Am1, A00, Ap1, sA, eps, variant)
+        q_li = wq[0]
+    A_ri = wA[1]
     A_lp = weno_left(A00, Ap1, Ap2, sA, eps, variant)
-    q_ri = weno_right(qm1, q00, qp1, sq, eps, variant)
+    q_ri = wq[1]
     q_lp = weno_left(q00, qp1, qp2, sq, eps, variant)
+    wp = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     p_rm = 0.0
     p_li = 0.0
     p_ri = 0.0
@@ -236,10 +276,11 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         pp2 = st[slot, 2, i + 2]
         p_rm = cf[2]
         p_li = cf[5]
+        wp = weno_cell(pm1, p00, pp1, sp, eps, variant)
         if use == 0:
             p_rm = weno_right(pm2, pm1, p00, sp, eps, variant)
-            p_li = weno_left(pm1, p00, pp1, sp, eps, variant)
-        p_ri = weno_right(pm1, p00, pp1, sp, eps, variant)
+            p_li = wp[0]
+        p_ri = wp[1]
         p_lp = weno_left(p00, pp1, pp2, sp, eps, variant)
     eL = bf[0, i]
     eR = bf[1, i]
@@ -274,9 +315,8 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     Ip = 0.0
     Fbar = 0.0
     for g in ti.static(range(2)):
-        xi = XIS[g]
-        Ag, _sA = weno_gauss(Am1, A00, Ap1, sA, eps, xi, variant)
-        _qg, qs = weno_gauss(qm1, q00, qp1, sq, eps, xi, variant)
+        Ag = wA[2 + g]
+        qs = wq[4 + g]
         A0g = par[P_A0 + 2 + g, i]
         K0g = par[P_K0 + 2 + g, i]
         Kig = par[P_KI + 2 + g, i]
@@ -285,8 +325,7 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         e, _g = law_terms(Ag / A0g, m, n)
         Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
-            _pg, ps = weno_gauss(pm1, p00, pp1, sp, eps, xi, variant)
-            Iq += 0.5 * Ag / rho * ps
+            Iq += 0.5 * Ag / rho * wp[4 + g]
     Lpnc = -(0.5 * CL[2] * (1.0 - bLf) + 0.5 * CR[2] * (1.0 - bRf) + Ip) / dx
     LA = 0.0
     Lq = 0.0
