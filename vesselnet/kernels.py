@@ -42,7 +42,7 @@ I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL, I_NNODE, I_BADNODE, I_SPLIT, I_NSA
 NINTS = 16
 STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
 WENO_Z, WENO_JS = 0, 1
-BLOCK = 128                                     # cells per block of the cell loops
+BLOCK = 64                                     # cells per block of the cell loops
 
 GL3_S = (0.5 - 15 ** 0.5 / 10, 0.5, 0.5 + 15 ** 0.5 / 10)
 GL3_W = (5 / 18, 8 / 18, 5 / 18)
