@@ -43,6 +43,9 @@ CASES = {
 # whole-body networks: periodic state and pressures at the published sites
 NETWORK_CASES = {"B5": "matthys37.json", "B6": "adan56.json", "CoW": "circle_of_willis.json",
                  "PWDB": "pwdb116.json"}
+# whole-body cases run at 1 cm cells unless --dx is given: ADAN56's systolic and diastolic
+# pressures at this mesh are within 1% of a twice-refined run (benchmarks/adan_mesh.py)
+WHOLE_BODY_DX = 0.01
 # viscoelastic variants: damping and hysteresis against the elastic network
 SLS_CASES = {"B2-SLS": ("boileau_b2_carotid_sls.json", "boileau_b2_carotid.json"),
              "B4-SLS": ("boileau_b4_aortic_bifurcation_sls.json", "boileau_b4_aortic_bifurcation.json"),
@@ -93,9 +96,10 @@ def run_case(name, *, data=None, cycles=None, dx=None, tol_mmHg=0.01, progress=F
     if name == "B1":
         return {"analytic": run_b1(dx=dx)}
     if name in NETWORK_CASES:
-        return run_network(NETWORK_CASES[name], dx=dx, progress=progress)
+        return run_network(NETWORK_CASES[name], dx=dx or WHOLE_BODY_DX, progress=progress)
     if name in SLS_CASES:
-        return run_sls(*SLS_CASES[name], dx=dx, progress=progress)
+        return run_sls(*SLS_CASES[name], dx=dx or (WHOLE_BODY_DX if name == "B6-SLS" else None),
+                       progress=progress)
     case = CASES[name]
     net = load_network(NETWORKS / case["network"])
     t0 = time.perf_counter()
