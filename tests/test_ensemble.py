@@ -82,3 +82,20 @@ def test_fast_sampled_path_equals_reference_path():
         for key in ("A", "q", "p"):
             assert np.array_equal(fast.state(k)[key], ref.state(k)[key])
     assert np.array_equal(fast.windkessel_pressures(), ref.windkessel_pressures())
+
+
+def test_members_are_grouped_by_their_own_time_step():
+    net = vn.load_network(NET)
+    ens = vn.simulate_ensemble(net, [{"name": "a"}, {"name": "stiff", "stiffness": 4.0},
+                                     {"name": "b", "R": 1.1}], cycles=2, dx=0.02,
+                               sample_rate=500)
+    assert ens.summary["batches"] == 2
+    a, stiff, b = ens.rows
+    assert a["batch"] == b["batch"] != stiff["batch"]
+    assert [r["name"] for r in ens.rows] == ["a", "stiff", "b"]
+    # a member batched with a similar one gives what it gives alone, up to the slightly
+    # smaller common time step (third order: differences ~1e-5)
+    one = vn.simulate_ensemble(net, [{"name": "a"}], cycles=2, dx=0.02, sample_rate=500)
+    assert a["midpoint:P_sys_mmHg"] == pytest.approx(one.rows[0]["midpoint:P_sys_mmHg"], rel=1e-4)
+    # the soft members' batch runs at their own (larger) time step
+    assert max(ens.summary["dt_s"]) > 1.5 * min(ens.summary["dt_s"])

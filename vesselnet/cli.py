@@ -144,7 +144,7 @@ def _sweep(args):
                             progress=not args.quiet, arch=args.arch)
     out = res.save(Path(args.out))
     s = res.summary
-    print(f"{net.name}: {s['members']} members, {s['cells']} cells, {s['steps']} steps, "
+    print(f"{net.name}: {s['members']} members in {s['batches']} batch(es), {s['cells']} cells, {s['steps']} steps, "
           f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
           f"summary in {out}/summary.csv")
     return 0

@@ -4,8 +4,9 @@ Each member is a copy of the network with its own parameters (scalings of stiffn
 radii, lengths, Windkessel R and C, heart period, stroke volume, relaxation time); the
 members are laid side by side in one flat cell array, so one kernel launch advances all
 of them (parallel over cells on large ensembles).  The time step is common to all members
-(the smallest of their CFL limits): members with stiffer walls set the pace.  Each member
-keeps its own inflow period.
+(the smallest of their CFL limits) within a batch; members are grouped into batches by
+their own CFL time step (within a factor dt_spread = 1.25 by default), so a stiff member
+does not slow the others down.  Each member keeps its own inflow period.
 
 Per member the summary holds, at every probe, the systolic, diastolic and mean pressure
 [mmHg] over its last cycle, the local pulse wave velocity PWV (Bramwell-Hill: the wave
@@ -133,17 +134,77 @@ def _foot_time(t, P):
     return t[i]
 
 
+def _member_dt(net, dx, cfl):
+    """The CFL time step of one member at rest (what it would take alone)."""
+    vessels, _, _ = net.build_parts(dx=dx)
+    dt = np.inf
+    for v in vessels:
+        b = v.build()
+        c = tubelaw.wave_speed(b["A"], b["A0"], b["K0"], b["m"], b["n"], b["rho"])
+        dt = min(dt, float(np.min(cfl * b["dx"] / (np.abs(b["q"] / b["A"]) + c))))
+    return dt
+
+
 def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=None,
-                      cfl=None, mode="auto", arch=None, waveforms=False, progress=False):
+                      cfl=None, mode="auto", arch=None, waveforms=False, progress=False,
+                      dt_spread=1.25):
     """Run the variants of `network` (a Network or a path) together; see the module doc.
 
     variants : list of dicts {scaling: factor, "name": optional label}.
-    Returns EnsembleResults with one summary row per member."""
+    dt_spread : members are grouped by their own CFL time step so that within a group
+        the largest is at most dt_spread times the smallest; each group is one batch (so
+        a stiff member does not slow the whole ensemble down).  None: one batch.
+    Returns EnsembleResults with one summary row per member (in the order of variants)."""
     if not isinstance(network, Network):
         network = load_network(network)
     if not variants:
         raise ValueError("simulate_ensemble needs at least one variant")
     members = [scaled(network, v) for v in variants]
+    sim = network.data.get("simulation", {})
+    cfl_ = cfl if cfl is not None else sim.get("cfl", 0.9)
+    groups = [list(range(len(members)))]
+    if dt_spread is not None and len(members) > 1:
+        if not dt_spread >= 1.0:
+            raise ValueError(f"dt_spread must be >= 1, got {dt_spread!r}")
+        dts = np.array([_member_dt(m, dx, cfl_) for m in members])
+        order = np.argsort(-dts)
+        groups, cur = [], [int(order[0])]
+        for k in order[1:]:
+            if dts[cur[0]] / dts[k] <= dt_spread:
+                cur.append(int(k))
+            else:
+                groups.append(sorted(cur))
+                cur = [int(k)]
+        groups.append(sorted(cur))
+    rows, wf, parts = [None] * len(members), {}, []
+    for g in groups:
+        res = _run_batch(network, [variants[k] for k in g], [members[k] for k in g],
+                         cycles=cycles, sample_rate=sample_rate, dx=dx, cfl=cfl_, mode=mode,
+                         arch=arch, waveforms=waveforms, progress=progress)
+        for local, k in enumerate(g):
+            row = dict(res.rows[local])
+            row["member"] = k
+            if row["name"] == f"m{local}":
+                row["name"] = f"m{k}"
+            row["batch"] = len(parts)
+            rows[k] = row
+            if res.waveforms:
+                wf[f"m{k}"] = res.waveforms[f"m{local}"]
+        parts.append(res.summary)
+    wall = sum(p["wall_s"] for p in parts)
+    mc = sum(p["member_cycles"] for p in parts)
+    summary = {"members": len(members), "batches": len(parts),
+               "cells": int(sum(p["cells"] for p in parts)),
+               "steps": int(sum(p["steps"] for p in parts)), "wall_s": wall,
+               "setup_s": sum(p["setup_s"] for p in parts), "cycles": cycles,
+               "member_cycles": mc, "member_cycles_per_s": mc / wall if wall > 0 else None,
+               "dt_s": [p["dt_s"] for p in parts], "mode": [p["mode"] for p in parts]}
+    return EnsembleResults(rows, res.probes, summary, wf or None)
+
+
+def _run_batch(network, variants, members, *, cycles, sample_rate, dx, cfl, mode, arch,
+               waveforms, progress):
+    """One batch: the members side by side in one solver, one common time step."""
     vessels, joins, nodes, offsets = [], [], [], []
     for k, net in enumerate(members):
         vs, js, ns = net.build_parts(dx=dx, offset=len(vessels), prefix=f"m{k}:")
@@ -151,10 +212,8 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
         vessels += vs
         joins += js
         nodes += ns
-    sim = network.data.get("simulation", {})
     t0 = time.perf_counter()
-    solver = Solver(vessels, joins=joins, nodes=nodes,
-                    cfl=cfl if cfl is not None else sim.get("cfl", 0.9), mode=mode, arch=arch)
+    solver = Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, mode=mode, arch=arch)
     setup = time.perf_counter() - t0
     ids = network.vessel_ids
     probes = [(p.get("name", f"probe{i}"), p["vessel"], float(p["s"]))
