@@ -19,7 +19,7 @@ import vesselnet as vn
 from vesselnet import paper
 
 ROOT = Path(__file__).resolve().parents[1]
-STAGES = 4
+STAGES = 5          # Runge-Kutta stages per step of BPR(3,4,3), as in benchmarks/core.py
 
 
 def time_per_step(vessels, mode, budget_s=3.0):
@@ -40,7 +40,15 @@ def time_per_step(vessels, mode, budget_s=3.0):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--plot-only", action="store_true", help="redraw from benchmarks/output/growth.json")
     args = ap.parse_args()
+    if args.plot_only:
+        out = json.loads((ROOT / "benchmarks" / "output" / "growth.json").read_text())
+        for row in out["cells"]:
+            for mode in ("serial", "parallel"):
+                row[f"{mode}_cell_stage_per_s"] = row["cells"] * STAGES / row[f"{mode}_s_per_step"]
+        plot(out)
+        return
     cells = [1000, 10000, 100000] if args.quick else [1000, 3000, 10000, 30000, 100000, 300000, 1000000]
     batches = [1, 4, 16, 64] if args.quick else [1, 4, 16, 64, 256, 1024]
     out = {"cells": [], "batch": []}
@@ -62,6 +70,10 @@ def main():
         print(row, flush=True)
     (ROOT / "benchmarks" / "output").mkdir(parents=True, exist_ok=True)
     (ROOT / "benchmarks" / "output" / "growth.json").write_text(json.dumps(out, indent=1))
+    plot(out)
+
+
+def plot(out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

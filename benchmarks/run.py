@@ -27,7 +27,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 NET = ROOT / "networks"
-STAGES = 4          # residual evaluations per step that touch every cell (3 full + 1 p-only pass)
+STAGES = 5          # Runge-Kutta stages per step of BPR(3,4,3), as in benchmarks/core.py
 
 # name: (file, dx [m] or None for the file's mesh, simulated seconds to measure)
 CASES = {
