@@ -20,3 +20,15 @@ def test_bad_problem_exits_2_with_one_line(capsys):
 def test_info(capsys):
     assert cli.main(["info"]) == 0
     assert "vesselnet" in capsys.readouterr().out
+
+
+def test_json_output_is_one_json_object_on_stdout():
+    """--json: stdout holds exactly one JSON object (no Taichi banner)."""
+    import json as _json
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "vesselnet.cli", "riemann", "RP1", "--ncells", "40",
+                        "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    out = _json.loads(r.stdout)
+    assert out["problem"] == "RP1" and out["max_abs_u"] < 1e-10

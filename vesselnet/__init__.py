@@ -3,8 +3,13 @@
 Multiscale viscoelastic (Standard Linear Solid) wall model and its asymptotic-preserving
 IMEX Runge-Kutta finite-volume scheme (Bertaglia & Pareschi), in Taichi kernels.
 """
-from . import tubelaw, wall
-from .ensemble import simulate_ensemble
+import os as _os
+
+# keep stdout for results (--json prints one JSON object): no Taichi banner on import
+_os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+
+from . import tubelaw, wall  # noqa: E402
+from .ensemble import simulate_ensemble  # noqa: E402
 from .network import Network, NetworkError, load_network
 from .nodes import Node
 from .results import Results

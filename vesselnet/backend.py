@@ -8,7 +8,9 @@ well-balancing to round-off and reproducible Newton iterations depend on them.
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 
 import taichi as ti
 
@@ -36,13 +38,15 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
     if threads:
         kwargs["cpu_max_num_threads"] = int(threads)
     if arch == "cuda":
-        ti.init(arch=ti.cuda, **kwargs)
+        with contextlib.redirect_stdout(sys.stderr):     # Taichi's "Starting on arch" line
+            ti.init(arch=ti.cuda, **kwargs)
         used = "cuda" if ti.lang.impl.current_cfg().arch == ti.cuda else "cpu"
         if used != "cuda":
             import warnings
             warnings.warn("CUDA requested but not available; running on the CPU")
     else:
-        ti.init(arch=ti.cpu, **kwargs)
+        with contextlib.redirect_stdout(sys.stderr):
+            ti.init(arch=ti.cpu, **kwargs)
         used = "cpu"
     _STATE["arch"] = used
     return used
