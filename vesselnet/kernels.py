@@ -2,9 +2,11 @@
 
 Layout (built in solver.py).  All vessels lie side by side in one flat cell array, each
 padded with two ghost cells per side.  A ghost cell j is an alias of a vessel cell
-src[j] (its periodic partner, or the boundary cell for a transmissive end); every
-loop computes a ghost's value by doing the work of src[j] itself, so that no extra
-synchronisation is needed to refresh ghosts between stages.
+src[j] (its periodic partner, the next cells of a joined vessel, or the end cell of a
+transmissive or node end); every loop computes a ghost's value by doing the work of src[j]
+itself, so that no extra synchronisation is needed to refresh ghosts between stages.
+Boundary nodes (junctions, inlets, outlets) give the star states bs[:, end] of the vessel
+ends at every stage (_loop_nodes); bf marks the faces that use them.
 
 Arrays (ti.ndarray, so the kernels compile once per process, whatever the mesh):
   st[slot, var, cell]  state, var = (A, q, p); slots 0/1 hold Q^n and Q^{n+1}
@@ -15,9 +17,12 @@ Arrays (ti.ndarray, so the kernels compile once per process, whatever the mesh):
                        wall parameters at faces and Gauss points, computed once.
   scal (f64) / ints (i32)  scalars: time, dt, status, ...
 
-Per step six top-level loops (see the docstring of `_step_body`); the stage-5 update is
-pointwise and is fused with stage 4.  `advance_serial` runs many steps in one launch with
-serial loops (fastest for small meshes); `step_parallel` runs one step with parallel loops.
+Per step, for each of the three explicit stages: node star states, the full residual
+loop and the implicit-p loop (the last also does stage 4's p, stage 5, the Windkessels and
+the next time step).  Cell loops run over blocks of BLOCK consecutive cells (parallel over
+blocks), computing each face once.  `advance_serial`, `advance_interp` (with in-kernel
+sampling) and `advance_sampled` run many steps in one launch with serial loops (fastest
+below ~60k cells); `step_parallel` runs one step as seven launches of parallel loops.
 """
 import taichi as ti
 
@@ -218,7 +223,7 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR); with full = False only Lpnc and Fbar
     are computed (they depend on A and q only).  See reference/scheme.py for the formulas.
 
-    Face reuse (serial loops): with use = 1 the left face of cell i is taken from the
+    Face reuse (loops over blocks of cells): with use = 1 the left face of cell i is taken from the
     previous cell's right face (cf: its reconstructed values on both sides, cC, cV: its
     fluctuation parts), which the caller passes on from the last call; the same numbers,
     computed once instead of twice.
@@ -379,7 +384,7 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
 @ti.func
 def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
-               variant: ti.template(), serial: ti.template()):
+               variant: ti.template()):
     """Full residual of stage k, stored; then A, q of stage k+1 (into slot k+2)."""
     # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
     # each face is computed once and passed on to the next cell (face reuse)
@@ -417,7 +422,7 @@ def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: t
 @ti.func
 def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
             bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
-            variant: ti.template(), serial: ti.template()):
+            variant: ti.template()):
     """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
     # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
     # each face is computed once and passed on to the next cell (face reuse)
@@ -447,7 +452,7 @@ def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.t
 @ti.func
 def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               ncell, b, dt, eps, variant: ti.template(), serial: ti.template()):
+               ncell, b, dt, eps, variant: ti.template()):
     """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
     nb = 1 - b
     # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
@@ -775,19 +780,18 @@ def _epilogue(scal: ti.template(), ints: ti.template(), dt):
 @ti.func
 def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
            bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template(),
-           serial: ti.template()):
+           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template()):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
     one also completes the step (stage 4 p, stage 5, Windkessels, time)."""
     ncell = ints[I_NCELL]
     b = ints[I_PAR]
     eps = scal[S_EPS]
     dt = scal[S_DT]
-    _loop_full(st, res, par, src, bf, bs, ncell, k, b, dt, eps, variant, serial)
+    _loop_full(st, res, par, src, bf, bs, ncell, k, b, dt, eps, variant)
     if ti.static(k < 2):
-        _loop_p(st, res, par, src, bf, bs, ncell, k + 1, b, dt, eps, variant, serial)
+        _loop_p(st, res, par, src, bf, bs, ncell, k + 1, b, dt, eps, variant)
     else:
-        _loop_last(st, res, par, src, bf, bs, scal, ints, ncell, b, dt, eps, variant, serial)
+        _loop_last(st, res, par, src, bf, bs, scal, ints, ncell, b, dt, eps, variant)
         _loop_node_update(node_i, node_f, ints, dt)
         _epilogue(scal, ints, dt)
 
@@ -804,11 +808,11 @@ def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: t
         _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR],
                     scal[S_DT], scal[S_EPS], variant)
         if kr == 0:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True)
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
         elif kr == 1:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True)
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
         else:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True)
+            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
 
 
 @ti.kernel
@@ -831,7 +835,7 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
               k: ti.template(), variant: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False)
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant)
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -940,11 +944,11 @@ def advance_sampled(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: a
                             ints[I_NSAMP] = ks + 1
                         going = 0
                     elif kr == 0:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True)
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
                     elif kr == 1:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True)
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
                     else:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True)
+                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
 
 
 @ti.kernel
@@ -1007,8 +1011,8 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                         scal[S_TPREV] = t
                     if fin == 0:
                         if kr == 0:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True)
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
                         elif kr == 1:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True)
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
                         else:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True)
+                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
