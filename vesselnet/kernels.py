@@ -32,7 +32,7 @@ from . import junctions as J
 # static per-cell rows
 P_A0, P_K0, P_KI, P_P0 = 0, 4, 8, 12           # each 4 rows: left face, right face, g-, g+
 P_TAU, P_M, P_N, P_RHO, P_DX = 16, 17, 18, 19, 20
-P_SA, P_SQ, P_SP = 21, 22, 23                   # reconstruction scales of A, q, p
+P_SA, P_SQ, P_SP = 21, 22, 23                   # inverse reconstruction scales of A, q, p
 P_A0C, P_K0C = 24, 25                           # cell averages of A0, K0 (wave speed)
 P_DTPAR, P_CFLDX = 26, 27                       # nu (dx/L)^2 Tbar and CFL dx
 P_FRIC = 28                                     # wall friction 2 (gamma + 2) pi mu / rho [m^2/s]
@@ -80,18 +80,20 @@ def _w(d0, d1, b0, b1, eps, variant: ti.template()):
     return a0 / (a0 + a1), a1 / (a0 + a1)
 
 
+# In the WENO functions `s` is the INVERSE of the variable's reconstruction scale (par rows
+# P_SA, P_SQ, P_SP hold 1/scale): the smoothness indicators are ((v0 - vm) / scale)^2.
 @ti.func
 def weno_left(vm, v0, vp, s, eps, variant: ti.template()):
-    b0 = ((v0 - vm) / s) ** 2
-    b1 = ((vp - v0) / s) ** 2
+    b0 = ((v0 - vm) * s) ** 2
+    b1 = ((vp - v0) * s) ** 2
     w0, w1 = _w(2.0 / 3.0, 1.0 / 3.0, b0, b1, eps, variant)
     return w0 * (0.5 * vm + 0.5 * v0) + w1 * (1.5 * v0 - 0.5 * vp)
 
 
 @ti.func
 def weno_right(vm, v0, vp, s, eps, variant: ti.template()):
-    b0 = ((v0 - vm) / s) ** 2
-    b1 = ((vp - v0) / s) ** 2
+    b0 = ((v0 - vm) * s) ** 2
+    b1 = ((vp - v0) * s) ** 2
     w0, w1 = _w(1.0 / 3.0, 2.0 / 3.0, b0, b1, eps, variant)
     return w0 * (-0.5 * vm + 1.5 * v0) + w1 * (0.5 * v0 + 0.5 * vp)
 
@@ -99,8 +101,8 @@ def weno_right(vm, v0, vp, s, eps, variant: ti.template()):
 @ti.func
 def weno_gauss(vm, v0, vp, s, eps, xi, variant: ti.template()):
     """Value and d/dxi slope at interior point xi = -/+ XI."""
-    b0 = ((v0 - vm) / s) ** 2
-    b1 = ((vp - v0) / s) ** 2
+    b0 = ((v0 - vm) * s) ** 2
+    b1 = ((vp - v0) * s) ** 2
     w0, w1 = _w(1.0 - D1_VAL, D1_VAL, b0, b1, eps, variant)
     val = w0 * (v0 + (v0 - vm) * xi) + w1 * (v0 + (vp - v0) * xi)
     z0, z1 = _w(0.5 - xi, 0.5 + xi, b0, b1, eps, variant)
@@ -113,8 +115,8 @@ def weno_cell(vm, v0, vp, s, eps, variant: ti.template()):
     """All reconstructions of one cell's stencil with the smoothness indicators and the
     nonlinear factors computed once: (left face, right face, value at -XI, value at +XI,
     slope at -XI, slope at +XI); the same formulas as weno_left/right/gauss."""
-    b0 = ((v0 - vm) / s) ** 2
-    b1 = ((vp - v0) / s) ** 2
+    b0 = ((v0 - vm) * s) ** 2
+    b1 = ((vp - v0) * s) ** 2
     g0 = 0.0
     g1 = 0.0
     if ti.static(variant == WENO_Z):

@@ -221,7 +221,7 @@ class Solver:
                     P[row + j, 1:-1] = rpar[name][j]
             P[K.P_TAU] = padded["tau"]
             P[K.P_M], P[K.P_N], P[K.P_RHO], P[K.P_DX] = v["m"], v["n"], v["rho"], v["dx"]
-            P[K.P_SA], P[K.P_SQ], P[K.P_SP] = scales
+            P[K.P_SA], P[K.P_SQ], P[K.P_SP] = (1.0 / x for x in scales)   # kernels multiply
             P[K.P_A0C], P[K.P_K0C] = padded["A0"], padded["K0"]
             P[K.P_DTPAR] = self.nu * (v["dx"] / v["length"]) ** 2 * T_BAR
             P[K.P_CFLDX] = self.cfl * v["dx"]
