@@ -185,6 +185,7 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
     dA = AR - AL
     dq = qR - qL
     dp = pR - pL
+    inv_rho = 1.0 / rho
     C = ti.Vector([0.0, 0.0, 0.0])
     V = ti.Vector([0.0, 0.0, 0.0])
     for g in ti.static(range(3)):
@@ -193,24 +194,28 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
         A = AL + s * dA
         A0 = A0L + s * (A0R - A0L)
         K0 = K0L + s * (K0R - K0L)
-        d = d_coeff(A, A0, K0, m, n)
+        _e, lg = law_terms(A / A0, m, n)
+        Kg = K0 * lg                      # A d(A): the wave speed needs no division by A
+        inv_A = 1.0 / A
+        d = Kg * inv_A
         if ti.static(full):
-            q = qL + s * dq
-            u = q / A
-            c = ti.sqrt(A * d / rho)
+            u = (qL + s * dq) * inv_A
+            c = ti.sqrt(Kg * inv_rho)
+            Ar = A * inv_rho
             M0 = dq
-            M1 = -u * u * dA + 2.0 * u * dq + A / rho * dp
+            M1 = -u * u * dA + 2.0 * u * dq + Ar * dp
             M2 = d * dq
             # |M| = a1 M + a2 M^2 (eigenvalues u - c, 0, u + c), valid in any flow regime
             l1 = u - c
             l3 = u + c
             s1 = ti.math.sign(l1)
             s3 = ti.math.sign(l3)
-            a1 = (s1 * l3 - s3 * l1) / (l3 - l1)
-            a2 = (s3 - s1) / (l3 - l1)
+            inv_2c = 0.5 / c              # l3 - l1 = 2 c
+            a1 = (s1 * l3 - s3 * l1) * inv_2c
+            a2 = (s3 - s1) * inv_2c
             C += w * ti.Vector([M0, M1, M2])
             V += w * (a1 * ti.Vector([M0, M1, M2])
-                      + a2 * ti.Vector([M1, -u * u * M0 + 2.0 * u * M1 + A / rho * M2, d * M1]))
+                      + a2 * ti.Vector([M1, -u * u * M0 + 2.0 * u * M1 + Ar * M2, d * M1]))
         else:
             C[2] += w * d * dq
     return C, V
