@@ -333,8 +333,8 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         K0g = par[P_K0 + 2 + g, i]
         Kig = par[P_KI + 2 + g, i]
         p0g = par[P_P0 + 2 + g, i]
-        Ip += 0.5 * d_coeff(Ag, A0g, K0g, m, n) * qs
-        e, _g = law_terms(Ag / A0g, m, n)
+        e, lg = law_terms(Ag / A0g, m, n)         # one evaluation for d(A) and F(A)
+        Ip += 0.5 * K0g * lg / Ag * qs
         Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
             Iq += 0.5 * Ag / rho * wp[4 + g]
