@@ -20,9 +20,9 @@ Arrays (ti.ndarray, so the kernels compile once per process, whatever the mesh):
 Per step, for each of the three explicit stages: node star states, the full residual
 loop and the implicit-p loop (the last also does stage 4's p, stage 5, the Windkessels and
 the next time step).  Cell loops run over blocks of BLOCK consecutive cells (parallel over
-blocks), computing each face once.  `advance_serial`, `advance_interp` (with in-kernel
-sampling) and `advance_sampled` run many steps in one launch with serial loops (fastest
-below ~60k cells); `step_parallel` runs one step as seven launches of parallel loops.
+blocks), computing each face once.  `advance_serial` and `advance_interp` (with in-kernel
+sampling) run many steps in one launch with serial loops (fastest below ~60k cells);
+`step_parallel` runs one step as seven launches of parallel loops.
 """
 import taichi as ti
 
@@ -42,7 +42,7 @@ R_LA, R_LQ, R_LPD = 0, 3, 6                     # stages 1..3
 R_LPNC, R_REL = 9, 13                           # stages 1..4
 NRES = 17
 # scalars
-S_T, S_DT, S_DTNEXT, S_TEND, S_EPS, S_BADT, S_TPREV = 0, 1, 2, 3, 4, 5, 6
+S_T, S_DT, S_DTNEXT, S_TEND, S_EPS, S_BADT, S_TPREV, S_STATUS = 0, 1, 2, 3, 4, 5, 6, 7
 I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL, I_NNODE, I_BADNODE, I_SPLIT, I_NSAMP = range(9)
 NINTS = 16
 STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
@@ -388,134 +388,119 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
     return (tau * X - dt * S + dt * akk * F_k) / (tau + dt * akk)
 
 
+PASS_FULL, PASS_P, PASS_LAST = 0, 1, 2
+
+
 @ti.func
-def _loop_full(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-               bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
-               variant: ti.template()):
-    """Full residual of stage k, stored; then A, q of stage k+1 (into slot k+2)."""
-    # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
-    # each face is computed once and passed on to the next cell (face reuse)
+def _after_full(st: ti.template(), res: ti.template(), s, j, k: ti.template(), b, dt,
+                LA, Lq, Lpnc, Lpd, Fbar):
+    """Full residual of stage k stored; A, q of stage k+1 (into slot k+2)."""
+    if s == j:
+        res[R_LA + k, j] = LA
+        res[R_LQ + k, j] = Lq
+        res[R_LPD + k, j] = Lpd
+        if ti.static(k == 0):
+            res[R_LPNC, j] = Lpnc
+            res[R_REL, j] = st[b, 2, j] - Fbar
+    A, q = _explicit_update(st, res, s, k, b, dt, LA, Lq)
+    st[k + 2, 0, j] = A
+    st[k + 2, 1, j] = q
+
+
+@ti.func
+def _after_p(st: ti.template(), res: ti.template(), par: ti.template(), s, j, k: ti.template(),
+             b, dt, Lpnc, Fbar):
+    """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
+    p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar)
+    if s == j:
+        res[R_LPNC + k, j] = Lpnc
+        res[R_REL + k, j] = p - Fbar
+    st[k + 1, 2, j] = p
+
+
+@ti.func
+def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal: ti.template(),
+                ints: ti.template(), s, j, b, dt, Lpnc4, F4):
+    """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
+    nb = 1 - b
+    p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
+    # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
+    tau = par[P_TAU, s]
+    X = st[b, 2, s]
+    S = 0.0
+    for jj in ti.static(range(3)):
+        if ti.static(AE[4][jj] != 0.0):
+            X += dt * AE[4][jj] * res[R_LPD + jj, s]
+    for jj in ti.static(range(3)):
+        if ti.static(AI[4][jj] != 0.0):
+            X += dt * AI[4][jj] * res[R_LPNC + jj, s]
+            S += AI[4][jj] * res[R_REL + jj, s]
+    X += dt * (AI[4][3] + AI[4][4]) * Lpnc4
+    S += AI[4][3] * (p4 - F4)
+    a55 = AI[4][4]
+    p5 = (tau * X - dt * S + dt * a55 * F4) / (tau + dt * a55)
+    A = st[4, 0, j]
+    q = st[4, 1, j]
+    st[nb, 0, j] = A
+    st[nb, 1, j] = q
+    st[nb, 2, j] = p5
+    if s == j:
+        m = par[P_M, j]
+        n = par[P_N, j]
+        _e, g = law_terms(A / par[P_A0C, j], m, n)
+        c2 = par[P_K0C, j] * g / par[P_RHO, j]
+        u = q / A
+        ok = A > 0.0 and c2 > 0.0 and p5 == p5 and q == q and ti.abs(p5) < 1e300
+        if ok:
+            c = ti.sqrt(c2)
+            dt_j = ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j])
+            if dt_j < scal[S_DTNEXT]:      # read first: rare writes, no cache-line contention
+                ti.atomic_min(scal[S_DTNEXT], dt_j)
+        if not ok:
+            ints[I_STATUS] = STATUS_NONPHYSICAL
+            ti.atomic_min(ints[I_BADCELL], j)
+
+
+@ti.func
+def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+               bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
+               ncell, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template()):
+    """One pass over the cells: the residual of every cell, then the stage update of `kind`
+    (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage k's implicit p;
+    PASS_LAST: stage 4's p, stage 5 and the next time step).
+
+    Blocks of BLOCK consecutive cells: parallel over blocks, sequential inside a block,
+    where each face is computed once and passed on to the next cell (face reuse)."""
+    slot = 4                                  # PASS_LAST: stage 4
+    if ti.static(kind == PASS_FULL):
+        slot = b                              # stage 1 is Q^n; stage k+1 lives in slot k+1
+        if ti.static(k > 0):
+            slot = k + 1
+    elif ti.static(kind == PASS_P):
+        slot = k + 1
     for blk in range((ncell + BLOCK - 1) // BLOCK):
-        cs = -10                      # cell of the previous iteration in this block
+        cs = -10                              # cell of the previous iteration in this block
         cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         cC = ti.Vector([0.0, 0.0, 0.0])
         cV = ti.Vector([0.0, 0.0, 0.0])
         for j in range(blk * BLOCK, ti.min((blk + 1) * BLOCK, ncell)):
             s = src[j]
-            slot = b                      # stage 1 is Q^n; stage k+1 (0-based k) lives in slot k+1
-            if ti.static(k > 0):
-                slot = k + 1
             use = 0
             if s == cs + 1:
                 use = 1
-            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, variant, True,
+            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, variant,
+                                                          ti.static(kind == PASS_FULL),
                                                           use, cf, cC, cV)
             cs = s
             cf = fR
             cC = CR
             cV = VR
-            if s == j:
-                res[R_LA + k, j] = LA
-                res[R_LQ + k, j] = Lq
-                res[R_LPD + k, j] = Lpd
-                if ti.static(k == 0):
-                    res[R_LPNC, j] = Lpnc
-                    res[R_REL, j] = st[b, 2, j] - Fbar
-            A, q = _explicit_update(st, res, s, k, b, dt, LA, Lq)
-            st[k + 2, 0, j] = A
-            st[k + 2, 1, j] = q
-
-
-@ti.func
-def _loop_p(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-            bf: ti.template(), bs: ti.template(), ncell, k: ti.template(), b, dt, eps,
-            variant: ti.template()):
-    """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
-    # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
-    # each face is computed once and passed on to the next cell (face reuse)
-    for blk in range((ncell + BLOCK - 1) // BLOCK):
-        cs = -10                      # cell of the previous iteration in this block
-        cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        cC = ti.Vector([0.0, 0.0, 0.0])
-        cV = ti.Vector([0.0, 0.0, 0.0])
-        for j in range(blk * BLOCK, ti.min((blk + 1) * BLOCK, ncell)):
-            s = src[j]
-            use = 0
-            if s == cs + 1:
-                use = 1
-            _a, _b, Lpnc, _c, Fbar, fR, CR, VR = residual(st, par, bf, bs, k + 1, s, eps, variant, False,
-                                                         use, cf, cC, cV)
-            cs = s
-            cf = fR
-            cC = CR
-            cV = VR
-            p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar)
-            if s == j:
-                res[R_LPNC + k, j] = Lpnc
-                res[R_REL + k, j] = p - Fbar
-            st[k + 1, 2, j] = p
-
-
-@ti.func
-def _loop_last(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-               bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               ncell, b, dt, eps, variant: ti.template()):
-    """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
-    nb = 1 - b
-    # blocks of consecutive cells: parallel over blocks, sequential inside a block, where
-    # each face is computed once and passed on to the next cell (face reuse)
-    for blk in range((ncell + BLOCK - 1) // BLOCK):
-        cs = -10                      # cell of the previous iteration in this block
-        cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        cC = ti.Vector([0.0, 0.0, 0.0])
-        cV = ti.Vector([0.0, 0.0, 0.0])
-        for j in range(blk * BLOCK, ti.min((blk + 1) * BLOCK, ncell)):
-            s = src[j]
-            use = 0
-            if s == cs + 1:
-                use = 1
-            _a, _b, Lpnc4, _c, F4, fR, CR, VR = residual(st, par, bf, bs, 4, s, eps, variant, False,
-                                                        use, cf, cC, cV)
-            cs = s
-            cf = fR
-            cC = CR
-            cV = VR
-            p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
-            # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
-            tau = par[P_TAU, s]
-            X = st[b, 2, s]
-            S = 0.0
-            for jj in ti.static(range(3)):
-                if ti.static(AE[4][jj] != 0.0):
-                    X += dt * AE[4][jj] * res[R_LPD + jj, s]
-            for jj in ti.static(range(3)):
-                if ti.static(AI[4][jj] != 0.0):
-                    X += dt * AI[4][jj] * res[R_LPNC + jj, s]
-                    S += AI[4][jj] * res[R_REL + jj, s]
-            X += dt * (AI[4][3] + AI[4][4]) * Lpnc4
-            S += AI[4][3] * (p4 - F4)
-            a55 = AI[4][4]
-            p5 = (tau * X - dt * S + dt * a55 * F4) / (tau + dt * a55)
-            A = st[4, 0, j]
-            q = st[4, 1, j]
-            st[nb, 0, j] = A
-            st[nb, 1, j] = q
-            st[nb, 2, j] = p5
-            if s == j:
-                m = par[P_M, j]
-                n = par[P_N, j]
-                _e, g = law_terms(A / par[P_A0C, j], m, n)
-                c2 = par[P_K0C, j] * g / par[P_RHO, j]
-                u = q / A
-                ok = A > 0.0 and c2 > 0.0 and p5 == p5 and q == q and ti.abs(p5) < 1e300
-                if ok:
-                    c = ti.sqrt(c2)
-                    dt_j = ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j])
-                    if dt_j < scal[S_DTNEXT]:      # read first: rare writes, no cache-line contention
-                        ti.atomic_min(scal[S_DTNEXT], dt_j)
-                if not ok:
-                    ints[I_STATUS] = STATUS_NONPHYSICAL
-                    ti.atomic_min(ints[I_BADCELL], j)
+            if ti.static(kind == PASS_FULL):
+                _after_full(st, res, s, j, k, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
+            elif ti.static(kind == PASS_P):
+                _after_p(st, res, par, s, j, k, b, dt, Lpnc, Fbar)
+            else:
+                _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar)
 
 
 # ----------------------------------------------------------------------------- nodes
@@ -782,6 +767,7 @@ def _epilogue(scal: ti.template(), ints: ti.template(), dt):
         scal[S_BADT] = scal[S_T] + dt
     ints[I_PAR] = 1 - ints[I_PAR]
     ints[I_STEPS] = ints[I_STEPS] + 1
+    scal[S_STATUS] = ti.cast(ints[I_STATUS], ti.f64)     # so one read of scal tells t and status
 
 
 @ti.func
@@ -794,13 +780,26 @@ def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.te
     b = ints[I_PAR]
     eps = scal[S_EPS]
     dt = scal[S_DT]
-    _loop_full(st, res, par, src, bf, bs, ncell, k, b, dt, eps, variant)
+    _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k, PASS_FULL, b, dt, eps, variant)
     if ti.static(k < 2):
-        _loop_p(st, res, par, src, bf, bs, ncell, k + 1, b, dt, eps, variant)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k + 1, PASS_P, b, dt, eps, variant)
     else:
-        _loop_last(st, res, par, src, bf, bs, scal, ints, ncell, b, dt, eps, variant)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, 3, PASS_LAST, b, dt, eps, variant)
         _loop_node_update(node_i, node_f, ints, dt)
         _epilogue(scal, ints, dt)
+
+
+@ti.func
+def _stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+              bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
+              scal: ti.template(), ints: ti.template(), kr, variant: ti.template()):
+    """_stage for a run-time stage index (serial kernels loop over the stages)."""
+    if kr == 0:
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+    elif kr == 1:
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+    else:
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
 
 
 @ti.func
@@ -814,12 +813,7 @@ def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: t
     for kr in range(3):
         _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR],
                     scal[S_DT], scal[S_EPS], variant)
-        if kr == 0:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
-        elif kr == 1:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
-        else:
-            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
+        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant)
 
 
 @ti.kernel
@@ -886,15 +880,6 @@ def compute_dt(st: arr3, par: arr2, src: iarr1, scal: arr1, ints: iarr1):
 
 
 @ti.kernel
-def gather(st: arr3, ints: iarr1, cells: iarr1, out: arr2):
-    """Copy the current (A, q, p) of the listed cells into out[3, len(cells)]."""
-    b = ints[I_PAR]
-    for k in range(cells.shape[0]):
-        for v in ti.static(range(3)):
-            out[v, k] = st[b, v, cells[k]]
-
-
-@ti.kernel
 def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
                 node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
                 variant: ti.template()):
@@ -921,49 +906,12 @@ def _sample(st: ti.template(), bs: ti.template(), ints: ti.template(), pc0: ti.t
 
 
 @ti.kernel
-def advance_sampled(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
-                    node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
-                    ints: iarr1, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3,
-                    variant: ti.template()):
-    """Advance through the sample times (steps landing exactly on each) and record the
-    sample points at each, all in one launch (serial loops).  Stops on a failure;
-    ints[I_NSAMP] counts the samples taken.  At a sample time the node star states are
-    solved for the current state (dt = 0) through the same call as the steps', so the
-    node code is compiled once."""
-    ti.loop_config(serialize=True)
-    for ks in range(times.shape[0]):
-        scal[S_TEND] = times[ks]
-        going = 1
-        while going == 1 and ints[I_STATUS] == STATUS_OK:
-            fin = 0
-            if scal[S_T] >= scal[S_TEND]:
-                fin = 1
-            else:
-                _prologue(scal, ints)
-            for kr in range(3):
-                if fin == 0 or kr == 0:
-                    dtk = scal[S_DT] * (1.0 - fin)
-                    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
-                                ints[I_PAR], dtk, scal[S_EPS], variant)
-                    if fin == 1:
-                        if ints[I_STATUS] == STATUS_OK:
-                            _sample(st, bs, ints, pc0, pc1, pw, out, ks)
-                            ints[I_NSAMP] = ks + 1
-                        going = 0
-                    elif kr == 0:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
-                    elif kr == 1:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
-                    else:
-                        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
-
-
-@ti.kernel
 def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
                ints: iarr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3, ks: ti.i32,
                variant: ti.template()):
-    """Record the sample points for the current state into out[ks] (parallel mode)."""
+    """Record the sample points for the current state into out[ks] (parallel mode, exact
+    sampling)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
                 scal[S_EPS], variant)
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
@@ -1017,9 +965,4 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                                 buf[0, v, k] = buf[1, v, k]
                         scal[S_TPREV] = t
                     if fin == 0:
-                        if kr == 0:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
-                        elif kr == 1:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
-                        else:
-                            _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
+                        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant)

@@ -354,11 +354,9 @@ class Solver:
             else:
                 for _ in range(chunk):
                     K.step_parallel(*arrays, self._variant)
-                    sc = self.scal.to_numpy()
+                    sc = self.scal.to_numpy()          # one host read per step: time and status
                     t = sc[K.S_T]
-                    if t >= t_end:
-                        break
-                    if self.ints[K.I_STATUS] != K.STATUS_OK:
+                    if t >= t_end or sc[K.S_STATUS] != K.STATUS_OK:
                         break
                 ints = self.ints.to_numpy()
             if ints[K.I_STATUS] != K.STATUS_OK:
@@ -472,7 +470,7 @@ class Solver:
         exact=False (serial mode): the scheme keeps its own time step and each sample is
         interpolated linearly in time between the two steps around it.  exact=True: the
         steps land on every sample time (the time step is capped by the sampling
-        interval).  Parallel mode always lands exactly."""
+        interval; one launch per sample).  Parallel mode always lands exactly."""
         tarr = ti.ndarray(ti.f64, shape=(len(times),))
         tarr.from_numpy(np.asarray(times, float))
         ints = self.ints.to_numpy()
@@ -484,9 +482,6 @@ class Solver:
             if getattr(self, "_buf", None) is None or self._buf.shape[2] != npts:
                 self._buf = ti.ndarray(ti.f64, shape=(2, 3, npts))
             K.advance_interp(*self._arrays(), tarr, *pts, out, self._buf, self._variant)
-            ints = self.ints.to_numpy()
-        elif self.mode == "serial":
-            K.advance_sampled(*self._arrays(), tarr, *pts, out, self._variant)
             ints = self.ints.to_numpy()
         else:
             for ks, t in enumerate(times):
