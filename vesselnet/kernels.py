@@ -28,6 +28,8 @@ import taichi as ti
 
 from . import imex
 from . import junctions as J
+from . import tubelaw_ti as T
+from .tubelaw_ti import d_coeff, law_terms
 
 # static per-cell rows
 P_A0, P_K0, P_KI, P_P0 = 0, 4, 8, 12           # each 4 rows: left face, right face, g-, g+
@@ -145,32 +147,6 @@ def weno_cell(vm, v0, vp, s, eps, variant: ti.template()):
         z1 = (0.5 + xi) * g1
         out[4 + k] = (z0 * dm + z1 * dp) / (z0 + z1)
     return out
-
-
-# ----------------------------------------------------------------------------- tube law
-@ti.func
-def powe(a, e):
-    """a**e with fast paths for the exponents of arteries (1/2, 0); pow() is slow."""
-    r = 1.0
-    if e == 0.5:
-        r = ti.sqrt(a)
-    elif e != 0.0:
-        r = a ** e
-    return r
-
-
-@ti.func
-def law_terms(a, m, n):
-    """(alpha^m - alpha^n, m alpha^m - n alpha^n)."""
-    am = powe(a, m)
-    an = powe(a, n)
-    return am - an, m * am - n * an
-
-
-@ti.func
-def d_coeff(A, A0, K0, m, n):
-    _e, g = law_terms(A / A0, m, n)
-    return K0 * g / A
 
 
 # ----------------------------------------------------------------------------- DOT
@@ -606,11 +582,11 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             rho = par[P_RHO, c]
             eb[0, e] = Ab
             eb[1, e] = ub
-            eb[2, e] = pb - J.psi(Ab, A0, K0, m, n)        # Gamma_3
+            eb[2, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
             eb[3, e] = A0
             eb[4, e] = K0
             eb[5, e] = Ab                                   # Newton iterate
-            cb = J.celerity(Ab, A0, K0, m, n, rho)
+            cb = T.celerity(Ab, A0, K0, m, n, rho)
             w = Ab / (rho * cb)
             num += w * (pb + (1.0 - static) * 0.5 * rho * ub * ub)
             den += w
@@ -652,7 +628,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             # incoming invariant = -Rt x outgoing one: int_{A0}^{A*} c/a = (1 + Rt) W_out/(2 s)
             c = ends[0, e0]
             s = ti.cast(ends[1, e0], ti.f64)
-            Ib = J.cint(eb[3, e0], eb[0, e0], eb[3, e0], eb[4, e0], par[P_M, c], par[P_N, c],
+            Ib = T.cint(eb[3, e0], eb[0, e0], eb[3, e0], eb[4, e0], par[P_M, c], par[P_N, c],
                         par[P_RHO, c])
             Wout = eb[1, e0] + s * Ib
             cU = -s
@@ -683,10 +659,10 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                     cs = 0.0
                     for _i in range(J.MAX_INNER + 1):
                         if ok == 0:
-                            u = ub - s * J.cint(Ab, A, A0, K0, m, n, rho)
-                            cs = J.celerity(A, A0, K0, m, n, rho)
+                            u = ub - s * T.cint(Ab, A, A0, K0, m, n, rho)
+                            cs = T.celerity(A, A0, K0, m, n, rho)
                             du = -s * cs / A
-                            h = cQ * A * u + cP * (G3 + J.psi(A, A0, K0, m, n)) \
+                            h = cQ * A * u + cP * (G3 + T.psi(A, A0, K0, m, n)) \
                                 + cK * 0.5 * rho * u * u + cU * u + c0
                             dh = cQ * (u + A * du) + cP * rho * cs * cs / A + cK * rho * u * du \
                                 + cU * du
@@ -725,7 +701,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             u = eb[6, e]
             bs[0, e] = A
             bs[1, e] = A * u
-            bs[2, e] = eb[2, e] + J.psi(A, eb[3, e], eb[4, e], m, n)
+            bs[2, e] = eb[2, e] + T.psi(A, eb[3, e], eb[4, e], m, n)
             if typ == J.NODE_RCR:
                 node_f[J.NF_F0 + k, nd] = (s * A * u - (PC - node_f[J.NF_POUT, nd])
                                            / node_f[J.NF_R2, nd]) / node_f[J.NF_C, nd]

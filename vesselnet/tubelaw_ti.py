@@ -1,0 +1,69 @@
+"""The tube law as Taichi functions (the NumPy twin is vesselnet/tubelaw.py).
+
+p = p0 + K (alpha^m - alpha^n), alpha = A/A0.  Used by the scheme (kernels.py) and the
+boundary-node solver (kernels._loop_nodes).
+"""
+import taichi as ti
+
+GL6_X = (-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
+         0.2386191860831969, 0.6612093864662645, 0.9324695142031521)
+GL6_W = (0.1713244923791704, 0.3607615730111039, 0.4679139345726910,
+         0.4679139345726910, 0.3607615730111039, 0.1713244923791704)
+
+
+@ti.func
+def powe(a, e):
+    """a**e with fast paths for the exponents of arteries (1/2, 0); pow() is slow."""
+    r = 1.0
+    if e == 0.5:
+        r = ti.sqrt(a)
+    elif e != 0.0:
+        r = a ** e
+    return r
+
+
+@ti.func
+def law_terms(a, m, n):
+    """(alpha^m - alpha^n, m alpha^m - n alpha^n)."""
+    am = powe(a, m)
+    an = powe(a, n)
+    return am - an, m * am - n * an
+
+
+@ti.func
+def d_coeff(A, A0, K0, m, n):
+    _e, g = law_terms(A / A0, m, n)
+    return K0 * g / A
+
+
+@ti.func
+def celerity(A, A0, K0, m, n, rho):
+    """Wave speed c = sqrt(A/rho dpsi/dA) with the instantaneous stiffness K0."""
+    _e, g = law_terms(A / A0, m, n)
+    return ti.sqrt(K0 * g / rho)
+
+
+@ti.func
+def psi(A, A0, K, m, n):
+    """K (alpha^m - alpha^n)."""
+    e, _g = law_terms(A / A0, m, n)
+    return K * e
+
+
+@ti.func
+def cint(Aa, Ab, A0, K0, m, n, rho):
+    """int_{Aa}^{Ab} c(a)/a da: closed form when n = 0, else 6-point Gauss in ln a."""
+    r = 0.0
+    if n == 0.0:
+        r = (2.0 / m) * (celerity(Ab, A0, K0, m, n, rho) - celerity(Aa, A0, K0, m, n, rho))
+    else:
+        la = ti.log(Aa)
+        lb = ti.log(Ab)
+        h = 0.5 * (lb - la)
+        mid = 0.5 * (lb + la)
+        gx = ti.Vector(GL6_X)
+        gw = ti.Vector(GL6_W)
+        for g in range(6):          # a loop, not unrolled: keeps the kernels small
+            r += gw[g] * celerity(ti.exp(mid + h * gx[g]), A0, K0, m, n, rho)
+        r *= h
+    return r
