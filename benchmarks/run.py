@@ -145,13 +145,10 @@ def one_ensemble(fname, members, dx, measure):
     import vesselnet as vn
     from vesselnet import backend
     backend.init("cpu")
+    from vesselnet.ensemble import stack
     net = vn.load_network(NET / fname)
-    vessels, joins, nodes = [], [], []
-    for k in range(members):
-        vs, js, nd = net.build_parts(dx=dx, offset=len(vessels), prefix=f"m{k}:")
-        vessels += vs
-        joins += js
-        nodes += nd
+    vessels, joins, nodes, _ = stack([net.build_parts(dx=dx, prefix=f"m{k}:")
+                                      for k in range(members)])
     solver = vn.Solver(vessels, joins=joins, nodes=nodes)
     solver.run(1e-6)
     t0 = time.perf_counter()

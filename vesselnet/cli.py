@@ -56,6 +56,7 @@ def _riemann(args):
 
 
 def _check(args):
+    from . import tubelaw
     from .network import load_network
     net = load_network(args.network)
     solver = net.build_solver(dx=args.dx)
@@ -72,10 +73,9 @@ def _check(args):
     print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl})")
     if args.verbose:
         for v in solver.vessels:
-            c = np.sqrt(v["K0"] * 0.5 / v["rho"]) if v["m"] == 0.5 and v["n"] == 0 else None
+            c = tubelaw.wave_speed(v["A0"], v["A0"], v["K0"], v["m"], v["n"], v["rho"])
             print(f"    {v['name']:<24} L = {v['length'] * 100:7.2f} cm  cells {v['ncells']:4d}  "
-                  f"A0 = {v['A0'].mean() * 1e6:8.3f} mm^2" +
-                  (f"  c0 = {c.mean():6.2f} m/s" if c is not None else ""))
+                  f"A0 = {v['A0'].mean() * 1e6:8.3f} mm^2  c0 = {c.mean():6.2f} m/s")
     return 0
 
 

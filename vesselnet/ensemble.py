@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import dataclasses
 import io
 import time
 from pathlib import Path
@@ -134,9 +135,22 @@ def _foot_time(t, P):
     return t[i]
 
 
-def _member_dt(net, dx, cfl):
+def stack(parts):
+    """Several networks' (vessels, joins, nodes) side by side for one Solver: vessel
+    indices of joins and node ends shifted.  Returns (vessels, joins, nodes, offsets)."""
+    vessels, joins, nodes, offsets = [], [], [], []
+    for vs, js, ns in parts:
+        off = len(vessels)
+        offsets.append(off)
+        vessels += vs
+        joins += [(a + off, b + off) for a, b in js]
+        nodes += [dataclasses.replace(nd, ends=[(vi + off, side) for vi, side in nd.ends])
+                  for nd in ns]
+    return vessels, joins, nodes, offsets
+
+
+def _member_dt(vessels, cfl):
     """The CFL time step of one member at rest (what it would take alone)."""
-    vessels, _, _ = net.build_parts(dx=dx)
     dt = np.inf
     for v in vessels:
         b = v.build()
@@ -160,13 +174,14 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
     if not variants:
         raise ValueError("simulate_ensemble needs at least one variant")
     members = [scaled(network, v) for v in variants]
+    parts = [m.build_parts(dx=dx, prefix=f"m{k}:") for k, m in enumerate(members)]
     sim = network.data.get("simulation", {})
     cfl_ = cfl if cfl is not None else sim.get("cfl", 0.9)
     groups = [list(range(len(members)))]
     if dt_spread is not None and len(members) > 1:
         if not dt_spread >= 1.0:
             raise ValueError(f"dt_spread must be >= 1, got {dt_spread!r}")
-        dts = np.array([_member_dt(m, dx, cfl_) for m in members])
+        dts = np.array([_member_dt(p[0], cfl_) for p in parts])
         order = np.argsort(-dts)
         groups, cur = [], [int(order[0])]
         for k in order[1:]:
@@ -176,42 +191,36 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
                 groups.append(sorted(cur))
                 cur = [int(k)]
         groups.append(sorted(cur))
-    rows, wf, parts = [None] * len(members), {}, []
+    rows, wf, batches = [None] * len(members), {}, []
     for g in groups:
         res = _run_batch(network, [variants[k] for k in g], [members[k] for k in g],
-                         cycles=cycles, sample_rate=sample_rate, dx=dx, cfl=cfl_, mode=mode,
-                         arch=arch, waveforms=waveforms, progress=progress)
+                         [parts[k] for k in g], cycles=cycles, sample_rate=sample_rate,
+                         cfl=cfl_, mode=mode, arch=arch, waveforms=waveforms, progress=progress)
         for local, k in enumerate(g):
             row = dict(res.rows[local])
             row["member"] = k
             if row["name"] == f"m{local}":
                 row["name"] = f"m{k}"
-            row["batch"] = len(parts)
+            row["batch"] = len(batches)
             rows[k] = row
             if res.waveforms:
                 wf[f"m{k}"] = res.waveforms[f"m{local}"]
-        parts.append(res.summary)
-    wall = sum(p["wall_s"] for p in parts)
-    mc = sum(p["member_cycles"] for p in parts)
-    summary = {"members": len(members), "batches": len(parts),
-               "cells": int(sum(p["cells"] for p in parts)),
-               "steps": int(sum(p["steps"] for p in parts)), "wall_s": wall,
-               "setup_s": sum(p["setup_s"] for p in parts), "cycles": cycles,
+        batches.append(res.summary)
+    wall = sum(p["wall_s"] for p in batches)
+    mc = sum(p["member_cycles"] for p in batches)
+    summary = {"members": len(members), "batches": len(batches),
+               "cells": int(sum(p["cells"] for p in batches)),
+               "steps": int(sum(p["steps"] for p in batches)), "wall_s": wall,
+               "setup_s": sum(p["setup_s"] for p in batches), "cycles": cycles,
                "member_cycles": mc, "member_cycles_per_s": mc / wall if wall > 0 else None,
-               "dt_s": [p["dt_s"] for p in parts], "mode": [p["mode"] for p in parts]}
+               "dt_s": [p["dt_s"] for p in batches], "mode": [p["mode"] for p in batches]}
     return EnsembleResults(rows, res.probes, summary, wf or None)
 
 
-def _run_batch(network, variants, members, *, cycles, sample_rate, dx, cfl, mode, arch,
+def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, mode, arch,
                waveforms, progress):
     """One batch: the members side by side in one solver, one common time step."""
-    vessels, joins, nodes, offsets = [], [], [], []
-    for k, net in enumerate(members):
-        vs, js, ns = net.build_parts(dx=dx, offset=len(vessels), prefix=f"m{k}:")
-        offsets.append(len(vessels))
-        vessels += vs
-        joins += js
-        nodes += ns
+    vessels, joins, nodes, offsets = stack(parts)
     t0 = time.perf_counter()
     solver = Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, mode=mode, arch=arch)
     setup = time.perf_counter() - t0

@@ -320,15 +320,15 @@ class Network:
         vessels, joins, nodes = self.build_parts(dx=dx)
         return Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, arch=arch, mode=mode, **kw)
 
-    def build_parts(self, *, dx=None, offset=0, prefix=""):
-        """(vessels, joins, nodes) for the solver; vessel indices start at `offset` and node
-        names get `prefix` (several networks side by side form an ensemble)."""
+    def build_parts(self, *, dx=None, prefix=""):
+        """(vessels, joins, nodes) for the solver; vessel and node names get `prefix`
+        (ensemble.stack puts several networks side by side)."""
         val = self.validate()._validated
         vessels = [_make_vessel(v, self.data, dx=dx) for v in val["vessels"]]
         if prefix:
             for v in vessels:
                 v.name = prefix + v.name
-        index = {v["id"]: k + offset for k, v in enumerate(val["vessels"])}
+        index = {v["id"]: k for k, v in enumerate(val["vessels"])}
         joins, nodes = [], []
         for name, nd in val["nodes"].items():
             ends = [(index[vid], side) for vid, side in nd["ends"]]
@@ -495,6 +495,7 @@ def _validate(data, path) -> dict:
         nodes[n]["static"] = j.get("pressure", "total") == "static"
         nodes[n]["coupling"] = j.get("coupling")
     # remaining nodes: junctions (or joins) by default; free ends are errors
+    vmap = {v["id"]: v for v in vessels}
     for n, nd in nodes.items():
         if nd["role"] is not None:
             continue
@@ -504,7 +505,6 @@ def _validate(data, path) -> dict:
             raise NetworkError(f"{W}node {n!r}: the {'outlet' if side > 0 else 'inlet'} of vessel "
                                f"{vid!r} ends there with no boundary condition (add an inlet or "
                                f"an outlet for node {n!r})")
-        vmap = {v["id"]: v for v in vessels}
         if len(ends) == 2 and sorted(s for _, s in ends) == [-1, 1] and nd.get("coupling") != "riemann":
             a, b = (vmap[e[0]] for e in ends)
             same_law = _law_exponents(a) == _law_exponents(b)
@@ -586,11 +586,9 @@ def _make_vessel(v, data, dx=None) -> Vessel:
     if "radius" in v:
         r0, r1 = v["radius"], v.get("radius_distal", v["radius"])
         A0 = cell_average(lambda x: np.pi * (r0 + (r1 - r0) * x / L) ** 2, L, N)
-        R = lambda x: r0 + (r1 - r0) * x / L          # noqa: E731
     else:
         a0, a1 = v["area"], v.get("area_distal", v["area"])
         A0 = cell_average(lambda x: a0 + (a1 - a0) * x / L, L, N)
-        R = lambda x: np.sqrt((a0 + (a1 - a0) * x / L) / np.pi)   # noqa: E731
     m0, n0 = _law_exponents(v)
     law = _wall_law(v.get("wall"), v["id"])
     if "poisson" in v:        # thin-wall law with Poisson ratio nu: K = E h0 / (R0 (1 - nu^2))
