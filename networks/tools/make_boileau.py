@@ -11,13 +11,11 @@ format that is area = A_d, p0 = p_d, stiffness.beta = beta.
     python networks/tools/make_boileau.py [--shared ../shared]
 """
 import argparse
-import json
-import re
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
+from common import ROOT, SLS_RATIO, SLS_TAU, read_network, write_network
 DOI = "doi:10.1002/cnm.2732"
 REF = "Boileau E, Nithiarasu P, Blanco PJ, et al. A benchmark study of numerical schemes for one-dimensional arterial blood flow modelling. IJNMBE 2015;31:e02732"
 
@@ -37,13 +35,6 @@ def inflow(shared, case):
     return [float("%.12g" % x) for x in d[:, 0]], [float("%.10g" % x) for x in d[:, 1]]
 
 
-def dump(net, name):
-    s = json.dumps(net, indent=1)
-    s = re.sub(r'\[\s*([-0-9.e+,\s]+?)\s*\]',
-               lambda m: '[' + ', '.join(x.strip() for x in m.group(1).split(',')) + ']', s)
-    (ROOT / "networks" / f"{name}.json").write_text(s + "\n")
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--shared", default=str(ROOT.parent / "shared"))
@@ -53,7 +44,7 @@ def main():
     # B1: pulse propagation in a single long vessel (inviscid), non-reflecting outlet
     t = np.linspace(0.0, 0.1, 201)
     q = 1e-6 * np.exp(-1e4 * (t - 0.05) ** 2)
-    dump({**common, "name": "boileau_b1_pulse",
+    write_network({**common, "name": "boileau_b1_pulse",
           "source": {"reference": REF, "doi": DOI, "case": "Benchmark 1, pulse propagation in a single vessel",
                      "assumptions": "Inflow Q(t) = 1e-6 exp(-1e4 (t - 0.05)^2) m^3/s given as 201 samples over [0, 0.1] s; "
                                     "period 10 s so the pulse is not repeated within the 1.5 s run; mu = 0 (inviscid variant)"},
@@ -70,7 +61,7 @@ def main():
           "simulation": {"cycles": 1, "sample_rate": 1000.0}}, "boileau_b1_pulse")
 
     tc, qc = inflow(shared, "cca")
-    dump({**common, "name": "boileau_b2_carotid",
+    write_network({**common, "name": "boileau_b2_carotid",
           "source": {"reference": REF, "doi": DOI, "case": "Benchmark 2, common carotid artery",
                      "inflow": "cca_inlet.dat of openBF (the benchmark inflow), t [s], Q [m^3/s], T = 1.1 s",
                      "assumptions": "initial state p = p_d, u = 0; Windkessel capacitor starts at p_d"},
@@ -85,7 +76,7 @@ def main():
          "boileau_b2_carotid")
 
     tu, qu = inflow(shared, "uta")
-    dump({**common, "name": "boileau_b3_thoracic_aorta",
+    write_network({**common, "name": "boileau_b3_thoracic_aorta",
           "source": {"reference": REF, "doi": DOI, "case": "Benchmark 3, upper thoracic aorta",
                      "inflow": "uta_inlet.dat of openBF (the benchmark inflow, Xiao et al. 2014), T = 0.955 s",
                      "assumptions": "initial state p = p_d, u = 0"},
@@ -101,7 +92,7 @@ def main():
 
     ti_, qi = inflow(shared, "ibif")
     rcr = {"type": "rcr", "R1": 6.8123e7, "R2": 3.1013e9, "C": 3.6664e-10, "p_out": 0.0}
-    dump({**common, "name": "boileau_b4_aortic_bifurcation",
+    write_network({**common, "name": "boileau_b4_aortic_bifurcation",
           "source": {"reference": REF, "doi": DOI, "case": "Benchmark 4, aortic bifurcation",
                      "inflow": "ibif_inlet.dat of openBF (the benchmark inflow), T = 1.1 s",
                      "assumptions": "initial state p = p_d, u = 0; symmetric daughters"},
@@ -120,20 +111,19 @@ def main():
         sls_variant(name)
 
 
-SLS_WALL = {"law": "sls", "E0": 1.4286, "Einf": 1.0, "tau_r": 0.02}
+SLS_WALL = {"law": "sls", "E0": SLS_RATIO, "Einf": 1.0, "tau_r": SLS_TAU}
 SLS_NOTE = ("Viscoelastic variant: Standard Linear Solid wall with E0/Einf = 0.7619/0.5333 = 1.4286 and "
             "tau_r = 0.02 s, the thoracic-aorta values of Bertaglia & Pareschi (Table 4), from Bertaglia et al. 2020 "
             "and Xiao et al. 2014; the published beta is kept as the asymptotic (elastic-equilibrium) stiffness.")
 
 
 def sls_variant(name):
-    path = ROOT / "networks" / f"{name}.json"
-    net = json.loads(path.read_text())
+    net = read_network(name)
     net["name"] = name + "_sls"
     net["source"]["viscoelastic"] = SLS_NOTE
     for v in net["vessels"]:
         v["wall"] = dict(SLS_WALL)
-    dump(net, name + "_sls")
+    write_network(net, name + "_sls")
 
 
 if __name__ == "__main__":

@@ -19,14 +19,13 @@ ADAN56 (Boileau B6), circle of Willis (Alastruey 2007), the 37-artery in-vitro n
     python networks/tools/make_openbf.py [--shared ../shared]
 """
 import argparse
-import json
 import re
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-ROOT = Path(__file__).resolve().parents[2]
+from common import ROOT, SLS_RATIO, SLS_TAU, read_network, write_network
 MODELS = "data_raw/INSIGNEO_openBF/models"
 
 CASES = {
@@ -160,27 +159,20 @@ def convert(shared, key):
                        "waveform": {"t": t, "q": q}}],
            "outlets": outlets, "probes": probes,
            "simulation": {"cycles": 15, "sample_rate": 1000.0, "periodic_tol_mmHg": 1.0}}
-    s = json.dumps(net, indent=1)
-    s = re.sub(r'\[\s*([-0-9.e+,\s]+?)\s*\]',
-               lambda m: '[' + ', '.join(x.strip() for x in m.group(1).split(',')) + ']', s)
-    (ROOT / "networks" / f"{c['name']}.json").write_text(s + "\n")
+    write_network(net, c["name"])
     return net
 
 
 def sls_variant(name):
-    """ADAN56 with SLS walls: E0 = 1.4286 E, Einf = E, tau_r = 0.02 s (see make_boileau.py)."""
-    path = ROOT / "networks" / f"{name}.json"
-    net = json.loads(path.read_text())
+    """ADAN56 with SLS walls: E0 = SLS_RATIO E, Einf = E, tau_r = SLS_TAU (see common.py)."""
+    net = read_network(name)
     net["name"] = name + "_sls"
-    net["source"]["viscoelastic"] = ("Standard Linear Solid walls: Einf = E of the elastic model, E0/Einf = 1.4286, "
-                                     "tau_r = 0.02 s (Bertaglia & Pareschi Table 4; Bertaglia et al. 2020; Xiao et al. 2014)")
+    net["source"]["viscoelastic"] = (f"Standard Linear Solid walls: Einf = E of the elastic model, E0/Einf = {SLS_RATIO}, "
+                                     f"tau_r = {SLS_TAU} s (Bertaglia & Pareschi Table 4; Bertaglia et al. 2020; Xiao et al. 2014)")
     for v in net["vessels"]:
         E = v["wall"]["E"]
-        v["wall"] = {"law": "sls", "E0": float("%.8g" % (1.4286 * E)), "Einf": E, "tau_r": 0.02}
-    s = json.dumps(net, indent=1)
-    s = re.sub(r'\[\s*([-0-9.e+,\s]+?)\s*\]',
-               lambda m: '[' + ', '.join(x.strip() for x in m.group(1).split(',')) + ']', s)
-    (ROOT / "networks" / f"{name}_sls.json").write_text(s + "\n")
+        v["wall"] = {"law": "sls", "E0": float("%.8g" % (SLS_RATIO * E)), "Einf": E, "tau_r": SLS_TAU}
+    write_network(net, name + "_sls")
 
 
 def main():
