@@ -10,31 +10,22 @@ docs/growth_batch.png.
 """
 import argparse
 import json
-import time
 from pathlib import Path
 
-import numpy as np
 
-import vesselnet as vn
+from core import time_solver   # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 from vesselnet import paper
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGES = 5          # Runge-Kutta stages per step of BPR(3,4,3), as in benchmarks/core.py
 
 
-def time_per_step(vessels, mode, budget_s=3.0):
-    s = vn.Solver(vessels, mode=mode)
-    s.run(s.dt * 2)                              # compile / warm up
-    steps = 2
-    while True:
-        t0 = time.perf_counter()
-        n0 = s.steps
-        s.run(s.t + s.dt * steps * 0.999)
-        wall = time.perf_counter() - t0
-        done = s.steps - n0
-        if wall > 0.3 * budget_s or steps >= 2000:
-            return wall / max(done, 1), s.ncells_total
-        steps *= 4
+def time_per_step(vessels, mode):
+    """Seconds per step (benchmarks/core.py's timer), with fewer steps on big meshes."""
+    cells = sum(v.ncells for v in vessels)
+    steps = max(4, min(200, int(2e6 / cells)))
+    r = time_solver(vessels, mode, steps)
+    return r["us_per_step"] * 1e-6
 
 
 def main():
@@ -55,7 +46,7 @@ def main():
     for n in cells:
         row = {"cells": n}
         for mode in ("serial", "parallel"):
-            tps, _ = time_per_step([paper.accuracy_vessel("SLS", n)], mode)
+            tps = time_per_step([paper.accuracy_vessel("SLS", n)], mode)
             row[f"{mode}_s_per_step"] = tps
             row[f"{mode}_cell_stage_per_s"] = n * STAGES / tps
         out["cells"].append(row)
@@ -63,7 +54,7 @@ def main():
     for b in batches:
         row = {"members": b, "cells": 200 * b}
         for mode in ("serial", "parallel"):
-            tps, _ = time_per_step([paper.accuracy_vessel("SLS", 200) for _ in range(b)], mode)
+            tps = time_per_step([paper.accuracy_vessel("SLS", 200) for _ in range(b)], mode)
             row[f"{mode}_s_per_step"] = tps
             row[f"{mode}_member_steps_per_s"] = b / tps
         out["batch"].append(row)
