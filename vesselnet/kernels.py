@@ -904,7 +904,7 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
     the step's own stage-1 node solve, so sampling costs no extra node solve.
     buf[0] / buf[1]: the point values at the previous / current step."""
     ti.loop_config(serialize=True)
-    for _once in range(1):
+    for _once in range(1):        # a serialized outer loop: every loop inside runs serially
         nsamp = times.shape[0]
         scal[S_TEND] = times[nsamp - 1]
         ks = 0
