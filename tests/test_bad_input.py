@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet import wall
+from vesselnet import backend, wall
 
 
 def vessel(**kw):
@@ -39,20 +39,24 @@ def test_bad_vessel_parameters(kw, msg):
 
 @pytest.mark.parametrize("kw,msg", [(dict(cfl=1.5), "cfl"), (dict(nu=-1), "nu"),
                                     (dict(weno_eps=0), "weno_eps"), (dict(weno="eno"), "weno"),
-                                    (dict(mode="fast"), "mode")])
+                                    (dict(mode="fast"), "mode"),
+                                    (dict(mode="fused", workers=0), "workers"),
+                                    (dict(mode="fused", workers=10 ** 6), "workers")])
 def test_bad_solver_options(kw, msg):
     with pytest.raises(ValueError, match=msg):
         vn.Solver(vessel(), **kw)
 
 
-def test_blow_up_is_reported_with_vessel_cell_position_and_time():
+@pytest.mark.parametrize("workers", [1, 2])
+def test_blow_up_is_reported_with_vessel_cell_position_and_time(workers):
     # two strong streams collide in a very soft tube; the large time step (cfl = 1 with a
     # parabolic branch far beyond the CFL limit) makes the scheme unstable
     N = 40
     x = (np.arange(N) + 0.5) / N * 0.2
     v = vessel(ncells=N, q=np.where(x < 0.1, 1.0, -1.0) * 3e-4 * 1.5, wall=wall.elastic(2e5),
                name="soft")
-    s = vn.Solver(v, cfl=1.0, nu=200.0)
+    s = vn.Solver(v, cfl=1.0, nu=200.0, mode="fused",
+                  workers=min(workers, backend.cpu_threads()))
     with pytest.raises(vn.SimulationError) as err:
         s.run(0.5)
     msg = str(err.value)

@@ -64,13 +64,16 @@ def test_sweep_command_and_bad_variants(tmp_path, capsys):
     assert rc == 2 and "line 2, column stiffness: must be > 0" in capsys.readouterr().err
 
 
-def test_fast_sampled_path_equals_reference_path():
-    """In-kernel sampling with the scheme's own time step (serial, many steps per launch)
-    gives bitwise the state of the plain parallel step-by-step path over the same steps."""
+@pytest.mark.parametrize("workers", [1, 2])
+def test_fast_sampled_path_equals_reference_path(workers):
+    """In-kernel sampling with the scheme's own time step (fused: many steps per launch, on
+    one or two threads) gives bitwise the state of the plain parallel step-by-step path over
+    the same steps."""
     import taichi as ti
+    from vesselnet import backend
     net = vn.load_network(Path(__file__).resolve().parents[1] / "networks" /
                           "boileau_b4_aortic_bifurcation_sls.json")
-    fast = net.build_solver(dx=0.01, mode="serial")
+    fast = net.build_solver(dx=0.01, mode="fused", workers=min(workers, backend.cpu_threads()))
     ref = net.build_solver(dx=0.01, mode="parallel")
     pts = fast.sample_points([(0, 0.5), (1, 1.0)])
     times = np.arange(1, 201) * 1e-3

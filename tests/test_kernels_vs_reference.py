@@ -42,7 +42,7 @@ def test_periodic_smooth_steps(regime, variant):
     scal = s.scal.to_numpy()
     scal[K.S_TEND] = 1e9
     s.scal.from_numpy(scal)
-    K.advance_serial(*s._arrays(), steps, s._variant)
+    s._advance_fused(steps)
     assert s.steps == steps
     assert_same(s.state(), A, q, p)
 

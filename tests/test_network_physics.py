@@ -6,7 +6,7 @@ import pytest
 
 import vesselnet as vn
 from vesselnet import junctions as J
-from vesselnet import tubelaw, wall
+from vesselnet import backend, tubelaw, wall
 from vesselnet.nodes import Node
 from vesselnet.reference import junction as refj
 from vesselnet.vessel import Vessel
@@ -69,7 +69,7 @@ def test_chain_with_one_and_two_cell_vessels_equals_one_vessel(cells):
         assert np.max(np.abs(joined - one.state(0)[key])) <= 1e-11 * np.max(np.abs(one.state(0)[key]))
 
 
-def _loop_solver():
+def _loop_solver(**kw):
     x = (np.arange(40) + 0.5) / 40
     a = ves("a")
     b0 = a.build()
@@ -78,7 +78,7 @@ def _loop_solver():
     vs = [ves("a", A=A), ves("b", r=0.007), ves("c", r=0.006, E=8e5)]
     nodes = [Node("n1", "junction", [(0, -1), (1, 1), (2, 1)]),
              Node("n2", "junction", [(0, 1), (1, -1), (2, -1)])]
-    return vn.Solver(vs, nodes=nodes)
+    return vn.Solver(vs, nodes=nodes, **kw)
 
 
 def test_closed_loop_conserves_volume_and_junction_fluxes():
@@ -180,8 +180,9 @@ def test_rcr_steady_state_under_constant_inflow():
     assert s.windkessel_pressures()[1] == pytest.approx(pout + Q * R2, rel=1e-3)
 
 
-def test_junction_failure_is_reported_with_node_and_vessels():
-    s = _loop_solver()
+@pytest.mark.parametrize("workers", [1, 2])
+def test_junction_failure_is_reported_with_node_and_vessels(workers):
+    s = _loop_solver(mode="fused", workers=min(workers, backend.cpu_threads()))
     # make the first junction impossible: an end with a huge incoming velocity (supercritical)
     st = s.st.to_numpy()
     st[0, 1, s.vessels[0]["offset"]] = 50.0 * st[0, 0, s.vessels[0]["offset"]]

@@ -52,6 +52,11 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
     return used
 
 
+def cpu_threads() -> int:
+    """Taichi's CPU threads (``cpu_max_num_threads``); call after :func:`init`."""
+    return int(ti.lang.impl.current_cfg().cpu_max_num_threads)
+
+
 def current_arch() -> str | None:
     """The architecture Taichi was initialised with, or None before :func:`init`."""
     return _STATE["arch"]

@@ -20,9 +20,10 @@ Arrays (ti.ndarray, so the kernels compile once per process, whatever the mesh):
 Per step, for each of the three explicit stages: node star states, the full residual
 loop and the implicit-p loop (the last also does stage 4's p, stage 5, the Windkessels and
 the next time step).  Cell loops run over blocks of BLOCK consecutive cells (parallel over
-blocks), computing each face once.  `advance_serial` and `advance_interp` (with in-kernel
-sampling) run many steps in one launch with serial loops (fastest below ~60k cells);
-`step_parallel` runs one step as seven launches of parallel loops.
+blocks), computing each face once.  `advance_fused` and `advance_interp` (with in-kernel
+sampling) run many steps in one launch on nw CPU threads ("workers", each with its share of
+the blocks and nodes, meeting at spin barriers: see _sync); `step_parallel` runs one step as
+seven launches of parallel loops (for a GPU).
 """
 import taichi as ti
 
@@ -440,13 +441,15 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               ncell, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template()):
+               ncell, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template(),
+               wk, nw):
     """One pass over the cells: the residual of every cell, then the stage update of `kind`
     (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage k's implicit p;
     PASS_LAST: stage 4's p, stage 5 and the next time step).
 
     Blocks of BLOCK consecutive cells: parallel over blocks, sequential inside a block,
-    where each face is computed once and passed on to the next cell (face reuse)."""
+    where each face is computed once and passed on to the next cell (face reuse).  Worker
+    wk of nw (fused kernels) takes its own contiguous share of the blocks."""
     slot = 4                                  # PASS_LAST: stage 4
     if ti.static(kind == PASS_FULL):
         slot = b                              # stage 1 is Q^n; stage k+1 lives in slot k+1
@@ -454,7 +457,8 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
             slot = k + 1
     elif ti.static(kind == PASS_P):
         slot = k + 1
-    for blk in range((ncell + BLOCK - 1) // BLOCK):
+    nblk = (ncell + BLOCK - 1) // BLOCK
+    for blk in range(wk * nblk // nw, (wk + 1) * nblk // nw):
         cs = -10                              # cell of the previous iteration in this block
         cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         cC = ti.Vector([0.0, 0.0, 0.0])
@@ -549,7 +553,7 @@ def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, variant: 
 def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
                 wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
-                b, dt, eps, variant: ti.template()):
+                b, dt, eps, variant: ti.template(), wk, nw):
     """Star states of every vessel end at every boundary node, for stage k (0-based,
     a run-time value: this code is compiled once per kernel, not once per stage).
 
@@ -558,12 +562,14 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
     with u(A) = u_b - s int_{A_b}^{A} c/a, p(A) = Gamma_3 + psi_E0(A), Q = A u.  A junction
     wraps it in an outer Newton on the common head H (c0 = -H), whose residual is the
     mass sum.  One Newton routine serves every type, which keeps the kernel small.
+    Worker wk of nw (fused kernels) solves its own contiguous share of the nodes.
     """
     slot = b
     if k > 0:
         slot = k + 1
     tk = scal[S_T] + _ce(k) * dt
-    for nd in range(ints[I_NNODE]):
+    nn = ints[I_NNODE]
+    for nd in range(wk * nn // nw, (wk + 1) * nn // nw):
         typ = node_i[J.NI_TYPE, nd]
         ne = node_i[J.NI_NENDS, nd]
         e0 = node_i[J.NI_END0, nd]
@@ -746,50 +752,105 @@ def _epilogue(scal: ti.template(), ints: ti.template(), dt):
     scal[S_STATUS] = ti.cast(ints[I_STATUS], ti.f64)     # so one read of scal tells t and status
 
 
+# ----------------------------------------------------------------------------- workers
+# Fused kernels run many time steps in one launch on nw workers (CPU threads), each with its
+# own share of the cell blocks and of the nodes, meeting at a spin barrier between the loops
+# that depend on each other (11 per step).  Taichi's CPU backend gives each thread one chunk
+# of at least CPU_CHUNK iterations of a top-level loop (its MakeCPUMultithreadedRangeFor
+# pass), so a loop over nw * CPU_CHUNK iterations whose first iteration of every chunk does
+# the work starts exactly nw workers on nw threads.  The caller must keep nw <= Taichi's
+# cpu_max_num_threads (else two workers share a thread and wait for each other for ever)
+# and zero `sync` before each launch.
+CPU_CHUNK = 512
+SYNC_STRIDE = 16                               # i32s between counters: one cache line each
+
+
+@ti.func
+def _sync(sync: ti.template(), wk, nw):
+    """Barrier of the nw workers: the count at sync[0] reaches nw times this worker's
+    generation (kept at sync[(wk + 1) * SYNC_STRIDE]).  Atomic reads keep the compiler from
+    hoisting the load out of the wait loop and order this worker's earlier writes."""
+    if nw > 1:
+        g = sync[(wk + 1) * SYNC_STRIDE] + 1
+        sync[(wk + 1) * SYNC_STRIDE] = g
+        ti.atomic_add(sync[0], 1)
+        while ti.atomic_add(sync[0], 0) < g * nw:
+            pass
+
+
 @ti.func
 def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
            bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template()):
+           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template(),
+           fused: ti.template(), sync: ti.template(), wk, nw):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
-    one also completes the step (stage 4 p, stage 5, Windkessels, time)."""
+    one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: worker
+    wk of nw, with barriers between the loops (else: top-level parallel loops)."""
     ncell = ints[I_NCELL]
     b = ints[I_PAR]
     eps = scal[S_EPS]
     dt = scal[S_DT]
-    _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k, PASS_FULL, b, dt, eps, variant)
+    _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k, PASS_FULL, b, dt, eps, variant,
+               wk, nw)
+    if ti.static(fused):
+        _sync(sync, wk, nw)
     if ti.static(k < 2):
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k + 1, PASS_P, b, dt, eps, variant)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k + 1, PASS_P, b, dt, eps,
+                   variant, wk, nw)
     else:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, 3, PASS_LAST, b, dt, eps, variant)
-        _loop_node_update(node_i, node_f, ints, dt)
-        _epilogue(scal, ints, dt)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, 3, PASS_LAST, b, dt, eps,
+                   variant, wk, nw)
+        if ti.static(fused):
+            _sync(sync, wk, nw)
+            if wk == 0:
+                _loop_node_update(node_i, node_f, ints, dt)
+                _epilogue(scal, ints, dt)
+        else:
+            _loop_node_update(node_i, node_f, ints, dt)
+            _epilogue(scal, ints, dt)
 
 
 @ti.func
 def _stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
               bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-              scal: ti.template(), ints: ti.template(), kr, variant: ti.template()):
-    """_stage for a run-time stage index (serial kernels loop over the stages)."""
+              scal: ti.template(), ints: ti.template(), kr, variant: ti.template(),
+              sync: ti.template(), wk, nw):
+    """_stage for a run-time stage index (fused kernels loop over the stages), followed
+    by the barrier that ends it."""
     if kr == 0:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True, sync, wk, nw)
     elif kr == 1:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True, sync, wk, nw)
     else:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True, sync, wk, nw)
+    _sync(sync, wk, nw)
+
+
+@ti.func
+def _nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
+              node_f: ti.template(), ends: ti.template(), eb: ti.template(), wave: ti.template(),
+              scal: ti.template(), ints: ti.template(), kr, dt, variant: ti.template(),
+              sync: ti.template(), wk, nw):
+    """The node star states of stage kr (fused kernels), followed by their barrier."""
+    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dt,
+                scal[S_EPS], variant, wk, nw)
+    _sync(sync, wk, nw)
 
 
 @ti.func
 def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), node_i: ti.template(), node_f: ti.template(),
                ends: ti.template(), eb: ti.template(), wave: ti.template(), scal: ti.template(),
-               ints: ti.template(), variant: ti.template()):
-    """One BPR(3,4,3) step (serial kernels): for stage k = 0, 1, 2 the node star states,
-    the full residual and the next implicit p; the node code appears once."""
-    _prologue(scal, ints)
+               ints: ti.template(), variant: ti.template(), sync: ti.template(), wk, nw):
+    """One BPR(3,4,3) step of worker wk (fused kernels): for stage k = 0, 1, 2 the node
+    star states, the full residual and the next implicit p; the node code appears once."""
+    if wk == 0:
+        _prologue(scal, ints)
+    _sync(sync, wk, nw)
     for kr in range(3):
-        _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR],
-                    scal[S_DT], scal[S_EPS], variant)
-        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant)
+        _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, scal[S_DT],
+                  variant, sync, wk, nw)
+        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant, sync, wk, nw)
 
 
 @ti.kernel
@@ -804,7 +865,7 @@ def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               k: ti.i32, variant: ti.template()):
     """Parallel mode: node star states of stage k (parallel over nodes)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR],
-                scal[S_DT], scal[S_EPS], variant)
+                scal[S_DT], scal[S_EPS], variant, 0, 1)
 
 
 @ti.kernel
@@ -812,7 +873,7 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
               k: ti.template(), variant: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant)
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False, ints, 0, 1)
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -827,15 +888,19 @@ def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, sca
 
 
 @ti.kernel
-def advance_serial(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
-                   node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
-                   max_steps: ti.i32, variant: ti.template()):
-    """Up to max_steps time steps in one launch (serial loops), stopping at t_end or on
-    a non-physical state or a failed node."""
-    ti.loop_config(serialize=True)
-    for _ in range(max_steps):
-        if ints[I_STATUS] == STATUS_OK and scal[S_T] < scal[S_TEND]:
-            _step_body(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, variant)
+def advance_fused(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
+                  node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+                  sync: iarr1, max_steps: ti.i32, nw: ti.i32, variant: ti.template()):
+    """Up to max_steps time steps in one launch on nw workers, stopping at t_end or on a
+    non-physical state or a failed node.  Every worker reads the stop condition between
+    the same two barriers, so all take the same decision."""
+    for wi in range(nw * CPU_CHUNK):
+        if wi % CPU_CHUNK == 0:
+            wk = wi // CPU_CHUNK
+            for _ in range(max_steps):
+                if ints[I_STATUS] == STATUS_OK and scal[S_T] < scal[S_TEND]:
+                    _step_body(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal,
+                               ints, variant, sync, wk, nw)
 
 
 @ti.kernel
@@ -861,7 +926,7 @@ def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                 variant: ti.template()):
     """Star states of all node ends for the current state and time (for output)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], variant)
+                scal[S_EPS], variant, 0, 1)
 
 
 @ti.func
@@ -889,56 +954,63 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
     """Record the sample points for the current state into out[ks] (parallel mode, exact
     sampling)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], variant)
+                scal[S_EPS], variant, 0, 1)
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
 
 
 @ti.kernel
 def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                    node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
-                   ints: iarr1, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3,
-                   buf: arr3, variant: ti.template()):
+                   ints: iarr1, sync: iarr1, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1,
+                   out: arr3, buf: arr3, nw: ti.i32, variant: ti.template()):
     """Advance to the last sample time with the scheme's own time step and record the
     sample points at every sample time by linear interpolation in time between the two
-    steps around it (one launch, serial loops).  The point values at each step come from
-    the step's own stage-1 node solve, so sampling costs no extra node solve.
-    buf[0] / buf[1]: the point values at the previous / current step."""
-    ti.loop_config(serialize=True)
-    for _once in range(1):        # a serialized outer loop: every loop inside runs serially
-        nsamp = times.shape[0]
-        scal[S_TEND] = times[nsamp - 1]
-        ks = 0
-        first = 1
-        while ks < nsamp and ints[I_STATUS] == STATUS_OK:
-            fin = 0
-            if scal[S_T] >= scal[S_TEND]:
-                fin = 1
-            else:
-                _prologue(scal, ints)
-            for kr in range(3):
-                if fin == 0 or kr == 0:
-                    dtk = scal[S_DT] * (1.0 - fin)
-                    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
-                                ints[I_PAR], dtk, scal[S_EPS], variant)
-                    if kr == 0 and ints[I_STATUS] == STATUS_OK:
-                        _sample(st, bs, ints, pc0, pc1, pw, buf, 1)
-                        t = scal[S_T]
-                        if first == 1:
-                            scal[S_TPREV] = t
-                            first = 0
-                        tp = scal[S_TPREV]
-                        while ks < nsamp and times[ks] <= t * (1.0 + 1e-14):
-                            w = 1.0
-                            if t > tp:
-                                w = ti.min(ti.max((times[ks] - tp) / (t - tp), 0.0), 1.0)
+    steps around it (one launch, nw workers as in advance_fused; worker 0 samples).  The
+    point values at each step come from the step's own stage-1 node solve, so sampling
+    costs no extra node solve.  ints[I_NSAMP]: samples written so far (the loop condition
+    every worker reads).  buf[0] / buf[1]: the point values at the previous / current step."""
+    for wi in range(nw * CPU_CHUNK):
+        if wi % CPU_CHUNK == 0:
+            wk = wi // CPU_CHUNK
+            nsamp = times.shape[0]
+            t_end = times[nsamp - 1]
+            ks = ints[I_NSAMP]
+            first = 1
+            if wk == 0:
+                scal[S_TEND] = t_end
+            while ints[I_NSAMP] < nsamp and ints[I_STATUS] == STATUS_OK:
+                fin = 0
+                if scal[S_T] >= t_end:
+                    fin = 1
+                elif wk == 0:
+                    _prologue(scal, ints)
+                _sync(sync, wk, nw)
+                for kr in range(3):
+                    if fin == 0 or kr == 0:
+                        _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
+                                  scal[S_DT] * (1.0 - fin), variant, sync, wk, nw)
+                        if wk == 0 and kr == 0 and ints[I_STATUS] == STATUS_OK:
+                            _sample(st, bs, ints, pc0, pc1, pw, buf, 1)
+                            t = scal[S_T]
+                            if first == 1:
+                                scal[S_TPREV] = t
+                                first = 0
+                            tp = scal[S_TPREV]
+                            while ks < nsamp and times[ks] <= t * (1.0 + 1e-14):
+                                wt = 1.0
+                                if t > tp:
+                                    wt = ti.min(ti.max((times[ks] - tp) / (t - tp), 0.0), 1.0)
+                                for v in ti.static(range(3)):
+                                    for k in range(pc0.shape[0]):
+                                        out[ks, v, k] = (1.0 - wt) * buf[0, v, k] + wt * buf[1, v, k]
+                                ks += 1
+                                ints[I_NSAMP] = ks
                             for v in ti.static(range(3)):
                                 for k in range(pc0.shape[0]):
-                                    out[ks, v, k] = (1.0 - w) * buf[0, v, k] + w * buf[1, v, k]
-                            ks += 1
-                            ints[I_NSAMP] = ks
-                        for v in ti.static(range(3)):
-                            for k in range(pc0.shape[0]):
-                                buf[0, v, k] = buf[1, v, k]
-                        scal[S_TPREV] = t
-                    if fin == 0:
-                        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant)
+                                    buf[0, v, k] = buf[1, v, k]
+                            scal[S_TPREV] = t
+                        if fin == 0:
+                            _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr,
+                                      variant, sync, wk, nw)
+                if fin == 1:
+                    _sync(sync, wk, nw)      # worker 0 has sampled: ints[I_NSAMP] is final

@@ -34,8 +34,10 @@ from .vessel import Vessel
 P_BAR = 1050.0     # reference density of the paper's dimensionless form [kg/m^3]
 T_BAR = 1.0        # reference time [s]
 NG = 2             # ghost cells per side
-# measured on 2 cores (benchmarks/growth.py): the parallel kernels win above ~60k cells
-AUTO_PARALLEL_CELLS = 60000
+# cells per worker thread below which another worker costs more (barriers) than it saves;
+# measured on 2 cores with benchmarks/growth.py
+CELLS_PER_WORKER = 100
+MAX_WORKERS = 64
 
 
 class SimulationError(RuntimeError):
@@ -67,12 +69,15 @@ class Solver:
         (default) turns the parabolic branch off; see the module docstring.
     weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems).
     weno : 'z' (WENO-Z weights, default) or 'js' (Jiang-Shu).
-    mode : 'serial' (many steps per launch, serial loops), 'parallel' (one step per
-        launch, parallel loops over cells) or 'auto' (serial below 60,000 cells).
+    mode : 'fused' (many steps per launch on `workers` CPU threads that meet at in-kernel
+        barriers), 'serial' (fused on one thread), 'parallel' (seven launches per step of
+        parallel loops over cells: for a GPU) or 'auto' (fused on the CPU, parallel on a GPU).
+    workers : threads of the fused mode; default: one per CELLS_PER_WORKER cells, at most
+        Taichi's CPU threads.  The result does not depend on it (bit for bit).
     """
 
     def __init__(self, vessels, *, joins=(), nodes=(), cfl=0.9, nu=0.0, weno_eps=1e-6,
-                 weno="z", mode="auto", arch=None):
+                 weno="z", mode="auto", arch=None, workers=None):
         if isinstance(vessels, Vessel):
             vessels = [vessels]
         if not vessels:
@@ -95,11 +100,27 @@ class Solver:
         self._check_topology()
         self._build_layout()
         self._build_nodes()
-        total = self.ncells_total
-        self.mode = ("serial" if total < AUTO_PARALLEL_CELLS else "parallel") if mode == "auto" else mode
-        if self.mode not in ("serial", "parallel"):
-            raise ValueError(f"mode must be 'auto', 'serial' or 'parallel', got {mode!r}")
+        self.mode, self.workers = self._choose_mode(mode, workers)
         self._upload()
+
+    def _choose_mode(self, mode, workers):
+        if mode not in ("auto", "fused", "serial", "parallel"):
+            raise ValueError(f"mode must be 'auto', 'fused', 'serial' or 'parallel', got {mode!r}")
+        on_cpu = backend.current_arch() == "cpu"
+        if mode == "auto":
+            mode = "fused" if on_cpu else "parallel"
+        if mode == "parallel":
+            return mode, 1
+        # a fused worker must have a thread of its own (see kernels.py, "workers")
+        limit = min(backend.cpu_threads(), MAX_WORKERS) if on_cpu else 1
+        if mode == "serial":
+            return mode, 1
+        if workers is None:
+            workers = max(1, min(limit, self.ncells_total // CELLS_PER_WORKER))
+        elif not (isinstance(workers, (int, np.integer)) and 1 <= workers <= limit):
+            raise ValueError(f"workers must be an integer from 1 to {limit} (the CPU threads "
+                             f"Taichi runs on), got {workers!r}")
+        return mode, int(workers)
 
     # ------------------------------------------------------------------ topology
     def _check_topology(self):
@@ -287,6 +308,7 @@ class Solver:
         self.wave = ti.ndarray(ti.f64, shape=self._wave.shape)
         self.scal = ti.ndarray(ti.f64, shape=(8,))
         self.ints = ti.ndarray(ti.i32, shape=(K.NINTS,))
+        self.sync = ti.ndarray(ti.i32, shape=(K.SYNC_STRIDE * (MAX_WORKERS + 1),))
         st = np.zeros((5, 3, n))
         st[0] = self._st0
         st[1] = self._st0
@@ -330,6 +352,11 @@ class Solver:
         """The time step the next step will take (before clipping to the end time)."""
         return float(self.scal.to_numpy()[K.S_DTNEXT])
 
+    def _advance_fused(self, max_steps):
+        """Up to max_steps steps towards scal[S_TEND] in one launch (fused modes)."""
+        self.sync.fill(0)          # the barrier counters start at zero in every launch
+        K.advance_fused(*self._arrays(), self.sync, max_steps, self.workers, self._variant)
+
     def run(self, t_end: float, *, chunk: int = 5000, progress=None, land=False) -> RunInfo:
         """Advance to time t_end [s].  `progress(t)` is called between chunks of steps.
 
@@ -347,8 +374,8 @@ class Solver:
         steps0 = int(ints[K.I_STEPS])
         arrays = self._arrays()
         while True:
-            if self.mode == "serial":
-                K.advance_serial(*arrays, chunk, self._variant)
+            if self.mode != "parallel":
+                self._advance_fused(chunk)
                 ints = self.ints.to_numpy()
                 t = self.t
             else:
@@ -467,7 +494,7 @@ class Solver:
         """Advance through the increasing sample times [s], recording the points `pts`
         (from sample_points) into the ti.ndarray out[len(times), 3, npoints].
 
-        exact=False (serial mode): the scheme keeps its own time step and each sample is
+        exact=False (fused and serial modes): the scheme keeps its own time step and each sample is
         interpolated linearly in time between the two steps around it.  exact=True: the
         steps land on every sample time (the time step is capped by the sampling
         interval; one launch per sample).  Parallel mode always lands exactly."""
@@ -477,11 +504,13 @@ class Solver:
         ints[K.I_SPLIT] = 1
         ints[K.I_NSAMP] = 0
         self.ints.from_numpy(ints)
-        if self.mode == "serial" and not exact:
+        if self.mode != "parallel" and not exact:
             npts = pts[0].shape[0]
             if getattr(self, "_buf", None) is None or self._buf.shape[2] != npts:
                 self._buf = ti.ndarray(ti.f64, shape=(2, 3, npts))
-            K.advance_interp(*self._arrays(), tarr, *pts, out, self._buf, self._variant)
+            self.sync.fill(0)
+            K.advance_interp(*self._arrays(), self.sync, tarr, *pts, out, self._buf, self.workers,
+                             self._variant)
             ints = self.ints.to_numpy()
         else:
             for ks, t in enumerate(times):

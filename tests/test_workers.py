@@ -1,0 +1,36 @@
+"""Fused kernels on several CPU threads (workers meeting at in-kernel barriers) give the
+one-thread result bit for bit, on a network with every node type."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import taichi as ti
+
+import vesselnet as vn
+from vesselnet import backend
+
+NET = Path(__file__).resolve().parents[1] / "networks"
+
+
+def _run(net, workers):
+    s = net.build_solver(dx=0.04, mode="fused", workers=workers)
+    pts = s.sample_points([(i, 0.5) for i in range(0, len(s.vessels), 5)])
+    times = (np.arange(60) + 1) * 1e-3
+    out = ti.ndarray(ti.f64, shape=(len(times), 3, pts[0].shape[0]))
+    s.run_sampled(times, pts, out)          # advance_interp: in-kernel sampling
+    s.run(s.t + 0.02)                       # advance_fused: the plain many-steps kernel
+    return s, out.to_numpy()
+
+
+def test_two_workers_equal_one_worker_bit_for_bit():
+    backend.init()
+    if backend.cpu_threads() < 2 or backend.current_arch() != "cpu":
+        pytest.skip("needs two CPU threads")
+    net = vn.load_network(NET / "matthys37.json")    # junctions, inflow, RCR outlets
+    (s1, o1), (s2, o2) = _run(net, 1), _run(net, 2)
+    assert s2.workers == 2 and s1.workers == 1
+    assert s1.steps == s2.steps > 50
+    assert np.array_equal(o1, o2)
+    assert np.array_equal(s1.st.to_numpy()[:2], s2.st.to_numpy()[:2])
+    assert np.array_equal(s1.windkessel_pressures(), s2.windkessel_pressures())
+    assert np.array_equal(s1.end_states(), s2.end_states())
