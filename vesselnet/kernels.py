@@ -70,54 +70,10 @@ iarr2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
 
 # ----------------------------------------------------------------------------- WENO3
 @ti.func
-def _w(d0, d1, b0, b1, eps, variant: ti.template()):
-    a0 = 0.0
-    a1 = 0.0
-    if ti.static(variant == WENO_Z):
-        t = ti.abs(b0 - b1)
-        a0 = d0 * (1.0 + (t / (b0 + eps)) ** 2)
-        a1 = d1 * (1.0 + (t / (b1 + eps)) ** 2)
-    else:
-        a0 = d0 / (eps + b0) ** 2
-        a1 = d1 / (eps + b1) ** 2
-    return a0 / (a0 + a1), a1 / (a0 + a1)
-
-
-# In the WENO functions `s` is the INVERSE of the variable's reconstruction scale (par rows
-# P_SA, P_SQ, P_SP hold 1/scale): the smoothness indicators are ((v0 - vm) / scale)^2.
-@ti.func
-def weno_left(vm, v0, vp, s, eps, variant: ti.template()):
-    b0 = ((v0 - vm) * s) ** 2
-    b1 = ((vp - v0) * s) ** 2
-    w0, w1 = _w(2.0 / 3.0, 1.0 / 3.0, b0, b1, eps, variant)
-    return w0 * (0.5 * vm + 0.5 * v0) + w1 * (1.5 * v0 - 0.5 * vp)
-
-
-@ti.func
-def weno_right(vm, v0, vp, s, eps, variant: ti.template()):
-    b0 = ((v0 - vm) * s) ** 2
-    b1 = ((vp - v0) * s) ** 2
-    w0, w1 = _w(1.0 / 3.0, 2.0 / 3.0, b0, b1, eps, variant)
-    return w0 * (-0.5 * vm + 1.5 * v0) + w1 * (0.5 * v0 + 0.5 * vp)
-
-
-@ti.func
-def weno_gauss(vm, v0, vp, s, eps, xi, variant: ti.template()):
-    """Value and d/dxi slope at interior point xi = -/+ XI."""
-    b0 = ((v0 - vm) * s) ** 2
-    b1 = ((vp - v0) * s) ** 2
-    w0, w1 = _w(1.0 - D1_VAL, D1_VAL, b0, b1, eps, variant)
-    val = w0 * (v0 + (v0 - vm) * xi) + w1 * (v0 + (vp - v0) * xi)
-    z0, z1 = _w(0.5 - xi, 0.5 + xi, b0, b1, eps, variant)
-    slope = z0 * (v0 - vm) + z1 * (vp - v0)
-    return val, slope
-
-
-@ti.func
-def weno_cell(vm, v0, vp, s, eps, variant: ti.template()):
-    """All reconstructions of one cell's stencil with the smoothness indicators and the
-    nonlinear factors computed once: (left face, right face, value at -XI, value at +XI,
-    slope at -XI, slope at +XI); the same formulas as weno_left/right/gauss."""
+def _factors(vm, v0, vp, s, eps, variant: ti.template()):
+    """Nonlinear factors g0, g1 of the two sub-stencils: a weight is d_k g_k / sum d_j g_j
+    for linear weights d_k.  `s` is the INVERSE of the variable's reconstruction scale (par
+    rows P_SA, P_SQ, P_SP hold 1/scale): the smoothness indicators are ((v0 - vm) / scale)^2."""
     b0 = ((v0 - vm) * s) ** 2
     b1 = ((vp - v0) * s) ** 2
     g0 = 0.0
@@ -129,16 +85,50 @@ def weno_cell(vm, v0, vp, s, eps, variant: ti.template()):
     else:
         g0 = 1.0 / (eps + b0) ** 2
         g1 = 1.0 / (eps + b1) ** 2
+    return g0, g1
+
+
+# A face value is computed by the same operations whether it comes from weno_left/right or
+# from weno_cell, so a face passed on from the previous cell (face reuse) equals one computed
+# afresh bit for bit, wherever a loop over cells starts.
+@ti.func
+def _left_face(vm, v0, vp, g0, g1):
+    a0 = (2.0 / 3.0) * g0
+    a1 = (1.0 / 3.0) * g1
+    return (a0 * (0.5 * vm + 0.5 * v0) + a1 * (1.5 * v0 - 0.5 * vp)) / (a0 + a1)
+
+
+@ti.func
+def _right_face(vm, v0, vp, g0, g1):
+    a0 = (1.0 / 3.0) * g0
+    a1 = (2.0 / 3.0) * g1
+    return (a0 * (-0.5 * vm + 1.5 * v0) + a1 * (0.5 * v0 + 0.5 * vp)) / (a0 + a1)
+
+
+@ti.func
+def weno_left(vm, v0, vp, s, eps, variant: ti.template()):
+    """Value at the left face of the cell holding v0 (stencil vm, v0, vp)."""
+    g0, g1 = _factors(vm, v0, vp, s, eps, variant)
+    return _left_face(vm, v0, vp, g0, g1)
+
+
+@ti.func
+def weno_right(vm, v0, vp, s, eps, variant: ti.template()):
+    """Value at the right face of the cell holding v0."""
+    g0, g1 = _factors(vm, v0, vp, s, eps, variant)
+    return _right_face(vm, v0, vp, g0, g1)
+
+
+@ti.func
+def weno_cell(vm, v0, vp, s, eps, variant: ti.template()):
+    """All reconstructions of one cell's stencil with the nonlinear factors computed once:
+    (left face, right face, value at -XI, value at +XI, slope at -XI, slope at +XI)."""
+    g0, g1 = _factors(vm, v0, vp, s, eps, variant)
     dm = v0 - vm
     dp = vp - v0
     out = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    # faces: linear weights (2/3, 1/3) on the left, (1/3, 2/3) on the right
-    a0 = (2.0 / 3.0) * g0
-    a1 = (1.0 / 3.0) * g1
-    out[0] = (a0 * (0.5 * vm + 0.5 * v0) + a1 * (1.5 * v0 - 0.5 * vp)) / (a0 + a1)
-    a0 = (1.0 / 3.0) * g0
-    a1 = (2.0 / 3.0) * g1
-    out[1] = (a0 * (-0.5 * vm + 1.5 * v0) + a1 * (0.5 * v0 + 0.5 * vp)) / (a0 + a1)
+    out[0] = _left_face(vm, v0, vp, g0, g1)
+    out[1] = _right_face(vm, v0, vp, g0, g1)
     # interior Gauss points: values with weights (1/2, 1/2), slopes with (1/2 -+ xi)
     wv0 = (1.0 - D1_VAL) * g0 / ((1.0 - D1_VAL) * g0 + D1_VAL * g1)
     for k in ti.static(range(2)):
@@ -441,15 +431,13 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               ncell, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template(),
-               wk, nw):
-    """One pass over the cells: the residual of every cell, then the stage update of `kind`
+               c0, c1, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template()):
+    """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage update of `kind`
     (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage k's implicit p;
     PASS_LAST: stage 4's p, stage 5 and the next time step).
 
     Blocks of BLOCK consecutive cells: parallel over blocks, sequential inside a block,
-    where each face is computed once and passed on to the next cell (face reuse).  Worker
-    wk of nw (fused kernels) takes its own contiguous share of the blocks."""
+    where each face is computed once and passed on to the next cell (face reuse)."""
     slot = 4                                  # PASS_LAST: stage 4
     if ti.static(kind == PASS_FULL):
         slot = b                              # stage 1 is Q^n; stage k+1 lives in slot k+1
@@ -457,13 +445,12 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
             slot = k + 1
     elif ti.static(kind == PASS_P):
         slot = k + 1
-    nblk = (ncell + BLOCK - 1) // BLOCK
-    for blk in range(wk * nblk // nw, (wk + 1) * nblk // nw):
+    for blk in range((c1 - c0 + BLOCK - 1) // BLOCK):
         cs = -10                              # cell of the previous iteration in this block
         cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         cC = ti.Vector([0.0, 0.0, 0.0])
         cV = ti.Vector([0.0, 0.0, 0.0])
-        for j in range(blk * BLOCK, ti.min((blk + 1) * BLOCK, ncell)):
+        for j in range(c0 + blk * BLOCK, ti.min(c0 + (blk + 1) * BLOCK, c1)):
             s = src[j]
             use = 0
             if s == cs + 1:
@@ -553,8 +540,8 @@ def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, variant: 
 def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
                 wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
-                b, dt, eps, variant: ti.template(), wk, nw):
-    """Star states of every vessel end at every boundary node, for stage k (0-based,
+                b, dt, eps, variant: ti.template(), n0, n1):
+    """Star states of every vessel end at the boundary nodes n0 <= nd < n1, for stage k (0-based,
     a run-time value: this code is compiled once per kernel, not once per stage).
 
     Every node type is one scalar condition per end, h(A) = 0 (see junctions.py):
@@ -562,14 +549,12 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
     with u(A) = u_b - s int_{A_b}^{A} c/a, p(A) = Gamma_3 + psi_E0(A), Q = A u.  A junction
     wraps it in an outer Newton on the common head H (c0 = -H), whose residual is the
     mass sum.  One Newton routine serves every type, which keeps the kernel small.
-    Worker wk of nw (fused kernels) solves its own contiguous share of the nodes.
     """
     slot = b
     if k > 0:
         slot = k + 1
     tk = scal[S_T] + _ce(k) * dt
-    nn = ints[I_NNODE]
-    for nd in range(wk * nn // nw, (wk + 1) * nn // nw):
+    for nd in range(n0, n1):
         typ = node_i[J.NI_TYPE, nd]
         ne = node_i[J.NI_NENDS, nd]
         e0 = node_i[J.NI_END0, nd]
@@ -766,10 +751,25 @@ SYNC_STRIDE = 16                               # i32s between counters: one cach
 
 
 @ti.func
-def _sync(sync: ti.template(), wk, nw):
+def _worker(part: ti.template(), wk, nw):
+    """wr = (wk, nw, c0, c1, n0, n1): worker wk of nw, its cells c0 <= j < c1 and nodes
+    n0 <= nd < n1 (part: the partition made by the solver)."""
+    return ti.Vector([wk, nw, part[0, wk], part[0, wk + 1], part[1, wk], part[1, wk + 1]])
+
+
+@ti.func
+def _whole(ints: ti.template()):
+    """wr of the parallel kernels: one "worker" with every cell and node."""
+    return ti.Vector([0, 1, 0, ints[I_NCELL], 0, ints[I_NNODE]])
+
+
+@ti.func
+def _sync(sync: ti.template(), wr):
     """Barrier of the nw workers: the count at sync[0] reaches nw times this worker's
     generation (kept at sync[(wk + 1) * SYNC_STRIDE]).  Atomic reads keep the compiler from
     hoisting the load out of the wait loop and order this worker's earlier writes."""
+    wk = wr[0]
+    nw = wr[1]
     if nw > 1:
         g = sync[(wk + 1) * SYNC_STRIDE] + 1
         sync[(wk + 1) * SYNC_STRIDE] = g
@@ -782,27 +782,27 @@ def _sync(sync: ti.template(), wk, nw):
 def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
            bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
            scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template(),
-           fused: ti.template(), sync: ti.template(), wk, nw):
+           fused: ti.template(), sync: ti.template(), wr):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
-    one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: worker
-    wk of nw, with barriers between the loops (else: top-level parallel loops)."""
-    ncell = ints[I_NCELL]
+    one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: the cells of
+    worker wr (see _worker), with barriers between the loops (else: top-level parallel loops
+    over all cells, wr = _whole)."""
     b = ints[I_PAR]
     eps = scal[S_EPS]
     dt = scal[S_DT]
-    _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k, PASS_FULL, b, dt, eps, variant,
-               wk, nw)
+    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, dt,
+               eps, variant)
     if ti.static(fused):
-        _sync(sync, wk, nw)
+        _sync(sync, wr)
     if ti.static(k < 2):
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, k + 1, PASS_P, b, dt, eps,
-                   variant, wk, nw)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, dt,
+                   eps, variant)
     else:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, ncell, 3, PASS_LAST, b, dt, eps,
-                   variant, wk, nw)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, dt,
+                   eps, variant)
         if ti.static(fused):
-            _sync(sync, wk, nw)
-            if wk == 0:
+            _sync(sync, wr)
+            if wr[0] == 0:
                 _loop_node_update(node_i, node_f, ints, dt)
                 _epilogue(scal, ints, dt)
         else:
@@ -814,43 +814,43 @@ def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.te
 def _stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
               bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
               scal: ti.template(), ints: ti.template(), kr, variant: ti.template(),
-              sync: ti.template(), wk, nw):
+              sync: ti.template(), wr):
     """_stage for a run-time stage index (fused kernels loop over the stages), followed
     by the barrier that ends it."""
     if kr == 0:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True, sync, wk, nw)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True, sync, wr)
     elif kr == 1:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True, sync, wk, nw)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True, sync, wr)
     else:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True, sync, wk, nw)
-    _sync(sync, wk, nw)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True, sync, wr)
+    _sync(sync, wr)
 
 
 @ti.func
 def _nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
               node_f: ti.template(), ends: ti.template(), eb: ti.template(), wave: ti.template(),
               scal: ti.template(), ints: ti.template(), kr, dt, variant: ti.template(),
-              sync: ti.template(), wk, nw):
+              sync: ti.template(), wr):
     """The node star states of stage kr (fused kernels), followed by their barrier."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dt,
-                scal[S_EPS], variant, wk, nw)
-    _sync(sync, wk, nw)
+                scal[S_EPS], variant, wr[4], wr[5])
+    _sync(sync, wr)
 
 
 @ti.func
 def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), node_i: ti.template(), node_f: ti.template(),
                ends: ti.template(), eb: ti.template(), wave: ti.template(), scal: ti.template(),
-               ints: ti.template(), variant: ti.template(), sync: ti.template(), wk, nw):
+               ints: ti.template(), variant: ti.template(), sync: ti.template(), wr):
     """One BPR(3,4,3) step of worker wk (fused kernels): for stage k = 0, 1, 2 the node
     star states, the full residual and the next implicit p; the node code appears once."""
-    if wk == 0:
+    if wr[0] == 0:
         _prologue(scal, ints)
-    _sync(sync, wk, nw)
+    _sync(sync, wr)
     for kr in range(3):
         _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, scal[S_DT],
-                  variant, sync, wk, nw)
-        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant, sync, wk, nw)
+                  variant, sync, wr)
+        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant, sync, wr)
 
 
 @ti.kernel
@@ -865,7 +865,7 @@ def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               k: ti.i32, variant: ti.template()):
     """Parallel mode: node star states of stage k (parallel over nodes)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR],
-                scal[S_DT], scal[S_EPS], variant, 0, 1)
+                scal[S_DT], scal[S_EPS], variant, 0, ints[I_NNODE])
 
 
 @ti.kernel
@@ -873,7 +873,7 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
               k: ti.template(), variant: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False, ints, 0, 1)
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False, ints, _whole(ints))
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -890,17 +890,18 @@ def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, sca
 @ti.kernel
 def advance_fused(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
                   node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
-                  sync: iarr1, max_steps: ti.i32, nw: ti.i32, variant: ti.template()):
+                  sync: iarr1, part: iarr2, max_steps: ti.i32, nw: ti.i32,
+                  variant: ti.template()):
     """Up to max_steps time steps in one launch on nw workers, stopping at t_end or on a
     non-physical state or a failed node.  Every worker reads the stop condition between
     the same two barriers, so all take the same decision."""
     for wi in range(nw * CPU_CHUNK):
         if wi % CPU_CHUNK == 0:
-            wk = wi // CPU_CHUNK
+            wr = _worker(part, wi // CPU_CHUNK, nw)
             for _ in range(max_steps):
                 if ints[I_STATUS] == STATUS_OK and scal[S_T] < scal[S_TEND]:
                     _step_body(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal,
-                               ints, variant, sync, wk, nw)
+                               ints, variant, sync, wr)
 
 
 @ti.kernel
@@ -926,7 +927,7 @@ def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                 variant: ti.template()):
     """Star states of all node ends for the current state and time (for output)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], variant, 0, 1)
+                scal[S_EPS], variant, 0, ints[I_NNODE])
 
 
 @ti.func
@@ -954,14 +955,14 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
     """Record the sample points for the current state into out[ks] (parallel mode, exact
     sampling)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], variant, 0, 1)
+                scal[S_EPS], variant, 0, ints[I_NNODE])
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
 
 
 @ti.kernel
 def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                    node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
-                   ints: iarr1, sync: iarr1, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1,
+                   ints: iarr1, sync: iarr1, part: iarr2, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1,
                    out: arr3, buf: arr3, nw: ti.i32, variant: ti.template()):
     """Advance to the last sample time with the scheme's own time step and record the
     sample points at every sample time by linear interpolation in time between the two
@@ -971,25 +972,25 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
     every worker reads).  buf[0] / buf[1]: the point values at the previous / current step."""
     for wi in range(nw * CPU_CHUNK):
         if wi % CPU_CHUNK == 0:
-            wk = wi // CPU_CHUNK
+            wr = _worker(part, wi // CPU_CHUNK, nw)
             nsamp = times.shape[0]
             t_end = times[nsamp - 1]
             ks = ints[I_NSAMP]
             first = 1
-            if wk == 0:
+            if wr[0] == 0:
                 scal[S_TEND] = t_end
             while ints[I_NSAMP] < nsamp and ints[I_STATUS] == STATUS_OK:
                 fin = 0
                 if scal[S_T] >= t_end:
                     fin = 1
-                elif wk == 0:
+                elif wr[0] == 0:
                     _prologue(scal, ints)
-                _sync(sync, wk, nw)
+                _sync(sync, wr)
                 for kr in range(3):
                     if fin == 0 or kr == 0:
                         _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
-                                  scal[S_DT] * (1.0 - fin), variant, sync, wk, nw)
-                        if wk == 0 and kr == 0 and ints[I_STATUS] == STATUS_OK:
+                                  scal[S_DT] * (1.0 - fin), variant, sync, wr)
+                        if wr[0] == 0 and kr == 0 and ints[I_STATUS] == STATUS_OK:
                             _sample(st, bs, ints, pc0, pc1, pw, buf, 1)
                             t = scal[S_T]
                             if first == 1:
@@ -1011,6 +1012,6 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                             scal[S_TPREV] = t
                         if fin == 0:
                             _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr,
-                                      variant, sync, wk, nw)
+                                      variant, sync, wr)
                 if fin == 1:
-                    _sync(sync, wk, nw)      # worker 0 has sampled: ints[I_NSAMP] is final
+                    _sync(sync, wr)      # worker 0 has sampled: ints[I_NSAMP] is final

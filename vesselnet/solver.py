@@ -309,6 +309,8 @@ class Solver:
         self.scal = ti.ndarray(ti.f64, shape=(8,))
         self.ints = ti.ndarray(ti.i32, shape=(K.NINTS,))
         self.sync = ti.ndarray(ti.i32, shape=(K.SYNC_STRIDE * (MAX_WORKERS + 1),))
+        self.part = ti.ndarray(ti.i32, shape=(2, MAX_WORKERS + 1))
+        self.part.from_numpy(self._partition())
         st = np.zeros((5, 3, n))
         st[0] = self._st0
         st[1] = self._st0
@@ -334,6 +336,19 @@ class Solver:
         self.ints.from_numpy(ints)
         K.compute_dt(self.st, self.par, self.src, self.scal, self.ints)
 
+    def _partition(self):
+        """Each fused worker's cells (row 0: first cell of worker w, and the end) and nodes
+        (row 1).  Cells and nodes are solved in different phases between barriers, so each is
+        shared out on its own: cells by count, nodes by their number of vessel ends (the cost
+        of a node solve grows with its ends)."""
+        nw = self.workers
+        part = np.zeros((2, MAX_WORKERS + 1), np.int32)
+        part[0, :nw + 1] = [w * self.ncells_total // nw for w in range(nw + 1)]
+        ends = np.concatenate([[0], np.cumsum([len(nd.ends) for nd in self.nodes])])
+        part[1, :nw + 1] = [np.argmin(np.abs(ends - w * ends[-1] / nw)) for w in range(nw + 1)]
+        part[1, nw] = self.nnodes
+        return part
+
     def _arrays(self):
         return (self.st, self.res, self.par, self.src, self.bf, self.bs, self.node_i,
                 self.node_f, self.ends, self.eb, self.wave, self.scal, self.ints)
@@ -355,7 +370,8 @@ class Solver:
     def _advance_fused(self, max_steps):
         """Up to max_steps steps towards scal[S_TEND] in one launch (fused modes)."""
         self.sync.fill(0)          # the barrier counters start at zero in every launch
-        K.advance_fused(*self._arrays(), self.sync, max_steps, self.workers, self._variant)
+        K.advance_fused(*self._arrays(), self.sync, self.part, max_steps, self.workers,
+                        self._variant)
 
     def run(self, t_end: float, *, chunk: int = 5000, progress=None, land=False) -> RunInfo:
         """Advance to time t_end [s].  `progress(t)` is called between chunks of steps.
@@ -509,7 +525,7 @@ class Solver:
             if getattr(self, "_buf", None) is None or self._buf.shape[2] != npts:
                 self._buf = ti.ndarray(ti.f64, shape=(2, 3, npts))
             self.sync.fill(0)
-            K.advance_interp(*self._arrays(), self.sync, tarr, *pts, out, self._buf, self.workers,
+            K.advance_interp(*self._arrays(), self.sync, self.part, tarr, *pts, out, self._buf, self.workers,
                              self._variant)
             ints = self.ints.to_numpy()
         else:
