@@ -1,7 +1,8 @@
 """Benchmark of the single-vessel core (issue: single-vessel core, item 7).
 
 Times the BPR(3,4,3) scheme on one long vessel (~10k cells) and on a batch of 64
-independent vessels (64 x 160 cells) in both kernel modes, plus the launch overheads of
+independent vessels (64 x 160 cells) in the three kernel modes (serial: many steps per
+launch on one thread; fused: the same on every thread; parallel: seven launches per step), plus the launch overheads of
 this machine (empty kernel, one parallel loop), and writes JSON:
 
     python benchmarks/core.py [--steps N] [--out benchmarks/output/core.json]
@@ -19,6 +20,9 @@ import taichi as ti
 
 import vesselnet as vn
 from vesselnet import backend, paper
+
+# serial: fused kernel on one thread; fused: on every thread (workers); parallel: 7 launches/step
+MODES = ("serial", "fused", "parallel")
 
 
 def launch_overheads(n=2000, reps=2000):
@@ -52,20 +56,26 @@ def launch_overheads(n=2000, reps=2000):
     return out
 
 
-def time_solver(vessels, mode, steps):
+def time_solver(vessels, mode, steps, repeats=3):
+    """Seconds for `steps` steps, the best of `repeats` runs (one launch each in the fused
+    modes: the best run leaves out the occasional ms-long wait for the OS to give a second
+    thread a core of its own at the start of a launch)."""
     s = vn.Solver(vessels, mode=mode)
+    workers = s.workers
     t0 = time.perf_counter()
     s.run(3 * s.dt)                       # compile (or load from the offline cache) + warm-up
     compile_s = time.perf_counter() - t0
-    # `steps` more steps: t_end far enough, chunk limits the count in serial mode
-    t_start = s.t
-    n0 = s.steps
-    t0 = time.perf_counter()
-    s.run(t_start + steps * s.dt * 0.999, chunk=steps)
-    wall = time.perf_counter() - t0
-    nsteps = s.steps - n0
+    wall, nsteps = float("inf"), 0
+    for _ in range(repeats):
+        # `steps` more steps: t_end far enough, chunk limits the count in the fused modes
+        t_start, n0 = s.t, s.steps
+        t0 = time.perf_counter()
+        s.run(t_start + steps * s.dt * 0.999, chunk=steps)
+        w = time.perf_counter() - t0
+        if w / (s.steps - n0) < wall / max(nsteps, 1) or nsteps == 0:
+            wall, nsteps = w, s.steps - n0
     cells = sum(v["ncells"] for v in s.vessels)
-    return {"mode": mode, "cells": cells, "cells_with_ghosts": s.ncells_total, "steps": nsteps,
+    return {"mode": mode, "workers": workers, "cells": cells, "cells_with_ghosts": s.ncells_total, "steps": nsteps,
             "stages": 5, "wall_s": wall, "first_call_s": compile_s,
             "us_per_step": wall / nsteps * 1e6,
             "cell_stage_updates_per_s": cells * nsteps * 5 / wall}
@@ -83,7 +93,7 @@ def main(argv=None):
     long_vessel = paper.accuracy_vessel("SLS", 10000)
     batch = [paper.accuracy_vessel(r, 160) for r in ("SLS", "EL") * 32]
     for name, vessels in (("one_vessel_10k", long_vessel), ("batch_64x160", batch)):
-        for mode in ("serial", "parallel"):
+        for mode in MODES:
             r = time_solver(vessels, mode, args.steps)
             result["cases"][f"{name}_{mode}"] = r
             print(f"{name:15s} {mode:8s} {r['cells']:6d} cells {r['steps']:4d} steps "

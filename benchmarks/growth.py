@@ -4,7 +4,7 @@
 
 Cells: one long SLS vessel (the paper's accuracy case, periodic) of 1k .. 1M cells.
 Batch: B independent copies of a 200-cell vessel, B = 1 .. 1024.  For each point the
-time per step (serial and parallel modes) and the cell-stage update rate; JSON to
+time per step (serial, fused and parallel modes, see core.py) and the cell-stage update rate; JSON to
 benchmarks/output/growth.json and the two plots to docs/growth_cells.png and
 docs/growth_batch.png.
 """
@@ -13,11 +13,14 @@ import json
 from pathlib import Path
 
 
-from core import time_solver   # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from core import MODES, time_solver   # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 from vesselnet import paper
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGES = 5          # Runge-Kutta stages per step of BPR(3,4,3), as in benchmarks/core.py
+LABELS = {"serial": "serial: 1 thread, many steps per launch",
+          "fused": "fused: every thread, many steps per launch",
+          "parallel": "parallel: 7 launches per step"}
 
 
 def time_per_step(vessels, mode):
@@ -36,7 +39,7 @@ def main():
     if args.plot_only:
         out = json.loads((ROOT / "benchmarks" / "output" / "growth.json").read_text())
         for row in out["cells"]:
-            for mode in ("serial", "parallel"):
+            for mode in MODES:
                 row[f"{mode}_cell_stage_per_s"] = row["cells"] * STAGES / row[f"{mode}_s_per_step"]
         plot(out)
         return
@@ -45,7 +48,7 @@ def main():
     out = {"cells": [], "batch": []}
     for n in cells:
         row = {"cells": n}
-        for mode in ("serial", "parallel"):
+        for mode in MODES:
             tps = time_per_step([paper.accuracy_vessel("SLS", n)], mode)
             row[f"{mode}_s_per_step"] = tps
             row[f"{mode}_cell_stage_per_s"] = n * STAGES / tps
@@ -53,7 +56,7 @@ def main():
         print(row, flush=True)
     for b in batches:
         row = {"members": b, "cells": 200 * b}
-        for mode in ("serial", "parallel"):
+        for mode in MODES:
             tps = time_per_step([paper.accuracy_vessel("SLS", 200) for _ in range(b)], mode)
             row[f"{mode}_s_per_step"] = tps
             row[f"{mode}_member_steps_per_s"] = b / tps
@@ -72,13 +75,13 @@ def plot(out):
                                    ("batch", "members", "member steps / s", "growth_batch.png")):
         fig, ax = plt.subplots(figsize=(5.5, 4))
         x = [r[xkey] for r in out[key]]
-        for mode in ("serial", "parallel"):
+        for mode in MODES:
             col = f"{mode}_cell_stage_per_s" if key == "cells" else f"{mode}_member_steps_per_s"
-            ax.loglog(x, [r[col] for r in out[key]], "o-", label=mode)
+            ax.loglog(x, [r[col] for r in out[key]], "o-", label=LABELS[mode])
         ax.set(xlabel="cells" if key == "cells" else "members (200 cells each)", ylabel=ylab,
                title=f"vesselnet, {'one vessel' if key == 'cells' else 'batch of vessels'} (2-core CPU)")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
+        ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(ROOT / "docs" / fname, dpi=110)
         plt.close(fig)

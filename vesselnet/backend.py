@@ -24,13 +24,26 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
     ----------
     arch : "cpu" (default) or "cuda"; ``None`` reads ``VESSELNET_ARCH`` (default cpu).
         "cuda" falls back to the CPU with a warning when no CUDA device is present.
-    threads : CPU threads (default: all cores).
+    threads : CPU threads; ``None`` reads ``VESSELNET_THREADS`` (default: every core).  The
+        fused kernels run one worker per thread (see kernels.py), so on a machine whose
+        cores are busy with other work, fewer threads (or 1) run better.
     """
     if arch is None:
         arch = os.environ.get("VESSELNET_ARCH", "cpu")
     arch = arch.lower()
     if arch not in ("cpu", "cuda"):
         raise ValueError(f"arch must be 'cpu' or 'cuda', got {arch!r}")
+    if threads is None and os.environ.get("VESSELNET_THREADS"):
+        threads = os.environ["VESSELNET_THREADS"]
+    if threads is not None:
+        given = threads
+        try:
+            threads = int(threads)
+        except ValueError:
+            threads = 0
+        if threads < 1:
+            raise ValueError(f"threads (VESSELNET_THREADS) must be a positive integer, "
+                             f"got {given!r}")
     if _STATE["arch"] is not None:
         return _STATE["arch"]
     kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False,

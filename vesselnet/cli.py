@@ -153,6 +153,8 @@ def _sweep(args):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="vesselnet", description="1D blood flow with viscoelastic walls")
     ap.add_argument("--arch", choices=["cpu", "cuda"], default=None, help="Taichi backend (default cpu)")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="CPU threads (default: VESSELNET_THREADS, else every core)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("info", help="versions and backend")
     p.set_defaults(func=_info)
@@ -205,6 +207,9 @@ def main(argv=None) -> int:
     p.set_defaults(func=_riemann)
     args = ap.parse_args(argv)
     try:
+        if args.threads is not None or args.arch is not None:
+            from . import backend
+            backend.init(args.arch, threads=args.threads)
         return args.func(args)
     except ValueError as exc:
         print(f"vesselnet: error: {exc}", file=sys.stderr)
