@@ -24,9 +24,10 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
     ----------
     arch : "cpu" (default) or "cuda"; ``None`` reads ``VESSELNET_ARCH`` (default cpu).
         "cuda" falls back to the CPU with a warning when no CUDA device is present.
-    threads : CPU threads; ``None`` reads ``VESSELNET_THREADS`` (default: every core).  The
-        fused kernels run one worker per thread (see kernels.py), so on a machine whose
-        cores are busy with other work, fewer threads (or 1) run better.
+    threads : CPU threads; ``None`` reads ``VESSELNET_THREADS`` (default: the CPUs this
+        process may use, see :func:`usable_cpus`).  The fused kernels run one worker per
+        thread (see kernels.py), so on a machine whose cores are busy with other work,
+        fewer threads (or 1) run better.
     """
     if arch is None:
         arch = os.environ.get("VESSELNET_ARCH", "cpu")
@@ -48,8 +49,7 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
         return _STATE["arch"]
     kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False,
                   log_level=ti.WARN if quiet else ti.INFO)
-    if threads:
-        kwargs["cpu_max_num_threads"] = int(threads)
+    kwargs["cpu_max_num_threads"] = int(threads) if threads else usable_cpus()
     if arch == "cuda":
         with contextlib.redirect_stdout(sys.stderr):     # Taichi's "Starting on arch" line
             ti.init(arch=ti.cuda, **kwargs)
@@ -63,6 +63,24 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
         used = "cpu"
     _STATE["arch"] = used
     return used
+
+
+def usable_cpus(cpu_max: str = "/sys/fs/cgroup/cpu.max") -> int:
+    """CPUs this process may run on: its affinity mask, capped by a cgroup CPU quota
+    (containers).  Taichi's own default counts every core of the host, which would put
+    spinning workers on cores the process cannot have."""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        n = os.cpu_count() or 1
+    try:
+        with open(cpu_max) as fh:
+            quota, period = fh.read().split()[:2]
+        if quota != "max":
+            n = min(n, max(1, int(-(-int(quota) // int(period)))))
+    except (OSError, ValueError):
+        pass
+    return max(1, n)
 
 
 def cpu_threads() -> int:

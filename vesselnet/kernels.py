@@ -739,7 +739,7 @@ def _epilogue(scal: ti.template(), ints: ti.template(), dt):
 
 # ----------------------------------------------------------------------------- workers
 # Fused kernels run many time steps in one launch on nw workers (CPU threads), each with its
-# own share of the cell blocks and of the nodes, meeting at a spin barrier between the loops
+# own share of the cells and of the nodes, meeting at a spin barrier between the loops
 # that depend on each other (11 per step).  Taichi's CPU backend gives each thread one chunk
 # of at least CPU_CHUNK iterations of a top-level loop (its MakeCPUMultithreadedRangeFor
 # pass), so a loop over nw * CPU_CHUNK iterations whose first iteration of every chunk does
