@@ -8,9 +8,10 @@ a load from Taichi's offline cache when the kernels were compiled before; the co
 is measured once with the cache off), then the run goes through `measure_s` of simulated
 time with the standard sample points recorded at 1 kHz, as `vesselnet run` does, and the
 figures are scaled to one cardiac cycle.  A trivial fused stencil kernel over the same
-number of cells (three fields, a 3-point update, many steps per launch) is timed in the
-same process: `fraction_of_stencil` is the scheme's cell-stage update rate over the
-stencil's cell update rate, i.e. how close to "what Taichi can do at all" we are.
+number of cells (three fields, a 3-point update, many steps per launch, on as many threads
+as the case uses) is timed in the same process: `fraction_of_stencil` is the scheme's
+cell-stage update rate over the stencil's cell update rate, i.e. how close to "what Taichi
+can do at all" we are.
 
 Ensembles: member-cycles per second of B members of a network in one batch, against one
 member alone.
@@ -57,33 +58,47 @@ def machine():
             "taichi": ".".join(map(str, ti.__version__)), "platform": platform.platform()}
 
 
-def stencil_rate(ncells, steps=200):
-    """Cell updates per second of a trivial fused 3-point stencil over three fields."""
+def stencil_rate(ncells, workers=1, steps=200):
+    """Cell updates per second of a trivial fused 3-point stencil over three fields, many
+    steps per launch on `workers` threads meeting at the scheme's barrier (kernels._sync)
+    twice per step, as the scheme's fused kernels do."""
+    import numpy as np
     import taichi as ti
+    from vesselnet import kernels as K
 
     @ti.kernel
     def stencil(a: ti.types.ndarray(dtype=ti.f64, ndim=2), b: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                nsteps: ti.i32):
-        n = a.shape[1]
-        ti.loop_config(serialize=True)
-        for _ in range(nsteps):
-            for i in range(1, n - 1):
-                for v in ti.static(range(3)):
-                    b[v, i] = a[v, i] + 0.25 * (a[v, i - 1] - 2.0 * a[v, i] + a[v, i + 1])
-            for i in range(1, n - 1):
-                for v in ti.static(range(3)):
-                    a[v, i] = b[v, i]
+                sync: ti.types.ndarray(dtype=ti.i32, ndim=1), nsteps: ti.i32, nw: ti.i32):
+        for wi in range(nw * K.CPU_CHUNK):
+            if wi % K.CPU_CHUNK == 0:
+                wk = wi // K.CPU_CHUNK
+                wr = ti.Vector([wk, nw, 0, 0, 0, 0])
+                n = a.shape[1] - 2
+                lo = 1 + wk * n // nw
+                hi = 1 + (wk + 1) * n // nw
+                for _ in range(nsteps):
+                    for i in range(lo, hi):
+                        for v in ti.static(range(3)):
+                            b[v, i] = a[v, i] + 0.25 * (a[v, i - 1] - 2.0 * a[v, i] + a[v, i + 1])
+                    K._sync(sync, wr)
+                    for i in range(lo, hi):
+                        for v in ti.static(range(3)):
+                            a[v, i] = b[v, i]
+                    K._sync(sync, wr)
 
-    import numpy as np
     a = ti.ndarray(ti.f64, shape=(3, ncells + 2))
     b = ti.ndarray(ti.f64, shape=(3, ncells + 2))
+    sync = ti.ndarray(ti.i32, shape=(K.SYNC_STRIDE * (workers + 1),))
     a.from_numpy(np.random.rand(3, ncells + 2))
-    stencil(a, b, 2)
-    ti.sync()
-    t0 = time.perf_counter()
-    stencil(a, b, steps)
-    ti.sync()
-    return ncells * steps / (time.perf_counter() - t0)
+    best = 0.0
+    for _ in range(3):
+        sync.fill(0)
+        ti.sync()
+        t0 = time.perf_counter()
+        stencil(a, b, sync, steps, workers)
+        ti.sync()
+        best = max(best, ncells * steps / (time.perf_counter() - t0))
+    return best
 
 
 def sls_variant(data):
@@ -130,9 +145,9 @@ def one_case(name, wall):
     cells = solver.ncells_total
     real_cells = int(sum(v["ncells"] for v in solver.vessels))
     rate = real_cells * steps * STAGES / wall_s
-    st = stencil_rate(cells)
+    st = stencil_rate(cells, solver.workers)
     return {"cells": real_cells, "cells_with_ghosts": cells, "vessels": len(solver.vessels),
-            "mode": solver.mode, "steps_per_cycle": steps * T / measure, "stages": STAGES,
+            "mode": solver.mode, "workers": solver.workers, "steps_per_cycle": steps * T / measure, "stages": STAGES,
             "wall_s_per_cycle": wall_s * T / measure, "measured_s": measure,
             "cell_stage_updates_per_s": rate, "compile_s": compile_s,
             "stencil_updates_per_s": st, "fraction_of_stencil": rate / st,
