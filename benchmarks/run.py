@@ -14,7 +14,7 @@ cell-stage update rate over the stencil's cell update rate, i.e. how close to "w
 can do at all" we are.
 
 Ensembles: member-cycles per second of B members of a network in one batch, against one
-member alone.
+member alone (default settings: every thread) and one member on one thread.
 """
 import argparse
 import json
@@ -37,7 +37,7 @@ CASES = {
     "B4_bifurcation": ("boileau_b4_aortic_bifurcation.json", 0.02, None),
     "B4_bifurcation_fine": ("boileau_b4_aortic_bifurcation.json", None, None),
     "matthys37": ("matthys37.json", 0.01, None),
-    "adan56_openbf_mesh": ("adan56.json", None, 0.1),
+    "adan56_openbf_mesh": ("adan56.json", None, None),
     "adan56_coarse": ("adan56.json", 0.01, None),
     "pwdb116": ("pwdb116.json", 0.01, None),
 }

@@ -17,7 +17,10 @@ def _info(args):
 
     from . import __version__, backend
     arch = backend.init(args.arch)
-    print(f"vesselnet {__version__}  (taichi {'.'.join(map(str, ti.__version__))}, arch {arch}, f64)")
+    n = backend.cpu_threads()
+    threads = f", {n} CPU thread{'s' if n > 1 else ''}" if arch == "cpu" else ""
+    print(f"vesselnet {__version__}  (taichi {'.'.join(map(str, ti.__version__))}, arch {arch}, f64"
+          f"{threads})")
     return 0
 
 

@@ -125,6 +125,7 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
         "wall_s_per_cycle": wall / max(done, 1),
         "sample_rate_hz": ns / T,
         "mode": solver.mode,
+        "workers": solver.workers,
     }
     snap = None
     if snapshots:
