@@ -432,9 +432,9 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
                c0, c1, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template()):
-    """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage update of `kind`
-    (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage k's implicit p;
-    PASS_LAST: stage 4's p, stage 5 and the next time step).
+    """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage
+    update of `kind` (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage
+    k's implicit p; PASS_LAST: stage 4's p, stage 5 and the next time step).
 
     Blocks of BLOCK consecutive cells: parallel over blocks, sequential inside a block,
     where each face is computed once and passed on to the next cell (face reuse)."""
@@ -873,7 +873,8 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
               k: ti.template(), variant: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False, ints, _whole(ints))
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False, ints,
+           _whole(ints))
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -962,8 +963,8 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
 @ti.kernel
 def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                    node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
-                   ints: iarr1, sync: iarr1, part: iarr2, times: arr1, pc0: iarr1, pc1: iarr1, pw: arr1,
-                   out: arr3, buf: arr3, nw: ti.i32, variant: ti.template()):
+                   ints: iarr1, sync: iarr1, part: iarr2, times: arr1, pc0: iarr1, pc1: iarr1,
+                   pw: arr1, out: arr3, buf: arr3, nw: ti.i32, variant: ti.template()):
     """Advance to the last sample time with the scheme's own time step and record the
     sample points at every sample time by linear interpolation in time between the two
     steps around it (one launch, nw workers as in advance_fused; worker 0 samples).  The
@@ -1003,7 +1004,8 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                                     wt = ti.min(ti.max((times[ks] - tp) / (t - tp), 0.0), 1.0)
                                 for v in ti.static(range(3)):
                                     for k in range(pc0.shape[0]):
-                                        out[ks, v, k] = (1.0 - wt) * buf[0, v, k] + wt * buf[1, v, k]
+                                        out[ks, v, k] = ((1.0 - wt) * buf[0, v, k]
+                                                         + wt * buf[1, v, k])
                                 ks += 1
                                 ints[I_NSAMP] = ks
                             for v in ti.static(range(3)):

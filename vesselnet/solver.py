@@ -525,8 +525,8 @@ class Solver:
             if getattr(self, "_buf", None) is None or self._buf.shape[2] != npts:
                 self._buf = ti.ndarray(ti.f64, shape=(2, 3, npts))
             self.sync.fill(0)
-            K.advance_interp(*self._arrays(), self.sync, self.part, tarr, *pts, out, self._buf, self.workers,
-                             self._variant)
+            K.advance_interp(*self._arrays(), self.sync, self.part, tarr, *pts, out, self._buf,
+                             self.workers, self._variant)
             ints = self.ints.to_numpy()
         else:
             for ks, t in enumerate(times):
