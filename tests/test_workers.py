@@ -34,3 +34,20 @@ def test_two_workers_equal_one_worker_bit_for_bit():
     assert np.array_equal(s1.st.to_numpy()[:2], s2.st.to_numpy()[:2])
     assert np.array_equal(s1.windkessel_pressures(), s2.windkessel_pressures())
     assert np.array_equal(s1.end_states(), s2.end_states())
+
+
+def test_probe_sees_concurrent_workers_and_catches_a_shared_thread():
+    """The once-per-process probe: every worker sees the others on this Taichi; with more
+    workers than threads (two workers in one thread's chunk) the probe reports it instead
+    of hanging."""
+    from vesselnet import kernels as K
+    backend.init()
+    if backend.cpu_threads() < 2 or backend.current_arch() != "cpu":
+        pytest.skip("needs two CPU threads")
+    n = backend.cpu_threads()
+    for nw, all_together in ((n, True), (n + 1, False)):
+        sync = ti.ndarray(ti.i32, shape=(K.SYNC_STRIDE * (nw + 1),))
+        sync.fill(0)
+        K.probe_workers(sync, nw, 2_000_000)
+        flags = sync.to_numpy()[K.SYNC_STRIDE::K.SYNC_STRIDE][:nw]
+        assert bool((flags == 1).all()) == all_together, (nw, flags)

@@ -778,6 +778,24 @@ def _sync(sync: ti.template(), wr):
             pass
 
 
+@ti.kernel
+def probe_workers(sync: iarr1, nw: ti.i32, max_spins: ti.i32):
+    """Do nw workers of a fused kernel run at the same time?  Each one checks in, then waits
+    (at most max_spins polls) for the others; sync[(wk + 1) * SYNC_STRIDE] = 1 for a worker
+    that saw them all.  Run once per process before the first fused kernel on several
+    threads, so that a Taichi that schedules the workers differently costs a slower run,
+    not a hang."""
+    for wi in range(nw * CPU_CHUNK):
+        if wi % CPU_CHUNK == 0:
+            wk = wi // CPU_CHUNK
+            ti.atomic_add(sync[0], 1)
+            spins = 0
+            while ti.atomic_add(sync[0], 0) < nw and spins < max_spins:
+                spins += 1
+            if ti.atomic_add(sync[0], 0) >= nw:
+                sync[(wk + 1) * SYNC_STRIDE] = 1
+
+
 @ti.func
 def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
            bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),

@@ -40,6 +40,27 @@ CELLS_PER_WORKER = 100
 MAX_WORKERS = 64
 
 
+_PROBED = {}
+
+
+def _concurrent_workers(n):
+    """n if n fused workers run at the same time on this Taichi (probed once per process,
+    see kernels.probe_workers), else 1 with a warning."""
+    if n <= 1:
+        return 1
+    if n not in _PROBED:
+        sync = ti.ndarray(ti.i32, shape=(K.SYNC_STRIDE * (n + 1),))
+        sync.fill(0)
+        K.probe_workers(sync, n, 200_000_000)
+        flags = sync.to_numpy()[K.SYNC_STRIDE::K.SYNC_STRIDE][:n]
+        _PROBED[n] = bool(np.all(flags == 1))
+        if not _PROBED[n]:
+            import warnings
+            warnings.warn(f"Taichi did not run {n} fused workers at the same time; the fused "
+                          f"kernels run on one thread (mode 'serial')")
+    return n if _PROBED[n] else 1
+
+
 class SimulationError(RuntimeError):
     """The state became non-physical (A <= 0 or NaN), or a boundary node did not converge;
     the message names vessel, cell, position and time, or the node, its vessels and the
@@ -112,7 +133,7 @@ class Solver:
         if mode == "parallel":
             return mode, 1
         # a fused worker must have a thread of its own (see kernels.py, "workers")
-        limit = min(backend.cpu_threads(), MAX_WORKERS) if on_cpu else 1
+        limit = _concurrent_workers(min(backend.cpu_threads(), MAX_WORKERS)) if on_cpu else 1
         if mode == "serial":
             return mode, 1
         if workers is None:
