@@ -744,8 +744,9 @@ def _epilogue(scal: ti.template(), ints: ti.template(), dt):
 # of at least CPU_CHUNK iterations of a top-level loop (its MakeCPUMultithreadedRangeFor
 # pass), so a loop over nw * CPU_CHUNK iterations whose first iteration of every chunk does
 # the work starts exactly nw workers on nw threads.  The caller must keep nw <= Taichi's
-# cpu_max_num_threads (else two workers share a thread and wait for each other for ever)
-# and zero `sync` before each launch.
+# cpu_max_num_threads (else two workers share a thread and wait for each other for ever;
+# the solver also checks once per process with probe_workers) and zero `sync` before each
+# launch.
 CPU_CHUNK = 512
 SYNC_STRIDE = 16                               # i32s between counters: one cache line each
 
