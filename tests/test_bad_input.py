@@ -61,3 +61,6 @@ def test_blow_up_is_reported_with_vessel_cell_position_and_time(workers):
         s.run(0.5)
     msg = str(err.value)
     assert "vessel 'soft'" in msg and "at cell" in msg and "x = " in msg and "t = " in msg
+    # the values shown are those of the rejected state (here p became NaN), not the last good one
+    assert "nan" in msg.lower()
+    assert err.value.vessels == ["soft"] and err.value.t > 0

@@ -102,3 +102,25 @@ def test_members_are_grouped_by_their_own_time_step():
     assert a["midpoint:P_sys_mmHg"] == pytest.approx(one.rows[0]["midpoint:P_sys_mmHg"], rel=1e-4)
     # the soft members' batch runs at their own (larger) time step
     assert max(ens.summary["dt_s"]) > 1.5 * min(ens.summary["dt_s"])
+
+
+def test_a_member_that_blows_up_is_reported_and_the_others_still_run(tmp_path):
+    """A member whose state turns non-physical (an inflow 200x too large) fails alone: its
+    row says so with the solver's message, the others are what they are without it."""
+    net = vn.load_network(NET)
+    variants = [{"name": "a"}, {"name": "bad", "stroke_volume": 200.0}, {"name": "b", "R": 1.1}]
+    ens = vn.simulate_ensemble(net, variants, cycles=2, dx=0.02, sample_rate=500)
+    a, bad, b = ens.rows
+    assert ens.summary["failed"] == 1
+    assert bad["status"] == "failed" and "non-physical state in vessel 'm1:" in bad["error"]
+    assert a["status"] == b["status"] == "ok"
+    alone = vn.simulate_ensemble(net, [variants[0], variants[2]], cycles=2, dx=0.02,
+                                 sample_rate=500, dt_spread=None)
+    for key in ("midpoint:P_sys_mmHg", "midpoint:P_dia_mmHg"):
+        assert a[key] == alone.rows[0][key] and b[key] == alone.rows[1][key]
+    out = ens.save(tmp_path / "sweep")
+    import csv
+    with open(out / "summary.csv", newline="") as fh:
+        row = list(csv.DictReader(fh))[1]
+    assert row["status"] == "failed" and row["midpoint:P_sys_mmHg"] == "nan"
+    assert row["error"] == bad["error"]

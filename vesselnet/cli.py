@@ -150,6 +150,9 @@ def _sweep(args):
     print(f"{net.name}: {s['members']} members in {s['batches']} batch(es), {s['cells']} cells, {s['steps']} steps, "
           f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
           f"summary in {out}/summary.csv")
+    if s["failed"]:
+        print(f"{s['failed']} member(s) failed (blow-up or node failure) and were left out of "
+              f"their batch: see the status and error columns of summary.csv")
     return 0
 
 

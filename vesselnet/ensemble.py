@@ -13,6 +13,10 @@ Per member the summary holds, at every probe, the systolic, diastolic and mean p
 speed of the tube law at the probe's mean area, instantaneous modulus) and the
 foot-to-foot PWV_ff from the inlet (foot = the instant of the steepest pressure rise;
 only meaningful over long paths such as carotid-femoral) [m/s].
+
+A member whose state turns non-physical or whose node fails does not take the others down:
+its row gets status "failed" and the solver's message (vessel, position, time), and its
+batch runs again without it (rows of the others: status "ok").
 """
 from __future__ import annotations
 
@@ -29,7 +33,7 @@ import taichi as ti
 
 from . import tubelaw
 from .network import MMHG, Network, load_network, write_atomic
-from .solver import Solver
+from .solver import SimulationError, Solver
 
 SCALINGS = ("stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r")
 
@@ -96,8 +100,8 @@ class EnsembleResults:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         buf = io.StringIO()
-        keys = list(self.rows[0])
-        w = csv.DictWriter(buf, fieldnames=keys)
+        keys = list(dict.fromkeys(k for r in self.rows for k in r))   # failed rows: fewer
+        w = csv.DictWriter(buf, fieldnames=keys, restval="nan")
         w.writeheader()
         for r in self.rows:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
@@ -191,11 +195,16 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
                 groups.append(sorted(cur))
                 cur = [int(k)]
         groups.append(sorted(cur))
-    rows, wf, batches = [None] * len(members), {}, []
+    rows, wf, batches, failed = [None] * len(members), {}, [], {}
     for g in groups:
-        res = _run_batch(network, [variants[k] for k in g], [members[k] for k in g],
-                         [parts[k] for k in g], cycles=cycles, sample_rate=sample_rate,
-                         cfl=cfl_, mode=mode, arch=arch, waveforms=waveforms, progress=progress)
+        res, g = _run_isolating_failures(
+            g, failed, lambda gg: _run_batch(
+                network, [variants[k] for k in gg], [members[k] for k in gg],
+                [parts[k] for k in gg], cycles=cycles, sample_rate=sample_rate, cfl=cfl_,
+                mode=mode, arch=arch, waveforms=waveforms, progress=progress))
+        if res is None:
+            continue
+        probes = res.probes
         for local, k in enumerate(g):
             row = dict(res.rows[local])
             row["member"] = k
@@ -206,6 +215,12 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
             if res.waveforms:
                 wf[f"m{k}"] = res.waveforms[f"m{local}"]
         batches.append(res.summary)
+    for k, msg in failed.items():
+        rows[k] = {"member": k, "name": variants[k].get("name", f"m{k}"),
+                   **{s: float(variants[k].get(s, 1.0)) for s in SCALINGS},
+                   "status": "failed", "error": msg}
+    if not batches:
+        raise SimulationError(f"every member failed; member 0: {failed[0]}")
     wall = sum(p["wall_s"] for p in batches)
     mc = sum(p["member_cycles"] for p in batches)
     summary = {"members": len(members), "batches": len(batches),
@@ -213,8 +228,31 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
                "steps": int(sum(p["steps"] for p in batches)), "wall_s": wall,
                "setup_s": sum(p["setup_s"] for p in batches), "cycles": cycles,
                "member_cycles": mc, "member_cycles_per_s": mc / wall if wall > 0 else None,
-               "dt_s": [p["dt_s"] for p in batches], "mode": [p["mode"] for p in batches]}
-    return EnsembleResults(rows, res.probes, summary, wf or None)
+               "dt_s": [p["dt_s"] for p in batches], "mode": [p["mode"] for p in batches],
+               "failed": len(failed)}
+    return EnsembleResults(rows, probes, summary, wf or None)
+
+
+def _run_isolating_failures(group, failed, run):
+    """run(group) for a batch of members; when a member's state blows up or one of its
+    nodes fails (SimulationError naming its vessels "m<k>:..."), that member is recorded in
+    `failed` (member -> message) and the batch runs again without it.  Returns (result,
+    members that ran), or (None, []) when every member failed."""
+    group = list(group)
+    while group:
+        try:
+            return run(group), group
+        except SimulationError as exc:
+            names = ([exc.node] if exc.node else []) + exc.vessels
+            bad = {int(n.split(":", 1)[0][1:]) for n in names
+                   if n and n.startswith("m") and ":" in n and n.split(":", 1)[0][1:].isdigit()}
+            bad &= set(group)
+            if not bad:
+                raise
+            for k in bad:
+                failed[k] = str(exc)
+            group = [k for k in group if k not in bad]
+    return None, []
 
 
 def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, mode, arch,
@@ -276,6 +314,7 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
         tt = times[-n_last:]
         row = {"member": k, "name": var.get("name", f"m{k}")}
         row.update({s: float(var.get(s, 1.0)) for s in SCALINGS})
+        row["status"] = "ok"
         row["change_mmHg"] = float(np.max(np.abs(last - prev)) / MMHG) if prev is not None else float("nan")
         t_in = _foot_time(tt, last[:, 0])
         for j, (pname, vid, s) in enumerate(probes):

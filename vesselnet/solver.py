@@ -64,7 +64,14 @@ def _concurrent_workers(n):
 class SimulationError(RuntimeError):
     """The state became non-physical (A <= 0 or NaN), or a boundary node did not converge;
     the message names vessel, cell, position and time, or the node, its vessels and the
-    residual."""
+    residual.  Attributes: `vessels` (names of the vessels involved), `node` (the node's
+    name, or None), `t` [s]."""
+
+    def __init__(self, message, *, vessels=(), node=None, t=None):
+        super().__init__(message)
+        self.vessels = list(vessels)
+        self.node = node
+        self.t = t
 
 
 @dataclass
@@ -451,15 +458,16 @@ class Solver:
             raise SimulationError(
                 f"{nd.kind} node {nd.name!r} (vessels {', '.join(names)}) did not converge at "
                 f"t = {t:.6g} s: relative mass residual {res:.3g} after {J.MAX_OUTER} Newton "
-                f"iterations")
+                f"iterations", vessels=names, node=nd.name, t=t)
         cell = int(ints[K.I_BADCELL])
         v, i = self._locate(cell)
-        st = self.st.to_numpy()[1 - int(ints[K.I_PAR])]   # the new (rejected) state
+        st = self.st.to_numpy()[int(ints[K.I_PAR])]   # the new (rejected) state: the step
+        # that failed still ended with the parity flip, so it is the current slot
         A, q, p = st[:, cell]
         raise SimulationError(
             f"non-physical state in vessel {v['name']!r} at cell {i} (x = {v['x'][i]:.6g} m) "
             f"at t = {t:.6g} s: A = {A:.6g} m^2, q = {q:.6g} m^3/s, p = {p:.6g} Pa "
-            f"(A <= 0 or NaN)")
+            f"(A <= 0 or NaN)", vessels=[v["name"]], t=t)
 
     # ------------------------------------------------------------------ output
     def state(self, which=0) -> dict:
