@@ -41,7 +41,8 @@ def test_bad_vessel_parameters(kw, msg):
                                     (dict(weno_eps=0), "weno_eps"), (dict(weno="eno"), "weno"),
                                     (dict(mode="fast"), "mode"),
                                     (dict(mode="fused", workers=0), "workers"),
-                                    (dict(mode="fused", workers=10 ** 6), "workers")])
+                                    (dict(mode="fused", workers=10 ** 6), "workers"),
+                                    (dict(mode="serial", workers=2), "workers")])
 def test_bad_solver_options(kw, msg):
     with pytest.raises(ValueError, match=msg):
         vn.Solver(vessel(), **kw)

@@ -34,8 +34,9 @@ from .vessel import Vessel
 P_BAR = 1050.0     # reference density of the paper's dimensionless form [kg/m^3]
 T_BAR = 1.0        # reference time [s]
 NG = 2             # ghost cells per side
-# cells per worker thread below which another worker costs more (barriers) than it saves;
-# measured on 2 cores with benchmarks/growth.py
+# cells per fused worker: below ~100 cells a second worker gains little (B4 at 27-64 cells:
+# 1.15-1.35x) and can lose more waiting for its thread at the start of a launch; from ~300
+# cells on, two workers run 1.7-1.9x faster (measured on 2 cores)
 CELLS_PER_WORKER = 100
 MAX_WORKERS = 64
 
@@ -137,6 +138,9 @@ class Solver:
         on_cpu = backend.current_arch() == "cpu"
         if mode == "auto":
             mode = "fused" if on_cpu else "parallel"
+        if mode in ("serial", "parallel") and workers not in (None, 1):
+            raise ValueError(f"workers applies to mode 'fused' (or 'auto' on the CPU), "
+                             f"not {mode!r}; got workers={workers!r}")
         if mode == "parallel":
             return mode, 1
         # a fused worker must have a thread of its own (see kernels.py, "workers")
