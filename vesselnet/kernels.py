@@ -191,7 +191,7 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
 # ----------------------------------------------------------------------------- residual
 @ti.func
 def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.template(), slot, i,
-             eps, variant: ti.template(), full: ti.template(), use, cf, cC, cV, need_p):
+             eps, variant: ti.template(), full: ti.template(), use, cf, cC, cV):
     """Residual parts of cell i for the state in `slot`.
 
     Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR); with full = False only Lpnc and Fbar
@@ -295,14 +295,14 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     Fbar = 0.0
     for g in ti.static(range(2)):
         Ag = wA[2 + g]
-        if need_p:                                # Lpnc and Fbar (not needed by every pass)
-            A0g = par[P_A0 + 2 + g, i]
-            K0g = par[P_K0 + 2 + g, i]
-            Kig = par[P_KI + 2 + g, i]
-            p0g = par[P_P0 + 2 + g, i]
-            e, lg = law_terms(Ag / A0g, m, n)     # one evaluation for d(A) and F(A)
-            Ip += 0.5 * K0g * lg / Ag * wq[4 + g]
-            Fbar += 0.5 * (p0g + Kig * e)
+        qs = wq[4 + g]
+        A0g = par[P_A0 + 2 + g, i]
+        K0g = par[P_K0 + 2 + g, i]
+        Kig = par[P_KI + 2 + g, i]
+        p0g = par[P_P0 + 2 + g, i]
+        e, lg = law_terms(Ag / A0g, m, n)         # one evaluation for d(A) and F(A)
+        Ip += 0.5 * K0g * lg / Ag * qs
+        Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
             Iq += 0.5 * Ag / rho * wp[4 + g]
     Lpnc = -(0.5 * CL[2] * (1.0 - bLf) + 0.5 * CR[2] * (1.0 - bRf) + Ip) / dx
@@ -322,82 +322,63 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
 
 # ----------------------------------------------------------------------------- stages
 @ti.func
-def _row(tab: ti.template(), k, d, n: ti.template()):
-    """Entries 0..n-1 of row k (a run-time index) of a Butcher tableau, and entry d of that
-    row at index n, as a vector: looked up once per pass (no run-time index into the vector
-    in the cell loop), so that one copy of the cell code serves every stage."""
-    r = ti.Vector([0.0] * (n + 1))
-    for kk in ti.static(range(len(tab))):
-        if k == kk:
-            for jj in ti.static(range(n)):
-                r[jj] = tab[kk][jj]
-            for jj in ti.static(range(len(tab[kk]))):
-                if d == jj:
-                    r[n] = tab[kk][jj]
-    return r
-
-
-@ti.func
-def _explicit_update(st: ti.template(), res: ti.template(), s, k, b, dt, LA_k, Lq_k, ae):
-    """A and q of stage k+1 at cell s, given the stage-k residual (not yet stored); ae = row
-    k+1 of the explicit tableau.  Zero coefficients are skipped, terms added in stage order."""
+def _explicit_update(st: ti.template(), res: ti.template(), s, k: ti.template(), b, dt,
+                     LA_k, Lq_k):
+    """A and q of stage k+1 at cell s, given the stage-k residual (not yet stored)."""
     A = st[b, 0, s]
     q = st[b, 1, s]
-    for j in ti.static(range(3)):
-        if j < k and ae[j] != 0.0:
-            A += dt * ae[j] * res[R_LA + j, s]
-            q += dt * ae[j] * res[R_LQ + j, s]
-    A += dt * ae[3] * LA_k
-    q += dt * ae[3] * Lq_k
+    for j in ti.static(range(k)):
+        if ti.static(AE[k + 1][j] != 0.0):
+            A += dt * AE[k + 1][j] * res[R_LA + j, s]
+            q += dt * AE[k + 1][j] * res[R_LQ + j, s]
+    A += dt * AE[k + 1][k] * LA_k
+    q += dt * AE[k + 1][k] * Lq_k
     return A, q
 
 
 @ti.func
-def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k, b, dt,
-                Lpnc_k, F_k, ae, ai):
-    """p of stage k (k >= 1, 0-based) at cell s, closed form of eq. IMEX_p; ae, ai = row k
-    of the explicit and implicit tableaux."""
+def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k: ti.template(),
+                b, dt, Lpnc_k, F_k):
+    """p of stage k (k >= 1, 0-based) at cell s, closed form of eq. IMEX_p."""
     tau = par[P_TAU, s]
     X = st[b, 2, s]
     S = 0.0
-    for j in ti.static(range(3)):
-        if j < k and ae[j] != 0.0:
-            X += dt * ae[j] * res[R_LPD + j, s]
-    for j in ti.static(range(4)):
-        if j < k and ai[j] != 0.0:
-            X += dt * ai[j] * res[R_LPNC + j, s]
-            S += ai[j] * res[R_REL + j, s]
-    akk = ai[4]
+    for j in ti.static(range(min(k, 3))):
+        if ti.static(AE[k][j] != 0.0):
+            X += dt * AE[k][j] * res[R_LPD + j, s]
+    for j in ti.static(range(min(k, 4))):
+        if ti.static(AI[k][j] != 0.0):
+            X += dt * AI[k][j] * res[R_LPNC + j, s]
+            S += AI[k][j] * res[R_REL + j, s]
+    akk = AI[k][k]
     X += dt * akk * Lpnc_k
     return (tau * X - dt * S + dt * akk * F_k) / (tau + dt * akk)
 
 
 PASS_FULL, PASS_P, PASS_LAST = 0, 1, 2
-AE_T = tuple(tuple(row) for row in AE)          # tuples: usable as ti.template() arguments
-AI_T = tuple(tuple(row) for row in AI)
 
 
 @ti.func
-def _after_full(st: ti.template(), res: ti.template(), s, j, k, b, dt, LA, Lq, Lpnc, Lpd, Fbar,
-                ae):
+def _after_full(st: ti.template(), res: ti.template(), s, j, k: ti.template(), b, dt,
+                LA, Lq, Lpnc, Lpd, Fbar):
     """Full residual of stage k stored; A, q of stage k+1 (into slot k+2)."""
     if s == j:
         res[R_LA + k, j] = LA
         res[R_LQ + k, j] = Lq
         res[R_LPD + k, j] = Lpd
-        if k == 0:
+        if ti.static(k == 0):
             res[R_LPNC, j] = Lpnc
             res[R_REL, j] = st[b, 2, j] - Fbar
-    A, q = _explicit_update(st, res, s, k, b, dt, LA, Lq, ae)
+    A, q = _explicit_update(st, res, s, k, b, dt, LA, Lq)
     st[k + 2, 0, j] = A
     st[k + 2, 1, j] = q
 
 
 @ti.func
-def _after_p(st: ti.template(), res: ti.template(), par: ti.template(), s, j, k, b, dt,
-             Lpnc, Fbar, ae, ai):
+def _after_p(st: ti.template(), res: ti.template(), par: ti.template(), s, j, k: ti.template(),
+             b, dt, Lpnc, Fbar):
     """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
-    p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar, ae, ai)
+    p = _implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar)
     if s == j:
         res[R_LPNC + k, j] = Lpnc
         res[R_REL + k, j] = p - Fbar
@@ -409,8 +390,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
                 ints: ti.template(), s, j, b, dt, Lpnc4, F4):
     """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
     nb = 1 - b
-    p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4, _row(AE_T, 3, 3, 3),
-                     _row(AI_T, 3, 3, 4))
+    p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
     # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
     tau = par[P_TAU, s]
     X = st[b, 2, s]
@@ -451,7 +431,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               c0, c1, k, kind: ti.template(), b, dt, eps, variant: ti.template()):
+               c0, c1, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template()):
     """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage
     update of `kind` (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage
     k's implicit p; PASS_LAST: stage 4's p, stage 5 and the next time step).
@@ -461,20 +441,10 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
     slot = 4                                  # PASS_LAST: stage 4
     if ti.static(kind == PASS_FULL):
         slot = b                              # stage 1 is Q^n; stage k+1 lives in slot k+1
-        if k > 0:
+        if ti.static(k > 0):
             slot = k + 1
     elif ti.static(kind == PASS_P):
         slot = k + 1
-    # tableau rows of this stage (k is a run-time value): FULL updates A, q with row k+1,
-    # P solves p with row k
-    ae = _row(AE_T, k + 1, k, 3)              # [3] = AE[k+1][k], the weight of this stage
-    ai = _row(AI_T, k, k, 4)                  # [4] = AI[k][k], the implicit diagonal
-    if ti.static(kind == PASS_P):
-        ae = _row(AE_T, k, k, 3)
-    need_p = 1                                # a full residual needs Lpnc, Fbar at stage 1 only
-    if ti.static(kind == PASS_FULL):
-        if k > 0:
-            need_p = 0
     for blk in range((c1 - c0 + BLOCK - 1) // BLOCK):
         cs = -10                              # cell of the previous iteration in this block
         cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -487,15 +457,15 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
                 use = 1
             LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, variant,
                                                           ti.static(kind == PASS_FULL),
-                                                          use, cf, cC, cV, need_p)
+                                                          use, cf, cC, cV)
             cs = s
             cf = fR
             cC = CR
             cV = VR
             if ti.static(kind == PASS_FULL):
-                _after_full(st, res, s, j, k, b, dt, LA, Lq, Lpnc, Lpd, Fbar, ae)
+                _after_full(st, res, s, j, k, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
             elif ti.static(kind == PASS_P):
-                _after_p(st, res, par, s, j, k, b, dt, Lpnc, Fbar, ae, ai)
+                _after_p(st, res, par, s, j, k, b, dt, Lpnc, Fbar)
             else:
                 _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar)
 
@@ -789,6 +759,12 @@ def _worker(part: ti.template(), wk, nw):
 
 
 @ti.func
+def _whole(ints: ti.template()):
+    """wr of the parallel kernels: one "worker" with every cell and node."""
+    return ti.Vector([0, 1, 0, ints[I_NCELL], 0, ints[I_NNODE]])
+
+
+@ti.func
 def _sync(sync: ti.template(), wr):
     """Barrier of the nw workers: the count at sync[0] reaches nw times this worker's
     generation (kept at sync[(wk + 1) * SYNC_STRIDE]).  Atomic reads keep the compiler from
@@ -824,24 +800,33 @@ def probe_workers(sync: iarr1, nw: ti.i32, max_spins: ti.i32):
 @ti.func
 def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
            bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template()):
-    """Parallel mode: stage k's residual loop and the implicit p that follows (k = 0, 1, 2,
-    a compile-time value so that every loop stays a top-level parallel loop); the last one
-    also completes the step (stage 4 p, stage 5, Windkessels, time).  The fused kernels
-    run the same passes through _stage_rt."""
+           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template(),
+           fused: ti.template(), sync: ti.template(), wr):
+    """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
+    one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: the cells of
+    worker wr (see _worker), with barriers between the loops (else: top-level parallel loops
+    over all cells, wr = _whole)."""
     b = ints[I_PAR]
     eps = scal[S_EPS]
     dt = scal[S_DT]
-    ncell = ints[I_NCELL]
-    _cell_pass(st, res, par, src, bf, bs, scal, ints, 0, ncell, k, PASS_FULL, b, dt, eps, variant)
+    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, dt,
+               eps, variant)
+    if ti.static(fused):
+        _sync(sync, wr)
     if ti.static(k < 2):
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, 0, ncell, k + 1, PASS_P, b, dt, eps,
-                   variant)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, dt,
+                   eps, variant)
     else:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, 0, ncell, 3, PASS_LAST, b, dt, eps,
-                   variant)
-        _loop_node_update(node_i, node_f, ints, dt)
-        _epilogue(scal, ints, dt)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, dt,
+                   eps, variant)
+        if ti.static(fused):
+            _sync(sync, wr)
+            if wr[0] == 0:
+                _loop_node_update(node_i, node_f, ints, dt)
+                _epilogue(scal, ints, dt)
+        else:
+            _loop_node_update(node_i, node_f, ints, dt)
+            _epilogue(scal, ints, dt)
 
 
 @ti.func
@@ -849,25 +834,14 @@ def _stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
               bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
               scal: ti.template(), ints: ti.template(), kr, variant: ti.template(),
               sync: ti.template(), wr):
-    """_stage of the fused kernels, for a run-time stage index kr (one copy of the cell code
-    for all three stages, which keeps the kernels small and quick to compile), followed by
-    the barrier that ends it."""
-    b = ints[I_PAR]
-    eps = scal[S_EPS]
-    dt = scal[S_DT]
-    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], kr, PASS_FULL, b, dt,
-               eps, variant)
-    _sync(sync, wr)
-    if kr < 2:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], kr + 1, PASS_P, b, dt,
-                   eps, variant)
+    """_stage for a run-time stage index (fused kernels loop over the stages), followed
+    by the barrier that ends it."""
+    if kr == 0:
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True, sync, wr)
+    elif kr == 1:
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True, sync, wr)
     else:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, dt,
-                   eps, variant)
-        _sync(sync, wr)
-        if wr[0] == 0:
-            _loop_node_update(node_i, node_f, ints, dt)
-            _epilogue(scal, ints, dt)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True, sync, wr)
     _sync(sync, wr)
 
 
@@ -918,7 +892,8 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
               k: ti.template(), variant: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant)
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False, ints,
+           _whole(ints))
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
