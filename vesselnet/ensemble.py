@@ -291,10 +291,14 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
         except ImportError:
             bar = None
     t_run = time.perf_counter()
+    # warm-up cycles through the same in-kernel sampled path as the recorded window (one
+    # dummy sample at the end of each cycle, for the progress bar): one kernel to compile
+    warm_pts = solver.sample_points(points[:1])
+    warm_out = ti.ndarray(ti.f64, shape=(1, 3, 1))
     c = 0
     while (c + 1) * Tmax <= t_end - window + 1e-12:
         c += 1
-        solver.run(c * Tmax)
+        solver.run_sampled([c * Tmax], warm_pts, warm_out)
         if bar:
             bar.update(1)
     solver.run_sampled(times, pts, out)
