@@ -160,7 +160,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="vesselnet", description="1D blood flow with viscoelastic walls")
     ap.add_argument("--arch", choices=["cpu", "cuda"], default=None, help="Taichi backend (default cpu)")
     ap.add_argument("--threads", type=int, default=None,
-                    help="CPU threads (default: VESSELNET_THREADS, else every core)")
+                    help="CPU threads (default: VESSELNET_THREADS, else the CPUs this process may use)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("info", help="versions and backend")
     p.set_defaults(func=_info)
