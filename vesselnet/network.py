@@ -206,12 +206,16 @@ class Network:
         self._validated = None
 
     # ---------------------------------------------------------------- building
+    def _add(self, section, item):
+        """Append an item to a section of the description; the next use validates again."""
+        self.data[section].append(item)
+        self._validated = None
+        return self
+
     def add_vessel(self, id, from_node, to_node, *, length, **fields):
         v = {"id": id, "from": from_node, "to": to_node, "length": length}
         v.update({k: val for k, val in fields.items() if val is not None})
-        self.data["vessels"].append(v)
-        self._validated = None
-        return self
+        return self._add("vessels", v)
 
     def add_inlet(self, node, *, period, t=None, q=None, p=None, file=None, fourier=None,
                   type="flow", **units):
@@ -220,30 +224,22 @@ class Network:
             if val is not None:
                 wf[key] = list(map(float, val)) if key in "tqp" else val
         wf.update(units)
-        self.data["inlets"].append({"node": node, "type": type, "period": period, "waveform": wf})
-        self._validated = None
-        return self
+        return self._add("inlets", {"node": node, "type": type, "period": period, "waveform": wf})
 
     def add_outlet(self, node, type="rcr", **params):
-        self.data["outlets"].append({"node": node, "type": type, **params})
-        self._validated = None
-        return self
+        return self._add("outlets", {"node": node, "type": type, **params})
 
     def add_junction(self, node, *, pressure="total", coupling=None):
         j = {"node": node, "pressure": pressure}
         if coupling:
             j["coupling"] = coupling
-        self.data["junctions"].append(j)
-        self._validated = None
-        return self
+        return self._add("junctions", j)
 
     def add_probe(self, vessel, s, name=None):
         pr = {"vessel": vessel, "s": s}
         if name:
             pr["name"] = name
-        self.data["probes"].append(pr)
-        self._validated = None
-        return self
+        return self._add("probes", pr)
 
     @classmethod
     def from_dict(cls, data, path=None) -> "Network":
