@@ -196,9 +196,10 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
                 cur = [int(k)]
         groups.append(sorted(cur))
     rows, wf, batches, failed = [None] * len(members), {}, [], {}
+    owner = {item.name: k for k, (vs, _, ns) in enumerate(parts) for item in (*vs, *ns)}
     for g in groups:
         res, g = _run_isolating_failures(
-            g, failed, lambda gg: _run_batch(
+            g, failed, owner, lambda gg: _run_batch(
                 network, [variants[k] for k in gg], [members[k] for k in gg],
                 [parts[k] for k in gg], cycles=cycles, sample_rate=sample_rate, cfl=cfl_,
                 mode=mode, arch=arch, waveforms=waveforms, progress=progress))
@@ -233,20 +234,18 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
     return EnsembleResults(rows, probes, summary, wf or None)
 
 
-def _run_isolating_failures(group, failed, run):
+def _run_isolating_failures(group, failed, owner, run):
     """run(group) for a batch of members; when a member's state blows up or one of its
-    nodes fails (SimulationError naming its vessels "m<k>:..."), that member is recorded in
-    `failed` (member -> message) and the batch runs again without it.  Returns (result,
-    members that ran), or (None, []) when every member failed."""
+    nodes fails (a SimulationError naming its vessels or node; owner: name -> member), that
+    member is recorded in `failed` (member -> message) and the batch runs again without it.
+    Returns (result, members that ran), or (None, []) when every member failed."""
     group = list(group)
     while group:
         try:
             return run(group), group
         except SimulationError as exc:
             names = ([exc.node] if exc.node else []) + exc.vessels
-            bad = {int(n.split(":", 1)[0][1:]) for n in names
-                   if n and n.startswith("m") and ":" in n and n.split(":", 1)[0][1:].isdigit()}
-            bad &= set(group)
+            bad = {owner[n] for n in names if n in owner} & set(group)
             if not bad:
                 raise
             for k in bad:
