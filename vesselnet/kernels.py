@@ -537,6 +537,14 @@ def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, variant: 
 
 
 @ti.func
+def _end_law(par: ti.template(), ends: ti.template(), e):
+    """Vessel end e: its end cell c, side s (+1: the vessel ends at the node, -1: it starts
+    there) and that vessel's tube-law exponents m, n and density rho."""
+    c = ends[0, e]
+    return c, ti.cast(ends[1, e], ti.f64), par[P_M, c], par[P_N, c], par[P_RHO, c]
+
+
+@ti.func
 def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
                 wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
@@ -565,12 +573,8 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
         qscale = 0.0
         pscale = 0.0
         for e in range(e0, e0 + ne):
-            c = ends[0, e]
-            s = ti.cast(ends[1, e], ti.f64)
+            c, s, m, n, rho = _end_law(par, ends, e)
             Ab, ub, pb, A0, K0 = _end_state(st, par, slot, c, s, eps, variant)
-            m = par[P_M, c]
-            n = par[P_N, c]
-            rho = par[P_RHO, c]
             eb[0, e] = Ab
             eb[1, e] = ub
             eb[2, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
@@ -617,10 +621,8 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             c0 = PC
         elif typ == J.NODE_REFLECT:
             # incoming invariant = -Rt x outgoing one: int_{A0}^{A*} c/a = (1 + Rt) W_out/(2 s)
-            c = ends[0, e0]
-            s = ti.cast(ends[1, e0], ti.f64)
-            Ib = T.cint(eb[3, e0], eb[0, e0], eb[3, e0], eb[4, e0], par[P_M, c], par[P_N, c],
-                        par[P_RHO, c])
+            _c, s, m, n, rho = _end_law(par, ends, e0)
+            Ib = T.cint(eb[3, e0], eb[0, e0], eb[3, e0], eb[4, e0], m, n, rho)
             Wout = eb[1, e0] + s * Ib
             cU = -s
             c0 = Ib + s * eb[1, e0] - (1.0 + node_f[J.NF_RT, nd]) * Wout / (2.0 * s)
@@ -634,11 +636,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                 dg = 0.0
                 inner_ok = 1
                 for e in range(e0, e0 + ne):
-                    c = ends[0, e]
-                    s = ti.cast(ends[1, e], ti.f64)
-                    m = par[P_M, c]
-                    n = par[P_N, c]
-                    rho = par[P_RHO, c]
+                    c, s, m, n, rho = _end_law(par, ends, e)
                     Ab = eb[0, e]
                     ub = eb[1, e]
                     G3 = eb[2, e]
@@ -684,10 +682,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                 else:
                     converged = inner_ok
         for e in range(e0, e0 + ne):
-            c = ends[0, e]
-            s = ti.cast(ends[1, e], ti.f64)
-            m = par[P_M, c]
-            n = par[P_N, c]
+            c, s, m, n, _rho = _end_law(par, ends, e)
             A = eb[5, e]
             u = eb[6, e]
             bs[0, e] = A
