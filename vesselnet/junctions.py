@@ -24,8 +24,8 @@ NODE_NONE, NODE_JUNCTION, NODE_FLOW, NODE_PRESSURE, NODE_RCR, NODE_RESIST, NODE_
 NI_TYPE, NI_NENDS, NI_END0, NI_WAVE0, NI_WAVEN, NI_STATIC = range(6)
 NNI = 6
 # node_f rows
-NF_R1, NF_R2, NF_C, NF_POUT, NF_RT, NF_PERIOD, NF_PC, NF_F0, NF_RES = 0, 1, 2, 3, 4, 5, 6, 7, 10
-NNF = 11
+NF_R1, NF_R2, NF_C, NF_POUT, NF_RT, NF_PERIOD, NF_PC, NF_F0, NF_RES, NF_FAIL = 0, 1, 2, 3, 4, 5, 6, 7, 10, 11
+NNF = 12
 MAX_OUTER = 40
 MAX_INNER = 40
 TOL = 1e-14          # relative step of the per-end Newton on A (the last step is not applied)

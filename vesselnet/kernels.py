@@ -61,31 +61,117 @@ AE = [[float(v) for v in row] for row in imex.A_EX]
 CE = [float(v) for v in imex.C_EX]
 AI = [[float(v) for v in row] for row in imex.A_IM]
 
-arr3 = ti.types.ndarray(dtype=ti.f64, ndim=3)
-arr2 = ti.types.ndarray(dtype=ti.f64, ndim=2)
+# Float arrays of the scheme: f64, or (lane mode) vectors of LANES f64, one lane per
+# ensemble member (see "lanes" below); the kernels compile once for each element type.
+arr3 = ti.types.ndarray(ndim=3)
+arr2 = ti.types.ndarray(ndim=2)
 arr1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
 iarr1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
 iarr2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
 
 
+# ----------------------------------------------------------------------------- lanes
+# Lane mode: every float array element holds LANES members of an ensemble that share one
+# topology (the same cells, nodes and ends), so that one cell's arithmetic runs on all of
+# them at once (the compiler turns the lane vectors into SIMD instructions).  The code
+# below is written once for both modes: values are scalars or lane vectors, per-lane
+# decisions are masks (ti.select), and only values that are equal in every lane (the
+# tube-law exponents, the topology) steer branches.  The compile-time switch `cfg`
+# carries the WENO variant and the lane count: cfg = weno + 2 * lanes (lanes 0: scalars).
+def make_cfg(weno, lanes=0):
+    return weno + 2 * lanes
+
+
+@ti.func
+def _zero(cfg: ti.template()):
+    """0.0 as a value of this mode (a lane vector in lane mode)."""
+    if ti.static(cfg // 2 > 0):
+        return ti.Vector.zero(ti.f64, cfg // 2)
+    else:
+        return 0.0
+
+
+@ti.func
+def _izero(cfg: ti.template()):
+    if ti.static(cfg // 2 > 0):
+        return ti.Vector.zero(ti.i32, cfg // 2)
+    else:
+        return 0
+
+
+@ti.func
+def _zeros(nrow: ti.template(), cfg: ti.template()):
+    """nrow values of this mode (a vector, or nrow x lanes in lane mode)."""
+    if ti.static(cfg // 2 > 0):
+        return ti.Matrix.zero(ti.f64, nrow, cfg // 2)
+    else:
+        return ti.Vector.zero(ti.f64, nrow)
+
+
+@ti.func
+def _pack3(a, b, c, cfg: ti.template()):
+    if ti.static(cfg // 2 > 0):
+        return ti.Matrix.rows([a, b, c])
+    else:
+        return ti.Vector([a, b, c])
+
+
+@ti.func
+def _pack6(a, b, c, d, e, f, cfg: ti.template()):
+    if ti.static(cfg // 2 > 0):
+        return ti.Matrix.rows([a, b, c, d, e, f])
+    else:
+        return ti.Vector([a, b, c, d, e, f])
+
+
+@ti.func
+def _row(M, i: ti.template(), cfg: ti.template()):
+    """Value i of a _pack3/_pack6/_zeros container."""
+    if ti.static(cfg // 2 > 0):
+        return ti.Vector([M[i, ll] for ll in ti.static(range(cfg // 2))])
+    else:
+        return M[i]
+
+
+@ti.func
+def _all(c, cfg: ti.template()):
+    """True where every lane of a condition holds."""
+    if ti.static(cfg // 2 > 0):
+        return c.all()
+    else:
+        return c
+
+
+@ti.func
+def _lmin(v, cfg: ti.template()):
+    if ti.static(cfg // 2 > 0):
+        return v.min()
+    else:
+        return v
+
+
+@ti.func
+def _uni(v, cfg: ti.template()):
+    """A value that is the same in every lane (the tube-law exponents), as a scalar."""
+    if ti.static(cfg // 2 > 0):
+        return v[0]
+    else:
+        return v
+
+
 # ----------------------------------------------------------------------------- WENO3
 @ti.func
-def _factors(vm, v0, vp, s, eps, variant: ti.template()):
+def _factors(vm, v0, vp, s, eps, cfg: ti.template()):
     """Nonlinear factors g0, g1 of the two sub-stencils: a weight is d_k g_k / sum d_j g_j
     for linear weights d_k.  `s` is the INVERSE of the variable's reconstruction scale (par
     rows P_SA, P_SQ, P_SP hold 1/scale): the smoothness indicators are ((v0 - vm) / scale)^2."""
     b0 = ((v0 - vm) * s) ** 2
     b1 = ((vp - v0) * s) ** 2
-    g0 = 0.0
-    g1 = 0.0
-    if ti.static(variant == WENO_Z):
+    if ti.static(cfg % 2 == WENO_Z):
         t = ti.abs(b0 - b1)
-        g0 = 1.0 + (t / (b0 + eps)) ** 2
-        g1 = 1.0 + (t / (b1 + eps)) ** 2
+        return 1.0 + (t / (b0 + eps)) ** 2, 1.0 + (t / (b1 + eps)) ** 2
     else:
-        g0 = 1.0 / (eps + b0) ** 2
-        g1 = 1.0 / (eps + b1) ** 2
-    return g0, g1
+        return 1.0 / (eps + b0) ** 2, 1.0 / (eps + b1) ** 2
 
 
 # A face value is computed by the same operations whether it comes from weno_left/right or
@@ -106,46 +192,43 @@ def _right_face(vm, v0, vp, g0, g1):
 
 
 @ti.func
-def weno_left(vm, v0, vp, s, eps, variant: ti.template()):
+def weno_left(vm, v0, vp, s, eps, cfg: ti.template()):
     """Value at the left face of the cell holding v0 (stencil vm, v0, vp)."""
-    g0, g1 = _factors(vm, v0, vp, s, eps, variant)
+    g0, g1 = _factors(vm, v0, vp, s, eps, cfg)
     return _left_face(vm, v0, vp, g0, g1)
 
 
 @ti.func
-def weno_right(vm, v0, vp, s, eps, variant: ti.template()):
+def weno_right(vm, v0, vp, s, eps, cfg: ti.template()):
     """Value at the right face of the cell holding v0."""
-    g0, g1 = _factors(vm, v0, vp, s, eps, variant)
+    g0, g1 = _factors(vm, v0, vp, s, eps, cfg)
     return _right_face(vm, v0, vp, g0, g1)
 
 
 @ti.func
-def weno_cell(vm, v0, vp, s, eps, variant: ti.template()):
+def weno_cell(vm, v0, vp, s, eps, cfg: ti.template()):
     """All reconstructions of one cell's stencil with the nonlinear factors computed once:
     (left face, right face, value at -XI, value at +XI, slope at -XI, slope at +XI)."""
-    g0, g1 = _factors(vm, v0, vp, s, eps, variant)
+    g0, g1 = _factors(vm, v0, vp, s, eps, cfg)
     dm = v0 - vm
     dp = vp - v0
-    out = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    out[0] = _left_face(vm, v0, vp, g0, g1)
-    out[1] = _right_face(vm, v0, vp, g0, g1)
     # interior Gauss points: values with weights (1/2, 1/2), slopes with (1/2 -+ xi)
     wv0 = (1.0 - D1_VAL) * g0 / ((1.0 - D1_VAL) * g0 + D1_VAL * g1)
-    for k in ti.static(range(2)):
-        xi = XIS[k]
-        out[2 + k] = wv0 * (v0 + dm * xi) + (1.0 - wv0) * (v0 + dp * xi)
-        z0 = (0.5 - xi) * g0
-        z1 = (0.5 + xi) * g1
-        out[4 + k] = (z0 * dm + z1 * dp) / (z0 + z1)
-    return out
+    val = [wv0 * (v0 + dm * XIS[k]) + (1.0 - wv0) * (v0 + dp * XIS[k]) for k in ti.static(range(2))]
+    slo = [((0.5 - XIS[k]) * g0 * dm + (0.5 + XIS[k]) * g1 * dp) / ((0.5 - XIS[k]) * g0 + (0.5 + XIS[k]) * g1)
+           for k in ti.static(range(2))]
+    return (_left_face(vm, v0, vp, g0, g1), _right_face(vm, v0, vp, g0, g1),
+            val[0], val[1], slo[0], slo[1])
 
 
 # ----------------------------------------------------------------------------- DOT
 
 
 @ti.func
-def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.template()):
-    """C = sum w M dQ and V = sum w |M| dQ on the segment path (3-point Gauss-Legendre).
+def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.template(),
+              cfg: ti.template()):
+    """C = sum w M dQ and V = sum w |M| dQ on the segment path (3-point Gauss-Legendre),
+    as _pack3 containers.
 
     With full = False only the p row of C (which needs A and q only) is computed.
     """
@@ -153,8 +236,8 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
     dq = qR - qL
     dp = pR - pL
     inv_rho = 1.0 / rho
-    C = ti.Vector([0.0, 0.0, 0.0])
-    V = ti.Vector([0.0, 0.0, 0.0])
+    C0, C1, C2 = _zero(cfg), _zero(cfg), _zero(cfg)
+    V0, V1, V2 = _zero(cfg), _zero(cfg), _zero(cfg)
     for g in ti.static(range(3)):
         s = GL3_S[g]
         w = GL3_W[g]
@@ -180,18 +263,21 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
             inv_2c = 0.5 / c              # l3 - l1 = 2 c
             a1 = (s1 * l3 - s3 * l1) * inv_2c
             a2 = (s3 - s1) * inv_2c
-            C += w * ti.Vector([M0, M1, M2])
-            V += w * (a1 * ti.Vector([M0, M1, M2])
-                      + a2 * ti.Vector([M1, -u * u * M0 + 2.0 * u * M1 + Ar * M2, d * M1]))
+            C0 += w * M0
+            C1 += w * M1
+            C2 += w * M2
+            V0 += w * (a1 * M0 + a2 * M1)
+            V1 += w * (a1 * M1 + a2 * (-u * u * M0 + 2.0 * u * M1 + Ar * M2))
+            V2 += w * (a1 * M2 + a2 * (d * M1))
         else:
-            C[2] += w * d * dq
-    return C, V
+            C2 += w * d * dq
+    return _pack3(C0, C1, C2, cfg), _pack3(V0, V1, V2, cfg)
 
 
 # ----------------------------------------------------------------------------- residual
 @ti.func
 def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.template(), slot, i,
-             eps, variant: ti.template(), full: ti.template(), use, cf, cC, cV):
+             eps, cfg: ti.template(), full: ti.template(), use, cf, cC, cV):
     """Residual parts of cell i for the state in `slot`.
 
     Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR); with full = False only Lpnc and Fbar
@@ -207,12 +293,11 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     (it goes to Lpd, since the star state depends on p through Gamma_3).
     """
     rho = par[P_RHO, i]
-    m = par[P_M, i]
-    n = par[P_N, i]
+    m = _uni(par[P_M, i], cfg)
+    n = _uni(par[P_N, i], cfg)
     dx = par[P_DX, i]
     sA = par[P_SA, i]
     sq = par[P_SQ, i]
-    sp = par[P_SP, i]
     Am2 = st[slot, 0, i - 2]
     Am1 = st[slot, 0, i - 1]
     A00 = st[slot, 0, i]
@@ -224,43 +309,22 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     qp1 = st[slot, 1, i + 1]
     qp2 = st[slot, 1, i + 2]
     # faces: right edge of i-1, both edges of i, left edge of i+1
-    A_rm = cf[0]
-    A_li = cf[3]
-    q_rm = cf[1]
-    q_li = cf[4]
-    wA = weno_cell(Am1, A00, Ap1, sA, eps, variant)
-    wq = weno_cell(qm1, q00, qp1, sq, eps, variant)
+    A_rm = _row(cf, 0, cfg)
+    A_li = _row(cf, 3, cfg)
+    q_rm = _row(cf, 1, cfg)
+    q_li = _row(cf, 4, cfg)
+    wA = weno_cell(Am1, A00, Ap1, sA, eps, cfg)
+    wq = weno_cell(qm1, q00, qp1, sq, eps, cfg)
     if use == 0:
-        A_rm = weno_right(Am2, Am1, A00, sA, eps, variant)
+        A_rm = weno_right(Am2, Am1, A00, sA, eps, cfg)
         A_li = wA[0]
-        q_rm = weno_right(qm2, qm1, q00, sq, eps, variant)
+        q_rm = weno_right(qm2, qm1, q00, sq, eps, cfg)
         q_li = wq[0]
     A_ri = wA[1]
-    A_lp = weno_left(A00, Ap1, Ap2, sA, eps, variant)
+    A_lp = weno_left(A00, Ap1, Ap2, sA, eps, cfg)
     q_ri = wq[1]
-    q_lp = weno_left(q00, qp1, qp2, sq, eps, variant)
-    wp = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    p_rm = 0.0
-    p_li = 0.0
-    p_ri = 0.0
-    p_lp = 0.0
-    pm1 = 0.0
-    p00 = 0.0
-    pp1 = 0.0
-    if ti.static(full):
-        pm2 = st[slot, 2, i - 2]
-        pm1 = st[slot, 2, i - 1]
-        p00 = st[slot, 2, i]
-        pp1 = st[slot, 2, i + 1]
-        pp2 = st[slot, 2, i + 2]
-        p_rm = cf[2]
-        p_li = cf[5]
-        wp = weno_cell(pm1, p00, pp1, sp, eps, variant)
-        if use == 0:
-            p_rm = weno_right(pm2, pm1, p00, sp, eps, variant)
-            p_li = wp[0]
-        p_ri = wp[1]
-        p_lp = weno_left(p00, pp1, pp2, sp, eps, variant)
+    q_lp = weno_left(q00, qp1, qp2, sq, eps, cfg)
+    p_rm, p_li, p_ri, p_lp, sp0, sp1 = _p_faces(st, par, slot, i, cf, use, eps, full, cfg)
     eL = bf[0, i]
     eR = bf[1, i]
     # outer states of the two faces: the neighbour's reconstruction, or at a boundary node
@@ -279,9 +343,9 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     VL = cV
     if use == 0:
         CL, VL = dot_parts(oAL, oqL, opL, A_li, q_li, p_li, A0L, K0L, par[P_A0, i], par[P_K0, i],
-                           m, n, rho, full)
+                           m, n, rho, full, cfg)
     CR, VR = dot_parts(A_ri, q_ri, p_ri, oAR, oqR, opR, par[P_A0 + 1, i], par[P_K0 + 1, i],
-                       A0R, K0R, m, n, rho, full)
+                       A0R, K0R, m, n, rho, full, cfg)
     # at a node the interface state is the star state: the whole jump enters the cell
     # (D+ = C on the left, D- = C on the right), so the mass flux there is the star flux
     if eL >= 0:
@@ -290,9 +354,9 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         VR = -CR
     bLf = ti.select(eL >= 0, 1.0, 0.0)
     bRf = ti.select(eR >= 0, 1.0, 0.0)
-    Iq = 0.0
-    Ip = 0.0
-    Fbar = 0.0
+    Iq = _zero(cfg)
+    Ip = _zero(cfg)
+    Fbar = _zero(cfg)
     for g in ti.static(range(2)):
         Ag = wA[2 + g]
         qs = wq[4 + g]
@@ -304,20 +368,46 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         Ip += 0.5 * K0g * lg / Ag * qs
         Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
-            Iq += 0.5 * Ag / rho * wp[4 + g]
-    Lpnc = -(0.5 * CL[2] * (1.0 - bLf) + 0.5 * CR[2] * (1.0 - bRf) + Ip) / dx
-    LA = 0.0
-    Lq = 0.0
-    Lpd = 0.0
+            Iq += 0.5 * Ag / rho * (sp0, sp1)[g]
+    Lpnc = -(0.5 * _row(CL, 2, cfg) * (1.0 - bLf) + 0.5 * _row(CR, 2, cfg) * (1.0 - bRf) + Ip) / dx
+    LA = _zero(cfg)
+    Lq = _zero(cfg)
+    Lpd = _zero(cfg)
     if ti.static(full):
         fA = q_ri - q_li
         fq = q_ri * q_ri / A_ri - q_li * q_li / A_li
-        LA = -(0.5 * (CL[0] + VL[0]) + 0.5 * (CR[0] - VR[0]) + fA) / dx
-        Lq = -(0.5 * (CL[1] + VL[1]) + 0.5 * (CR[1] - VR[1]) + fq + Iq) / dx \
-            - par[P_FRIC, i] * q00 / A00
-        Lpd = -(0.5 * VL[2] - 0.5 * VR[2] + 0.5 * CL[2] * bLf + 0.5 * CR[2] * bRf) / dx
-    faceR = ti.Vector([A_ri, q_ri, p_ri, A_lp, q_lp, p_lp])
+        LA = -(0.5 * (_row(CL, 0, cfg) + _row(VL, 0, cfg)) + 0.5 * (_row(CR, 0, cfg) - _row(VR, 0, cfg))
+               + fA) / dx
+        Lq = -(0.5 * (_row(CL, 1, cfg) + _row(VL, 1, cfg)) + 0.5 * (_row(CR, 1, cfg) - _row(VR, 1, cfg))
+               + fq + Iq) / dx - par[P_FRIC, i] * q00 / A00
+        Lpd = -(0.5 * _row(VL, 2, cfg) - 0.5 * _row(VR, 2, cfg) + 0.5 * _row(CL, 2, cfg) * bLf
+                + 0.5 * _row(CR, 2, cfg) * bRf) / dx
+    faceR = _pack6(A_ri, q_ri, p_ri, A_lp, q_lp, p_lp, cfg)
     return LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR
+
+
+@ti.func
+def _p_faces(st: ti.template(), par: ti.template(), slot, i, cf, use, eps, full: ti.template(),
+             cfg: ti.template()):
+    """p at the four faces around cell i (as residual's A and q) and its slopes at the
+    interior Gauss points; zeros when only the A, q part is wanted (full = False)."""
+    if ti.static(full):
+        sp = par[P_SP, i]
+        pm2 = st[slot, 2, i - 2]
+        pm1 = st[slot, 2, i - 1]
+        p00 = st[slot, 2, i]
+        pp1 = st[slot, 2, i + 1]
+        pp2 = st[slot, 2, i + 2]
+        p_rm = _row(cf, 2, cfg)
+        p_li = _row(cf, 5, cfg)
+        wp = weno_cell(pm1, p00, pp1, sp, eps, cfg)
+        if use == 0:
+            p_rm = weno_right(pm2, pm1, p00, sp, eps, cfg)
+            p_li = wp[0]
+        return p_rm, p_li, wp[1], weno_left(p00, pp1, pp2, sp, eps, cfg), wp[4], wp[5]
+    else:
+        z = _zero(cfg)
+        return z, z, z, z, z, z
 
 
 # ----------------------------------------------------------------------------- stages
@@ -342,7 +432,7 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
     """p of stage k (k >= 1, 0-based) at cell s, closed form of eq. IMEX_p."""
     tau = par[P_TAU, s]
     X = st[b, 2, s]
-    S = 0.0
+    S = tau * 0.0                         # a zero of the mode's type (scalar or lanes)
     for j in ti.static(range(min(k, 3))):
         if ti.static(AE[k][j] != 0.0):
             X += dt * AE[k][j] * res[R_LPD + j, s]
@@ -387,14 +477,14 @@ def _after_p(st: ti.template(), res: ti.template(), par: ti.template(), s, j, k:
 
 @ti.func
 def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal: ti.template(),
-                ints: ti.template(), s, j, b, dt, Lpnc4, F4):
+                ints: ti.template(), s, j, b, dt, Lpnc4, F4, cfg: ti.template()):
     """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
     nb = 1 - b
     p4 = _implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4)
     # stage 5: same A, q as stage 4, so L_pnc^(5) = L_pnc^(4) and F^(5) = F^(4)
     tau = par[P_TAU, s]
     X = st[b, 2, s]
-    S = 0.0
+    S = tau * 0.0
     for jj in ti.static(range(3)):
         if ti.static(AE[4][jj] != 0.0):
             X += dt * AE[4][jj] * res[R_LPD + jj, s]
@@ -412,18 +502,18 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
     st[nb, 1, j] = q
     st[nb, 2, j] = p5
     if s == j:
-        m = par[P_M, j]
-        n = par[P_N, j]
+        m = _uni(par[P_M, j], cfg)
+        n = _uni(par[P_N, j], cfg)
         _e, g = law_terms(A / par[P_A0C, j], m, n)
         c2 = par[P_K0C, j] * g / par[P_RHO, j]
         u = q / A
-        ok = A > 0.0 and c2 > 0.0 and p5 == p5 and q == q and ti.abs(p5) < 1e300
-        if ok:
+        ok = (A > 0.0) & (c2 > 0.0) & (p5 == p5) & (q == q) & (ti.abs(p5) < 1e300)
+        if _all(ok, cfg):
             c = ti.sqrt(c2)
-            dt_j = ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j])
+            dt_j = _lmin(ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg)
             if dt_j < scal[S_DTNEXT]:      # read first: rare writes, no cache-line contention
                 ti.atomic_min(scal[S_DTNEXT], dt_j)
-        if not ok:
+        else:
             ints[I_STATUS] = STATUS_NONPHYSICAL
             ti.atomic_min(ints[I_BADCELL], j)
 
@@ -431,7 +521,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               c0, c1, k: ti.template(), kind: ti.template(), b, dt, eps, variant: ti.template()):
+               c0, c1, k: ti.template(), kind: ti.template(), b, dt, eps, cfg: ti.template()):
     """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage
     update of `kind` (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage
     k's implicit p; PASS_LAST: stage 4's p, stage 5 and the next time step).
@@ -447,15 +537,15 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
         slot = k + 1
     for blk in range((c1 - c0 + BLOCK - 1) // BLOCK):
         cs = -10                              # cell of the previous iteration in this block
-        cf = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        cC = ti.Vector([0.0, 0.0, 0.0])
-        cV = ti.Vector([0.0, 0.0, 0.0])
+        cf = _zeros(6, cfg)
+        cC = _zeros(3, cfg)
+        cV = _zeros(3, cfg)
         for j in range(c0 + blk * BLOCK, ti.min(c0 + (blk + 1) * BLOCK, c1)):
             s = src[j]
             use = 0
             if s == cs + 1:
                 use = 1
-            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, variant,
+            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, cfg,
                                                           ti.static(kind == PASS_FULL),
                                                           use, cf, cC, cV)
             cs = s
@@ -467,7 +557,7 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
             elif ti.static(kind == PASS_P):
                 _after_p(st, res, par, s, j, k, b, dt, Lpnc, Fbar)
             else:
-                _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar)
+                _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar, cfg)
 
 
 # ----------------------------------------------------------------------------- nodes
@@ -494,32 +584,58 @@ def _ae(k, j):
 
 
 @ti.func
-def _wave(wave: ti.template(), w0, wn, period, t):
-    """Periodic piecewise-linear waveform (times wave[0, w0:w0+wn] within one period)."""
+def _lane(x, lane: ti.template()):
+    """Lane `lane` of x (lane < 0: x is a scalar)."""
+    if ti.static(lane >= 0):
+        return x[lane]
+    else:
+        return x
+
+
+@ti.func
+def _wave1(wave: ti.template(), w0, wn, period, t, lane: ti.template()):
+    """Periodic piecewise-linear waveform (times wave[0, w0:w0+wn] within one period) of
+    one lane (lane < 0: scalar arrays)."""
     tt = t - period * ti.floor(t / period)
-    v = wave[1, w0]
+    v = _lane(wave[1, w0], lane)
     if wn > 1:
         k = w0
-        while k < w0 + wn - 1 and wave[0, k + 1] < tt:
+        while k < w0 + wn - 1 and _lane(wave[0, k + 1], lane) < tt:
             k += 1
+        k1 = ti.min(k + 1, w0 + wn - 1)
+        t0 = _lane(wave[0, k], lane)
+        t1 = _lane(wave[0, k1], lane)
+        v0 = _lane(wave[1, k], lane)
+        v1 = _lane(wave[1, k1], lane)
         if k >= w0 + wn - 1:
             # between the last sample and the period end: wrap to the first sample
-            t0 = wave[0, w0 + wn - 1]
-            t1 = wave[0, w0] + period
-            v = wave[1, w0 + wn - 1] + (wave[1, w0] - wave[1, w0 + wn - 1]) * (tt - t0) / (t1 - t0)
-        elif tt <= wave[0, w0]:
-            t0 = wave[0, w0 + wn - 1] - period
-            t1 = wave[0, w0]
-            v = wave[1, w0 + wn - 1] + (wave[1, w0] - wave[1, w0 + wn - 1]) * (tt - t0) / (t1 - t0)
-        else:
-            t0 = wave[0, k]
-            t1 = wave[0, k + 1]
-            v = wave[1, k] + (wave[1, k + 1] - wave[1, k]) * (tt - t0) / (t1 - t0)
+            t0 = _lane(wave[0, w0 + wn - 1], lane)
+            t1 = _lane(wave[0, w0], lane) + period
+            v0 = _lane(wave[1, w0 + wn - 1], lane)
+            v1 = _lane(wave[1, w0], lane)
+        elif tt <= _lane(wave[0, w0], lane):
+            t0 = _lane(wave[0, w0 + wn - 1], lane) - period
+            t1 = _lane(wave[0, w0], lane)
+            v0 = _lane(wave[1, w0 + wn - 1], lane)
+            v1 = _lane(wave[1, w0], lane)
+        v = v0 + (v1 - v0) * (tt - t0) / (t1 - t0)
     return v
 
 
 @ti.func
-def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, variant: ti.template()):
+def _wave(wave: ti.template(), w0, wn, period, t, cfg: ti.template()):
+    """The waveform at time t; in lane mode each lane has its own samples and period."""
+    if ti.static(cfg // 2 > 0):
+        v = _zero(cfg)
+        for ll in ti.static(range(cfg // 2)):
+            v[ll] = _wave1(wave, w0, wn, period[ll], t, ll)
+        return v
+    else:
+        return _wave1(wave, w0, wn, period, t, -1)
+
+
+@ti.func
+def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, cfg: ti.template()):
     """Boundary-extrapolated (A, u, p) at the node-side face of end cell c (WENO3).
 
     The left-face value is the right-face formula on the mirrored stencil (exactly), so
@@ -529,26 +645,27 @@ def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, variant: 
     if s < 0:
         cm = c + 1
         cp = c - 1
-    A = weno_right(st[slot, 0, cm], st[slot, 0, c], st[slot, 0, cp], par[P_SA, c], eps, variant)
-    q = weno_right(st[slot, 1, cm], st[slot, 1, c], st[slot, 1, cp], par[P_SQ, c], eps, variant)
-    p = weno_right(st[slot, 2, cm], st[slot, 2, c], st[slot, 2, cp], par[P_SP, c], eps, variant)
+    A = weno_right(st[slot, 0, cm], st[slot, 0, c], st[slot, 0, cp], par[P_SA, c], eps, cfg)
+    q = weno_right(st[slot, 1, cm], st[slot, 1, c], st[slot, 1, cp], par[P_SQ, c], eps, cfg)
+    p = weno_right(st[slot, 2, cm], st[slot, 2, c], st[slot, 2, cp], par[P_SP, c], eps, cfg)
     face = 1 if s > 0 else 0
     return A, q / A, p, par[P_A0 + face, c], par[P_K0 + face, c]
 
 
 @ti.func
-def _end_law(par: ti.template(), ends: ti.template(), e):
+def _end_law(par: ti.template(), ends: ti.template(), e, cfg: ti.template()):
     """Vessel end e: its end cell c, side s (+1: the vessel ends at the node, -1: it starts
     there) and that vessel's tube-law exponents m, n and density rho."""
     c = ends[0, e]
-    return c, ti.cast(ends[1, e], ti.f64), par[P_M, c], par[P_N, c], par[P_RHO, c]
+    return (c, ti.cast(ends[1, e], ti.f64), _uni(par[P_M, c], cfg), _uni(par[P_N, c], cfg),
+            par[P_RHO, c])
 
 
 @ti.func
 def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
                 wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
-                b, dt, eps, variant: ti.template(), n0, n1):
+                b, dt, eps, cfg: ti.template(), n0, n1):
     """Star states of every vessel end at the boundary nodes n0 <= nd < n1, for stage k (0-based,
     a run-time value: this code is compiled once per kernel, not once per stage).
 
@@ -557,6 +674,8 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
     with u(A) = u_b - s int_{A_b}^{A} c/a, p(A) = Gamma_3 + psi_E0(A), Q = A u.  A junction
     wraps it in an outer Newton on the common head H (c0 = -H), whose residual is the
     mass sum.  One Newton routine serves every type, which keeps the kernel small.
+    In lane mode every lane iterates until it has converged and then keeps its values
+    (masks), so each lane ends with the numbers a scalar run of its member gives.
     """
     slot = b
     if k > 0:
@@ -568,13 +687,13 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
         e0 = node_i[J.NI_END0, nd]
         static = node_i[J.NI_STATIC, nd]
         # boundary-extrapolated states, Gamma_3, and the initial head of a junction
-        num = 0.0
-        den = 0.0
-        qscale = 0.0
-        pscale = 0.0
+        num = _zero(cfg)
+        den = _zero(cfg)
+        qscale = _zero(cfg)
+        pscale = _zero(cfg)
         for e in range(e0, e0 + ne):
-            c, s, m, n, rho = _end_law(par, ends, e)
-            Ab, ub, pb, A0, K0 = _end_state(st, par, slot, c, s, eps, variant)
+            c, s, m, n, rho = _end_law(par, ends, e, cfg)
+            Ab, ub, pb, A0, K0 = _end_state(st, par, slot, c, s, eps, cfg)
             eb[0, e] = Ab
             eb[1, e] = ub
             eb[2, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
@@ -587,28 +706,28 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             den += w
             qscale += Ab * cb
             pscale = ti.max(pscale, rho * cb * cb)
-        # coefficients of h for the single-end types
-        cQ = 0.0
+        # coefficients of h for the single-end types (cP, cK, cU: the same in every lane)
+        cQ = _zero(cfg)
         cP = 0.0
         cK = 0.0
         cU = 0.0
-        c0 = 0.0
+        c0 = _zero(cfg)
         H = num / den
         nouter = 1
-        PC = 0.0
+        PC = _zero(cfg)
         if typ == J.NODE_JUNCTION:
             cP = 1.0
             cK = 1.0 - static
             nouter = J.MAX_OUTER
         elif typ == J.NODE_FLOW:
             qin = _wave(wave, node_i[J.NI_WAVE0, nd], node_i[J.NI_WAVEN, nd],
-                        node_f[J.NF_PERIOD, nd], tk)
-            cQ = 1.0
+                        node_f[J.NF_PERIOD, nd], tk, cfg)
+            cQ = _zero(cfg) + 1.0
             c0 = ti.cast(ends[1, e0], ti.f64) * qin
         elif typ == J.NODE_PRESSURE:
             cP = 1.0
             c0 = -_wave(wave, node_i[J.NI_WAVE0, nd], node_i[J.NI_WAVEN, nd],
-                        node_f[J.NF_PERIOD, nd], tk)
+                        node_f[J.NF_PERIOD, nd], tk, cfg)
         elif typ == J.NODE_RCR or typ == J.NODE_RESIST:
             PC = node_f[J.NF_POUT, nd]
             if typ == J.NODE_RCR:
@@ -621,51 +740,53 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             c0 = PC
         elif typ == J.NODE_REFLECT:
             # incoming invariant = -Rt x outgoing one: int_{A0}^{A*} c/a = (1 + Rt) W_out/(2 s)
-            _c, s, m, n, rho = _end_law(par, ends, e0)
+            _c, s, m, n, rho = _end_law(par, ends, e0, cfg)
             Ib = T.cint(eb[3, e0], eb[0, e0], eb[3, e0], eb[4, e0], m, n, rho)
             Wout = eb[1, e0] + s * Ib
             cU = -s
             c0 = Ib + s * eb[1, e0] - (1.0 + node_f[J.NF_RT, nd]) * Wout / (2.0 * s)
-        converged = 0
-        resid = 0.0
+        converged = _izero(cfg)
+        resid = _zero(cfg)
         for _it in range(nouter):
-            if converged == 0:
+            if not _all(converged, cfg):
+                act = converged == 0                       # lanes still iterating
                 if typ == J.NODE_JUNCTION:
                     c0 = -H
-                g = 0.0
-                dg = 0.0
-                inner_ok = 1
+                g = _zero(cfg)
+                dg = _zero(cfg)
+                inner_ok = _izero(cfg) + 1
                 for e in range(e0, e0 + ne):
-                    c, s, m, n, rho = _end_law(par, ends, e)
+                    c, s, m, n, rho = _end_law(par, ends, e, cfg)
                     Ab = eb[0, e]
                     ub = eb[1, e]
                     G3 = eb[2, e]
                     A0 = eb[3, e]
                     K0 = eb[4, e]
                     A = eb[5, e]
-                    ok = 0
+                    ok = ti.select(act, 0, 1)
                     u = ub
-                    cs = 0.0
+                    cs = _zero(cfg)
                     for _i in range(J.MAX_INNER + 1):
-                        if ok == 0:
-                            u = ub - s * T.cint(Ab, A, A0, K0, m, n, rho)
-                            cs = T.celerity(A, A0, K0, m, n, rho)
-                            du = -s * cs / A
-                            h = cQ * A * u + cP * (G3 + T.psi(A, A0, K0, m, n)) \
-                                + cK * 0.5 * rho * u * u + cU * u + c0
-                            dh = cQ * (u + A * du) + cP * rho * cs * cs / A + cK * rho * u * du \
-                                + cU * du
+                        if not _all(ok, cfg):
+                            it = ok == 0
+                            un = ub - s * T.cint(Ab, A, A0, K0, m, n, rho)
+                            csn = T.celerity(A, A0, K0, m, n, rho)
+                            du = -s * csn / A
+                            h = cQ * A * un + cP * (G3 + T.psi(A, A0, K0, m, n)) \
+                                + cK * 0.5 * rho * un * un + cU * un + c0
+                            dh = cQ * (un + A * du) + cP * rho * csn * csn / A \
+                                + cK * rho * un * du + cU * du
                             step = h / dh
-                            if ti.abs(step) <= J.TOL * A:
-                                ok = 1                    # keep A: u and c belong to it
-                            else:
-                                A_new = A - step
-                                if A_new <= 0.0:
-                                    A_new = 0.5 * A       # damping: stay in A > 0
-                                A = A_new
+                            done = ti.abs(step) <= J.TOL * A     # keep A: u and c belong to it
+                            A_new = A - step
+                            A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
+                            u = ti.select(it, un, u)
+                            cs = ti.select(it, csn, cs)
+                            A = ti.select(it & ~done, A_new, A)
+                            ok = ti.select(it & done, 1, ok)
                     inner_ok = inner_ok * ok
-                    eb[6, e] = u
-                    eb[5, e] = A
+                    eb[6, e] = ti.select(act, u, eb[6, e])
+                    eb[5, e] = ti.select(act, A, eb[5, e])
                     g += s * A * u
                     # dA/dH = 1/h'(A), so d(s A u)/dH = s (u - s c) / h'
                     dh = cP * rho * cs * cs / A + cK * rho * u * (-s * cs / A)
@@ -673,16 +794,16 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                 if typ == J.NODE_JUNCTION:
                     # converged when the mass residual is at round-off, or the head update is
                     # below round-off of the pressure scale rho c^2
-                    resid = ti.abs(g) / qscale
+                    rn = ti.abs(g) / qscale
                     dH = g / dg
-                    if inner_ok == 1 and (resid < J.TOL_MASS or ti.abs(dH) < 1e-14 * pscale):
-                        converged = 1
-                    else:
-                        H -= dH
+                    now = (inner_ok == 1) & ((rn < J.TOL_MASS) | (ti.abs(dH) < 1e-14 * pscale))
+                    resid = ti.select(act, rn, resid)
+                    H = ti.select(act & ~now, H - dH, H)
+                    converged = ti.select(act & now, 1, converged)
                 else:
                     converged = inner_ok
         for e in range(e0, e0 + ne):
-            c, s, m, n, _rho = _end_law(par, ends, e)
+            c, s, m, n, _rho = _end_law(par, ends, e, cfg)
             A = eb[5, e]
             u = eb[6, e]
             bs[0, e] = A
@@ -692,7 +813,8 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                 node_f[J.NF_F0 + k, nd] = (s * A * u - (PC - node_f[J.NF_POUT, nd])
                                            / node_f[J.NF_R2, nd]) / node_f[J.NF_C, nd]
         node_f[J.NF_RES, nd] = resid
-        if converged == 0:
+        node_f[J.NF_FAIL, nd] = ti.select(converged == 0, 1.0, 0.0)
+        if not _all(converged, cfg):
             ints[I_STATUS] = STATUS_NODE
             ti.atomic_min(ints[I_BADNODE], nd)
 
@@ -795,7 +917,7 @@ def probe_workers(sync: iarr1, nw: ti.i32, max_spins: ti.i32):
 @ti.func
 def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
            bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-           scal: ti.template(), ints: ti.template(), k: ti.template(), variant: ti.template(),
+           scal: ti.template(), ints: ti.template(), k: ti.template(), cfg: ti.template(),
            fused: ti.template(), sync: ti.template(), wr):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
     one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: the cells of
@@ -805,15 +927,15 @@ def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.te
     eps = scal[S_EPS]
     dt = scal[S_DT]
     _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, dt,
-               eps, variant)
+               eps, cfg)
     if ti.static(fused):
         _sync(sync, wr)
     if ti.static(k < 2):
         _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, dt,
-                   eps, variant)
+                   eps, cfg)
     else:
         _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, dt,
-                   eps, variant)
+                   eps, cfg)
         if ti.static(fused):
             _sync(sync, wr)
             if wr[0] == 0:
@@ -827,27 +949,27 @@ def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.te
 @ti.func
 def _stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
               bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-              scal: ti.template(), ints: ti.template(), kr, variant: ti.template(),
+              scal: ti.template(), ints: ti.template(), kr, cfg: ti.template(),
               sync: ti.template(), wr):
     """_stage for a run-time stage index (fused kernels loop over the stages), followed
     by the barrier that ends it."""
     if kr == 0:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, variant, True, sync, wr)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, cfg, True, sync, wr)
     elif kr == 1:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, variant, True, sync, wr)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, cfg, True, sync, wr)
     else:
-        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, variant, True, sync, wr)
+        _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, cfg, True, sync, wr)
     _sync(sync, wr)
 
 
 @ti.func
 def _nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
               node_f: ti.template(), ends: ti.template(), eb: ti.template(), wave: ti.template(),
-              scal: ti.template(), ints: ti.template(), kr, dt, variant: ti.template(),
+              scal: ti.template(), ints: ti.template(), kr, dt, cfg: ti.template(),
               sync: ti.template(), wr):
     """The node star states of stage kr (fused kernels), followed by their barrier."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dt,
-                scal[S_EPS], variant, wr[4], wr[5])
+                scal[S_EPS], cfg, wr[4], wr[5])
     _sync(sync, wr)
 
 
@@ -855,7 +977,7 @@ def _nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: 
 def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), node_i: ti.template(), node_f: ti.template(),
                ends: ti.template(), eb: ti.template(), wave: ti.template(), scal: ti.template(),
-               ints: ti.template(), variant: ti.template(), sync: ti.template(), wr):
+               ints: ti.template(), cfg: ti.template(), sync: ti.template(), wr):
     """One BPR(3,4,3) step of worker wk (fused kernels): for stage k = 0, 1, 2 the node
     star states, the full residual and the next implicit p; the node code appears once."""
     if wr[0] == 0:
@@ -863,8 +985,8 @@ def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: t
     _sync(sync, wr)
     for kr in range(3):
         _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, scal[S_DT],
-                  variant, sync, wr)
-        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, variant, sync, wr)
+                  cfg, sync, wr)
+        _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, cfg, sync, wr)
 
 
 @ti.kernel
@@ -876,37 +998,37 @@ def par_begin(scal: arr1, ints: iarr1):
 @ti.kernel
 def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
-              k: ti.i32, variant: ti.template()):
+              k: ti.i32, cfg: ti.template()):
     """Parallel mode: node star states of stage k (parallel over nodes)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR],
-                scal[S_DT], scal[S_EPS], variant, 0, ints[I_NNODE])
+                scal[S_DT], scal[S_EPS], cfg, 0, ints[I_NNODE])
 
 
 @ti.kernel
 def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
-              k: ti.template(), variant: ti.template()):
+              k: ti.template(), cfg: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, variant, False, ints,
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, cfg, False, ints,
            _whole(ints))
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
-                  variant):
+                  cfg):
     """One time step with parallel loops: 7 launches (step start, then nodes and cells for
     each of the three stages); launch costs are small next to the cells of a big mesh."""
     args = (st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints)
     par_begin(scal, ints)
     for k in range(3):
-        par_nodes(*args, k, variant)
-        par_stage(*args, k, variant)
+        par_nodes(*args, k, cfg)
+        par_stage(*args, k, cfg)
 
 
 @ti.kernel
 def advance_fused(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
                   node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
                   sync: iarr1, part: iarr2, max_steps: ti.i32, nw: ti.i32,
-                  variant: ti.template()):
+                  cfg: ti.template()):
     """Up to max_steps time steps in one launch on nw workers, stopping at t_end or on a
     non-physical state or a failed node.  Every worker reads the stop condition between
     the same two barriers, so all take the same decision."""
@@ -916,33 +1038,33 @@ def advance_fused(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr
             for _ in range(max_steps):
                 if ints[I_STATUS] == STATUS_OK and scal[S_T] < scal[S_TEND]:
                     _step_body(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal,
-                               ints, variant, sync, wr)
+                               ints, cfg, sync, wr)
 
 
 @ti.kernel
-def compute_dt(st: arr3, par: arr2, src: iarr1, scal: arr1, ints: iarr1):
+def compute_dt(st: arr3, par: arr2, src: iarr1, scal: arr1, ints: iarr1, cfg: ti.template()):
     """dt for the state in the current base slot (first step)."""
     b = ints[I_PAR]
     scal[S_DTNEXT] = 1e300
     for j in range(ints[I_NCELL]):
         if src[j] == j:
-            m = par[P_M, j]
-            n = par[P_N, j]
+            m = _uni(par[P_M, j], cfg)
+            n = _uni(par[P_N, j], cfg)
             A = st[b, 0, j]
             _e, g = law_terms(A / par[P_A0C, j], m, n)
             c = ti.sqrt(par[P_K0C, j] * g / par[P_RHO, j])
             u = st[b, 1, j] / A
             ti.atomic_min(scal[S_DTNEXT],
-                          ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]))
+                          _lmin(ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg))
 
 
 @ti.kernel
 def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
                 node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
-                variant: ti.template()):
+                cfg: ti.template()):
     """Star states of all node ends for the current state and time (for output)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], variant, 0, ints[I_NNODE])
+                scal[S_EPS], cfg, 0, ints[I_NNODE])
 
 
 @ti.func
@@ -966,11 +1088,11 @@ def _sample(st: ti.template(), bs: ti.template(), ints: ti.template(), pc0: ti.t
 def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
                ints: iarr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3, ks: ti.i32,
-               variant: ti.template()):
+               cfg: ti.template()):
     """Record the sample points for the current state into out[ks] (parallel mode, exact
     sampling)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], variant, 0, ints[I_NNODE])
+                scal[S_EPS], cfg, 0, ints[I_NNODE])
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
 
 
@@ -978,7 +1100,7 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
 def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                    node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
                    ints: iarr1, sync: iarr1, part: iarr2, times: arr1, pc0: iarr1, pc1: iarr1,
-                   pw: arr1, out: arr3, buf: arr3, nw: ti.i32, variant: ti.template()):
+                   pw: arr1, out: arr3, buf: arr3, nw: ti.i32, cfg: ti.template()):
     """Advance to the last sample time with the scheme's own time step and record the
     sample points at every sample time by linear interpolation in time between the two
     steps around it (one launch, nw workers as in advance_fused; worker 0 samples).  The
@@ -1004,7 +1126,7 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                 for kr in range(3):
                     if fin == 0 or kr == 0:
                         _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
-                                  scal[S_DT] * (1.0 - fin), variant, sync, wr)
+                                  scal[S_DT] * (1.0 - fin), cfg, sync, wr)
                         if wr[0] == 0 and kr == 0 and ints[I_STATUS] == STATUS_OK:
                             _sample(st, bs, ints, pc0, pc1, pw, buf, 1)
                             t = scal[S_T]
@@ -1028,6 +1150,6 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                             scal[S_TPREV] = t
                         if fin == 0:
                             _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr,
-                                      variant, sync, wr)
+                                      cfg, sync, wr)
                 if fin == 1:
                     _sync(sync, wr)      # worker 0 has sampled: ints[I_NSAMP] is final

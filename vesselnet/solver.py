@@ -121,7 +121,7 @@ class Solver:
             raise ValueError(f"weno must be 'z' or 'js', got {weno!r}")
         backend.init(arch)
         self.cfl, self.nu, self.weno_eps, self.weno = cfl, nu, weno_eps, weno
-        self._variant = K.WENO_Z if weno == "z" else K.WENO_JS
+        self._variant = K.make_cfg(K.WENO_Z if weno == "z" else K.WENO_JS)
         self.vessels = [v.build() for v in vessels]
         self._names = [v["name"] for v in self.vessels]
         self.joins = [tuple(j) for j in joins]
@@ -366,7 +366,7 @@ class Solver:
         ints[K.I_NNODE] = self.nnodes
         ints[K.I_BADNODE] = max(self.nnodes, 1)
         self.ints.from_numpy(ints)
-        K.compute_dt(self.st, self.par, self.src, self.scal, self.ints)
+        K.compute_dt(self.st, self.par, self.src, self.scal, self.ints, self._variant)
 
     def _partition(self):
         """Each fused worker's cells (row 0: first cell of worker w, and the end) and nodes

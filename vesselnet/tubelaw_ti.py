@@ -13,8 +13,9 @@ GL6_W = (0.1713244923791704, 0.3607615730111039, 0.4679139345726910,
 
 @ti.func
 def powe(a, e):
-    """a**e with fast paths for the exponents of arteries (1/2, 0); pow() is slow."""
-    r = 1.0
+    """a**e with fast paths for the exponents of arteries (1/2, 0); pow() is slow.  `a` is a
+    scalar or a vector of lanes (kernels.py), e a scalar."""
+    r = a * 0.0 + 1.0
     if e == 0.5:
         r = ti.sqrt(a)
     elif e != 0.0:
@@ -53,7 +54,7 @@ def psi(A, A0, K, m, n):
 @ti.func
 def cint(Aa, Ab, A0, K0, m, n, rho):
     """int_{Aa}^{Ab} c(a)/a da: closed form when n = 0, else 6-point Gauss in ln a."""
-    r = 0.0
+    r = Aa * 0.0
     if n == 0.0:
         r = (2.0 / m) * (celerity(Ab, A0, K0, m, n, rho) - celerity(Aa, A0, K0, m, n, rho))
     else:
