@@ -27,6 +27,7 @@ import taichi as ti
 from . import backend
 from . import junctions as J
 from . import kernels as K
+from . import lanes as LN
 from .nodes import KINDS, Node
 from .reference import scheme as ref
 from .vessel import Vessel
@@ -103,10 +104,16 @@ class Solver:
         parallel loops over cells: for a GPU) or 'auto' (fused on the CPU, parallel on a GPU).
     workers : threads of the fused mode; default: one per CELLS_PER_WORKER cells, at most
         Taichi's CPU threads.  The result does not depend on it (bit for bit).
+    members, lanes : the vessels, joins and nodes are `members` copies of one network, in
+        the order of ensemble.stack; with lanes = L >= 2 they are advanced L at a time as
+        the lanes of one vector per cell (SIMD; see kernels.py, "lanes"), which needs
+        members of one topology (the same cells per vessel and the same node types) and a
+        number of members divisible by L.  Results equal those without lanes to round-off.
+        Host views (state, end_states, ...) show the members as without lanes.
     """
 
     def __init__(self, vessels, *, joins=(), nodes=(), cfl=0.9, nu=0.0, weno_eps=1e-6,
-                 weno="z", mode="auto", arch=None, workers=None):
+                 weno="z", mode="auto", arch=None, workers=None, members=1, lanes=0):
         if isinstance(vessels, Vessel):
             vessels = [vessels]
         if not vessels:
@@ -121,7 +128,7 @@ class Solver:
             raise ValueError(f"weno must be 'z' or 'js', got {weno!r}")
         backend.init(arch)
         self.cfl, self.nu, self.weno_eps, self.weno = cfl, nu, weno_eps, weno
-        self._variant = K.make_cfg(K.WENO_Z if weno == "z" else K.WENO_JS)
+        self.lanes = int(lanes) if lanes else 0
         self.vessels = [v.build() for v in vessels]
         self._names = [v["name"] for v in self.vessels]
         self.joins = [tuple(j) for j in joins]
@@ -129,6 +136,15 @@ class Solver:
         self._check_topology()
         self._build_layout()
         self._build_nodes()
+        self._shape = None
+        self._nk, self._nn_k, self._ne_k = self.ncells_total, self.nnodes, self.nends
+        if self.lanes:
+            sh = LN.Shape(members, lanes, self.ncells_total, self.nnodes, self.nends,
+                          self._wave.shape[1] - 1, len(self.vessels))
+            LN.check_topology(sh, self._src, self._bf, self._ends, self._node_i, self._par)
+            self._shape = sh
+            self._nk, self._nn_k, self._ne_k = sh.P * sh.nc, sh.P * sh.nn, sh.P * sh.ne
+        self._variant = K.make_cfg(K.WENO_Z if weno == "z" else K.WENO_JS, self.lanes)
         self.mode, self.workers = self._choose_mode(mode, workers)
         self._upload()
 
@@ -324,49 +340,89 @@ class Solver:
         self._node_i, self._node_f, self._ends, self._bf = node_i, node_f, ends, bf
         self._wave = np.stack([np.concatenate(t_list), np.concatenate(v_list)])
 
+    def _farray(self, shape):
+        """A float array of the kernels: f64, or vectors of the lanes."""
+        if self.lanes:
+            return ti.ndarray(ti.types.vector(self.lanes, ti.f64), shape=shape)
+        return ti.ndarray(ti.f64, shape=shape)
+
+    def _kernel_data(self):
+        """The numpy arrays the kernels get: the flat layout, or its lane packing."""
+        d = dict(par=self._par, st0=self._st0, src=self._src, bf=self._bf, ends=self._ends,
+                 node_i=self._node_i, node_f=self._node_f, wave=self._wave)
+        sh = self._shape
+        if sh is None:
+            return d
+        nk, nnk, nek = self._nk, max(self._nn_k, 1), max(self._ne_k, 1)
+        d.update(par=LN.pack(self._par, sh.nc, sh), st0=LN.pack(self._st0, sh.nc, sh),
+                 src=self._src[:nk], bf=self._bf[:, :nk], ends=self._ends[:, :nek],
+                 node_i=self._node_i[:, :nnk], wave=LN.pack_wave(self._wave, sh))
+        d["node_f"] = (LN.pack(self._node_f, sh.nn, sh) if sh.nn
+                       else np.zeros((J.NNF, 1, sh.L)))
+        return d
+
     def _upload(self):
-        n = self.ncells_total
-        self.st = ti.ndarray(ti.f64, shape=(5, 3, n))
-        self.res = ti.ndarray(ti.f64, shape=(K.NRES, n))
-        self.par = ti.ndarray(ti.f64, shape=(K.NPAR, n))
+        n = self._nk
+        d = self._kernel_data()
+        lane = (self.lanes,) if self.lanes else ()
+        self.st = self._farray((5, 3, n))
+        self.res = self._farray((K.NRES, n))
+        self.par = self._farray((K.NPAR, n))
         self.src = ti.ndarray(ti.i32, shape=(n,))
         self.bf = ti.ndarray(ti.i32, shape=(2, n))
-        ne = max(self.nends, 1)
-        self.bs = ti.ndarray(ti.f64, shape=(3, ne))
-        self.eb = ti.ndarray(ti.f64, shape=(7, ne))
+        ne = max(self._ne_k, 1)
+        self.bs = self._farray((3, ne))
+        self.eb = self._farray((7, ne))
         self.ends = ti.ndarray(ti.i32, shape=(2, ne))
-        self.node_i = ti.ndarray(ti.i32, shape=self._node_i.shape)
-        self.node_f = ti.ndarray(ti.f64, shape=self._node_f.shape)
-        self.wave = ti.ndarray(ti.f64, shape=self._wave.shape)
+        self.node_i = ti.ndarray(ti.i32, shape=d["node_i"].shape)
+        self.node_f = self._farray(d["node_f"].shape[:2])
+        self.wave = self._farray(d["wave"].shape[:2])
         self.scal = ti.ndarray(ti.f64, shape=(8,))
         self.ints = ti.ndarray(ti.i32, shape=(K.NINTS,))
         self.sync = ti.ndarray(ti.i32, shape=(K.SYNC_STRIDE * (MAX_WORKERS + 1),))
         self.part = ti.ndarray(ti.i32, shape=(2, MAX_WORKERS + 1))
         self.part.from_numpy(self._partition())
-        st = np.zeros((5, 3, n))
-        st[0] = self._st0
-        st[1] = self._st0
+        st = np.zeros((5, 3, n) + lane)
+        st[0] = d["st0"]
+        st[1] = d["st0"]
         self.st.from_numpy(st)
-        self.res.from_numpy(np.zeros((K.NRES, n)))
-        self.par.from_numpy(self._par)
-        self.src.from_numpy(self._src)
-        self.bf.from_numpy(self._bf)
-        self.bs.from_numpy(np.zeros((3, ne)))
-        self.eb.from_numpy(np.zeros((7, ne)))
-        self.ends.from_numpy(self._ends)
-        self.node_i.from_numpy(self._node_i)
-        self.node_f.from_numpy(self._node_f)
-        self.wave.from_numpy(self._wave)
+        self.res.from_numpy(np.zeros((K.NRES, n) + lane))
+        self.par.from_numpy(d["par"])
+        self.src.from_numpy(d["src"])
+        self.bf.from_numpy(d["bf"])
+        self.bs.from_numpy(np.zeros((3, ne) + lane))
+        self.eb.from_numpy(np.zeros((7, ne) + lane))
+        self.ends.from_numpy(d["ends"])
+        self.node_i.from_numpy(d["node_i"])
+        self.node_f.from_numpy(d["node_f"])
+        self.wave.from_numpy(d["wave"])
         scal = np.zeros(8)
         scal[K.S_EPS] = self.weno_eps
         self.scal.from_numpy(scal)
         ints = np.zeros(K.NINTS, np.int32)
         ints[K.I_NCELL] = n
         ints[K.I_BADCELL] = n
-        ints[K.I_NNODE] = self.nnodes
-        ints[K.I_BADNODE] = max(self.nnodes, 1)
+        ints[K.I_NNODE] = self._nn_k
+        ints[K.I_BADNODE] = max(self._nn_k, 1)
         self.ints.from_numpy(ints)
         K.compute_dt(self.st, self.par, self.src, self.scal, self.ints, self._variant)
+
+    # host views of the kernel arrays in the flat member-major layout (unpacking lanes)
+    def _cells_np(self, arr):
+        a = arr.to_numpy()
+        return a if self._shape is None else LN.unpack(a, self._shape.nc, self._shape)
+
+    def _nodes_np(self, arr):
+        a = arr.to_numpy()
+        if self._shape is None:
+            return a
+        return LN.unpack(a, self._shape.nn, self._shape) if self._shape.nn else a[..., 0]
+
+    def _ends_np(self, arr):
+        a = arr.to_numpy()
+        if self._shape is None:
+            return a
+        return LN.unpack(a, self._shape.ne, self._shape) if self._shape.ne else a[..., 0]
 
     def _partition(self):
         """Each fused worker's cells (row 0: first cell of worker w, and the end) and nodes
@@ -375,10 +431,10 @@ class Solver:
         of a node solve grows with its ends)."""
         nw = self.workers
         part = np.zeros((2, MAX_WORKERS + 1), np.int32)
-        part[0, :nw + 1] = [w * self.ncells_total // nw for w in range(nw + 1)]
-        ends = np.concatenate([[0], np.cumsum([len(nd.ends) for nd in self.nodes])])
+        part[0, :nw + 1] = [w * self._nk // nw for w in range(nw + 1)]
+        ends = np.concatenate([[0], np.cumsum([len(nd.ends) for nd in self.nodes[:self._nn_k]])])
         part[1, :nw + 1] = [np.argmin(np.abs(ends - w * ends[-1] / nw)) for w in range(nw + 1)]
-        part[1, nw] = self.nnodes
+        part[1, nw] = self._nn_k
         return part
 
     def _arrays(self):
@@ -453,20 +509,32 @@ class Solver:
 
     def _raise_failure(self, ints):
         t = float(self.scal.to_numpy()[K.S_BADT])
-        if ints[K.I_STATUS] == K.STATUS_NODE or 0 <= ints[K.I_BADNODE] < self.nnodes:
+        if ints[K.I_STATUS] == K.STATUS_NODE or 0 <= ints[K.I_BADNODE] < self._nn_k:
             # a failed node is the cause of whatever else went wrong in that step
             k = int(ints[K.I_BADNODE])
+            node_f = self._nodes_np(self.node_f)
+            if self._shape is not None:       # the first member (lane) of the pack that failed
+                sh = self._shape
+                p, j = divmod(k, sh.nn)
+                lanes = [l for l in range(sh.L) if node_f[J.NF_FAIL, (p * sh.L + l) * sh.nn + j]]
+                k = (p * sh.L + (lanes[0] if lanes else 0)) * sh.nn + j
             nd = self.nodes[k]
-            res = float(self.node_f.to_numpy()[J.NF_RES, k])
+            res = float(node_f[J.NF_RES, k])
             names = [self.vessels[vi]["name"] for vi, _ in nd.ends]
             raise SimulationError(
                 f"{nd.kind} node {nd.name!r} (vessels {', '.join(names)}) did not converge at "
                 f"t = {t:.6g} s: relative mass residual {res:.3g} after {J.MAX_OUTER} Newton "
                 f"iterations", vessels=names, node=nd.name, t=t)
         cell = int(ints[K.I_BADCELL])
-        v, i = self._locate(cell)
-        st = self.st.to_numpy()[int(ints[K.I_PAR])]   # the new (rejected) state: the step
+        st = self._cells_np(self.st)[int(ints[K.I_PAR])]   # the new (rejected) state: the step
         # that failed still ended with the parity flip, so it is the current slot
+        if self._shape is not None:           # the first member (lane) of the pack that failed
+            sh = self._shape
+            p, c = divmod(cell, sh.nc)
+            cand = [(p * sh.L + l) * sh.nc + c for l in range(sh.L)]
+            bad = [x for x in cand if not (st[0, x] > 0 and np.all(np.isfinite(st[:, x])))]
+            cell = (bad or cand)[0]
+        v, i = self._locate(cell)
         A, q, p = st[:, cell]
         raise SimulationError(
             f"non-physical state in vessel {v['name']!r} at cell {i} (x = {v['x'][i]:.6g} m) "
@@ -480,7 +548,7 @@ class Solver:
             which = self._names.index(which)
         v = self.vessels[which]
         b = int(self.ints.to_numpy()[K.I_PAR])
-        st = self.st.to_numpy()[b]
+        st = self._cells_np(self.st)[b]
         sl = slice(v["offset"], v["offset"] + v["ncells"])
         A, q, p = st[0, sl].copy(), st[1, sl].copy(), st[2, sl].copy()
         return dict(x=v["x"].copy(), A=A, q=q, u=q / A, p=p)
@@ -488,7 +556,7 @@ class Solver:
     def volume(self) -> float:
         """Total blood volume in the vessels [m^3] (sum of A dx over all cells)."""
         b = int(self.ints.to_numpy()[K.I_PAR])
-        A = self.st.to_numpy()[b, 0]
+        A = self._cells_np(self.st)[b, 0]
         return float(sum(np.sum(A[v["offset"]:v["offset"] + v["ncells"]]) * v["dx"]
                          for v in self.vessels))
 
@@ -496,7 +564,7 @@ class Solver:
         """Star states (A, q, p) at every node end for the current state, shape (3, nends);
         columns follow the order of the nodes' ends."""
         K.node_states(*self._arrays(), self._variant)
-        return self.bs.to_numpy()[:, :self.nends]
+        return self._ends_np(self.bs)[:, :self.nends]
 
     def end_index(self, vessel: int, side: int):
         """Column of end_states() for a vessel end, or None when that end has no node."""
@@ -504,7 +572,7 @@ class Solver:
 
     def windkessel_pressures(self) -> np.ndarray:
         """Capacitor pressure P_C [Pa] of every node (0 for non-RCR nodes)."""
-        return self.node_f.to_numpy()[J.NF_PC, :self.nnodes].copy()
+        return self._nodes_np(self.node_f)[J.NF_PC, :self.nnodes].copy()
 
     # ------------------------------------------------------------------ sampling
     def sample_points(self, points):
@@ -532,11 +600,16 @@ class Solver:
             pc0.append(v["offset"] + i0)
             pc1.append(v["offset"] + i0 + 1)
             pw.append(w)
+        where = None
+        if self._shape is not None:           # the packs' points, and each point's lane
+            pc0, pc1, pw, where = LN.pack_points(pc0, pc1, pw, self._shape)
         arrs = []
         for data, dt in ((pc0, ti.i32), (pc1, ti.i32), (pw, ti.f64)):
             a = ti.ndarray(dt, shape=(len(data),))
             a.from_numpy(np.asarray(data, np.int32 if dt == ti.i32 else np.float64))
             arrs.append(a)
+        if where is not None:
+            arrs.append(where)
         return arrs
 
     def run_sampled(self, times, pts, out, exact=False):
@@ -553,18 +626,22 @@ class Solver:
         ints[K.I_SPLIT] = 1
         ints[K.I_NSAMP] = 0
         self.ints.from_numpy(ints)
+        npts = pts[0].shape[0]
+        kout = out if self._shape is None else self._farray((len(times), 3, npts))
         if self.mode != "parallel" and not exact:
-            npts = pts[0].shape[0]
             if getattr(self, "_buf", None) is None or self._buf.shape[2] != npts:
-                self._buf = ti.ndarray(ti.f64, shape=(2, 3, npts))
+                self._buf = self._farray((2, 3, npts))
             self.sync.fill(0)
-            K.advance_interp(*self._arrays(), self.sync, self.part, tarr, *pts, out, self._buf,
-                             self.workers, self._variant)
+            K.advance_interp(*self._arrays(), self.sync, self.part, tarr, *pts[:3], kout,
+                             self._buf, self.workers, self._variant)
             ints = self.ints.to_numpy()
         else:
             for ks, t in enumerate(times):
                 self.run(t, land=True)
-                K.sample_now(*self._arrays(), *pts, out, ks, self._variant)
+                K.sample_now(*self._arrays(), *pts[:3], kout, ks, self._variant)
             ints = self.ints.to_numpy()
+        if self._shape is not None:           # lane l of pack point which[j] is point j
+            which, lane = pts[3]
+            out.from_numpy(np.ascontiguousarray(kout.to_numpy()[:, :, which, lane]))
         if ints[K.I_STATUS] != K.STATUS_OK:
             self._raise_failure(ints)
