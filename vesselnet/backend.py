@@ -47,8 +47,11 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
                              f"got {given!r}")
     if _STATE["arch"] is not None:
         return _STATE["arch"]
+    # advanced_optimization=False: Taichi's own IR optimisations (LLVM still optimises the
+    # code) cost most of the compile time of the big fused kernels (advance_interp: ~30 s
+    # -> ~5 s; its lane version: ~280 s -> ~50 s) and gained nothing measurable at run time
     kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False,
-                  log_level=ti.WARN if quiet else ti.INFO)
+                  advanced_optimization=False, log_level=ti.WARN if quiet else ti.INFO)
     kwargs["cpu_max_num_threads"] = int(threads) if threads else usable_cpus()
     if arch == "cuda":
         with contextlib.redirect_stdout(sys.stderr):     # Taichi's "Starting on arch" line
