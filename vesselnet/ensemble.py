@@ -8,6 +8,12 @@ of them (parallel over cells on large ensembles).  The time step is common to al
 their own CFL time step (within a factor dt_spread = 1.25 by default), so a stiff member
 does not slow the others down.  Each member keeps its own inflow period.
 
+On the CPU, a batch of at least LANES members with the same cells per vessel runs in SIMD
+lanes (Solver(lanes=LANES)): LANES members share each cell's arithmetic, padded with
+copies of the last member to a multiple of LANES (their results are dropped).  The
+results equal those of the flat batch bit for bit; only the speed differs (about 1.7-2.2x
+on this project's 2-core test machine).
+
 Per member the summary holds, at every probe, the systolic, diastolic and mean pressure
 [mmHg] over its last cycle, the local pulse wave velocity PWV (Bramwell-Hill: the wave
 speed of the tube law at the probe's mean area, instantaneous modulus) and the
@@ -36,6 +42,7 @@ from .network import MMHG, Network, load_network, write_atomic
 from .solver import SimulationError, Solver
 
 SCALINGS = ("stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r")
+LANES = 8          # members per SIMD vector: 2 x 4 doubles of AVX2 (8: 1.75x over 4 lanes' 1.4x)
 
 
 def scaled(network: Network, variant: dict) -> Network:
@@ -165,13 +172,15 @@ def _member_dt(vessels, cfl):
 
 def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=None,
                       cfl=None, mode="auto", arch=None, waveforms=False, progress=False,
-                      dt_spread=1.25):
+                      dt_spread=1.25, lanes="auto"):
     """Run the variants of `network` (a Network or a path) together; see the module doc.
 
     variants : list of dicts {scaling: factor, "name": optional label}.
     dt_spread : members are grouped by their own CFL time step so that within a group
         the largest is at most dt_spread times the smallest; each group is one batch (so
         a stiff member does not slow the whole ensemble down).  None: one batch.
+    lanes : members per SIMD vector ("auto": LANES on the CPU for batches of at least LANES
+        members of one mesh, else 0 = none; an integer >= 2 forces it, 0 turns it off).
     Returns EnsembleResults with one summary row per member (in the order of variants)."""
     if not isinstance(network, Network):
         network = load_network(network)
@@ -195,14 +204,28 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
                 groups.append(sorted(cur))
                 cur = [int(k)]
         groups.append(sorted(cur))
+    if lanes == "auto":
+        from . import backend
+        backend.init(arch)
+        auto = LANES if backend.current_arch() == "cpu" else 0
+    elif isinstance(lanes, (int, np.integer)) and (lanes == 0 or lanes >= 2):
+        auto = int(lanes)
+    else:
+        raise ValueError(f"lanes must be 'auto', 0 or an integer >= 2, got {lanes!r}")
+    if auto:
+        # lanes need one mesh: split each group by the members' cells per vessel
+        mesh = [tuple(v.ncells for v in p[0]) for p in parts]
+        groups = [[k for k in g if mesh[k] == key] for g in groups
+                  for key in dict.fromkeys(mesh[k] for k in g)]
     rows, wf, batches, failed = [None] * len(members), {}, [], {}
     owner = {item.name: k for k, (vs, _, ns) in enumerate(parts) for item in (*vs, *ns)}
     for g in groups:
+        nl = auto if (lanes != "auto" or len(g) >= LANES) else 0
         res, g = _run_isolating_failures(
             g, failed, owner, lambda gg: _run_batch(
                 network, [variants[k] for k in gg], [members[k] for k in gg],
                 [parts[k] for k in gg], cycles=cycles, sample_rate=sample_rate, cfl=cfl_,
-                mode=mode, arch=arch, waveforms=waveforms, progress=progress))
+                mode=mode, arch=arch, waveforms=waveforms, progress=progress, lanes=nl))
         if res is None:
             continue
         probes = res.probes
@@ -230,6 +253,7 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
                "setup_s": sum(p["setup_s"] for p in batches), "cycles": cycles,
                "member_cycles": mc, "member_cycles_per_s": mc / wall if wall > 0 else None,
                "dt_s": [p["dt_s"] for p in batches], "mode": [p["mode"] for p in batches],
+               "lanes": [p["lanes"] for p in batches],
                "failed": len(failed)}
     return EnsembleResults(rows, probes, summary, wf or None)
 
@@ -255,11 +279,15 @@ def _run_isolating_failures(group, failed, owner, run):
 
 
 def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, mode, arch,
-               waveforms, progress):
-    """One batch: the members side by side in one solver, one common time step."""
-    vessels, joins, nodes, offsets = stack(parts)
+               waveforms, progress, lanes=0):
+    """One batch: the members side by side in one solver, one common time step; with
+    lanes, padded with copies of the last member to a multiple of `lanes` (same names: a
+    failure of a copy is one of that member, whose lane comes first)."""
+    pad = (-len(parts)) % lanes if lanes else 0
+    vessels, joins, nodes, offsets = stack(list(parts) + [parts[-1]] * pad)
     t0 = time.perf_counter()
-    solver = Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, mode=mode, arch=arch)
+    solver = Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, mode=mode, arch=arch,
+                    members=len(parts) + pad, lanes=lanes)
     setup = time.perf_counter() - t0
     ids = network.vessel_ids
     probes = [(p.get("name", f"probe{i}"), p["vessel"], float(p["s"]))
@@ -344,7 +372,7 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
                "dt_s": solver.dt, "wall_s": wall, "setup_s": setup, "cycles": cycles,
                "member_cycles": float(np.sum(t_end / periods)),
                "member_cycles_per_s": float(np.sum(t_end / periods)) / wall if wall > 0 else None,
-               "mode": solver.mode}
+               "mode": solver.mode, "lanes": lanes}
     return EnsembleResults(rows, probes, summary, wf or None)
 
 

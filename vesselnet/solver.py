@@ -532,7 +532,7 @@ class Solver:
             sh = self._shape
             p, c = divmod(cell, sh.nc)
             cand = [(p * sh.L + l) * sh.nc + c for l in range(sh.L)]
-            bad = [x for x in cand if not (st[0, x] > 0 and np.all(np.isfinite(st[:, x])))]
+            bad = [x for x in cand if not (st[0, x] > 0 and np.all(np.abs(st[:, x]) < 1e300))]
             cell = (bad or cand)[0]
         v, i = self._locate(cell)
         A, q, p = st[:, cell]

@@ -1,0 +1,117 @@
+"""SIMD lanes (Solver(members=B, lanes=L)): B members of one topology advanced L per vector
+give the flat batch's numbers bit for bit, on a network with every node type, an SLS wall,
+a vein tube law and a join; failures name the member that failed; ensembles use them."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import taichi as ti
+
+import vesselnet as vn
+from vesselnet import wall
+from vesselnet.ensemble import LANES, stack
+from vesselnet.nodes import Node
+from vesselnet.solver import SimulationError
+from vesselnet.vessel import Vessel
+
+RHO = 1050.0
+NET = Path(__file__).resolve().parents[1] / "networks"
+
+
+def member(k, q_scale=1.0):
+    """A small network with junction, flow and pressure inlets, RCR, resistance and
+    reflection outlets, a joined pair and a vein; member k's parameters differ."""
+    f = 1.0 + 0.07 * k
+
+    def ves(name, r, E, N=6, **kw):
+        return Vessel(length=0.12, ncells=N, A0=np.pi * r * r, wall=wall.elastic(E * f), h0=1e-3,
+                      name=f"m{k}:{name}", rho=RHO, **kw)
+    vs = [ves("root", 0.010, 4e5), ves("d1", 0.007, 5e5), ves("d2a", 0.006, 6e5, N=4),
+          ves("d2b", 0.006, 6e5, N=5),
+          Vessel(length=0.1, ncells=5, A0=np.pi * 0.008 ** 2, h0=5e-4, rho=RHO, kind="vein",
+                 wall=wall.sls(3e5 * f, 2e5 * f, 0.01 * f), name=f"m{k}:vein")]
+    period = 0.8 * f
+    t = np.linspace(0.0, period, 41)[:-1]
+    q = q_scale * 8e-5 * f * np.maximum(np.sin(np.pi * t / (0.35 * period)), 0.0) * (t < 0.35 * period)
+    nodes = [Node(f"m{k}:in", "flow", [(0, -1)], wave_t=t, wave_v=q, period=period),
+             Node(f"m{k}:j", "junction", [(0, 1), (1, -1), (2, -1)]),
+             Node(f"m{k}:o1", "rcr", [(1, 1)], R1=1e8 * f, R2=1.2e9, C=8e-10 / f, p_out=500.0),
+             Node(f"m{k}:o2", "resistance", [(3, 1)], R1=2e8 * f, p_out=800.0),
+             Node(f"m{k}:vin", "pressure", [(4, -1)], wave_t=t, wave_v=600.0 + 300.0 * f * t / period,
+                  period=period),
+             Node(f"m{k}:vout", "reflection", [(4, 1)], Rt=0.3)]
+    return vs, [(2, 3)], nodes
+
+
+def _run(lanes, B=LANES, q_scale=None):
+    parts = [member(k, (q_scale or {}).get(k, 1.0)) for k in range(B)]
+    vessels, joins, nodes, off = stack(parts)
+    s = vn.Solver(vessels, joins=joins, nodes=nodes, members=B, lanes=lanes, mode="fused")
+    points = [(off[k] + i, x) for k in range(B) for i in range(5) for x in (0.0, 0.4, 1.0)]
+    pts = s.sample_points(points)
+    times = (np.arange(40) + 1) * 2.5e-3
+    out = ti.ndarray(ti.f64, shape=(len(times), 3, len(points)))
+    s.run_sampled(times, pts, out)
+    return s, out.to_numpy()
+
+
+def test_lanes_equal_the_flat_batch_bit_for_bit():
+    (flat, o0), (lane, o1) = _run(0), _run(LANES)
+    assert lane.lanes == LANES and flat.lanes == 0
+    assert flat.steps == lane.steps > 30
+    assert np.all(np.isfinite(o0)) and np.ptp(o0[:, 2]) > 100.0      # pressure waves ran
+    assert np.array_equal(o0, o1)
+    for which in (0, 4, 7 * 5 + 1, 7 * 5 + 4):                       # members 0 and 7
+        for key in ("A", "q", "p"):
+            assert np.array_equal(flat.state(which)[key], lane.state(which)[key])
+    assert np.array_equal(flat.windkessel_pressures(), lane.windkessel_pressures())
+    assert np.array_equal(flat.end_states(), lane.end_states())
+    assert lane.volume() == flat.volume()
+
+
+def test_a_node_failure_in_one_lane_names_that_member():
+    """Member 5 gets a 1000x inflow: its junction fails, and the error names member 5's node
+    and vessels (not those of the pack's first lane)."""
+    with pytest.raises(SimulationError) as exc:
+        _run(LANES, q_scale={5: 1000.0})
+    assert exc.value.node == "m5:j"
+    assert exc.value.vessels == ["m5:root", "m5:d1", "m5:d2a"]
+
+
+def test_lanes_need_one_topology_and_a_multiple_of_lanes():
+    parts = [member(k) for k in range(LANES)]
+    vs, js, ns = parts[3]
+    vs[1] = Vessel(length=0.12, ncells=7, A0=vs[1].A0, wall=vs[1].wall, h0=1e-3, name=vs[1].name,
+                   rho=RHO)
+    vessels, joins, nodes, _ = stack(parts)
+    with pytest.raises(ValueError, match="cells do not split into 8 equal members"):
+        vn.Solver(vessels, joins=joins, nodes=nodes, members=LANES, lanes=LANES)
+    vs[2] = Vessel(length=0.12, ncells=3, A0=vs[2].A0, wall=vs[2].wall, h0=1e-3, name=vs[2].name,
+                   rho=RHO)                # the same number of cells, shared differently
+    vessels, joins, nodes, _ = stack(parts)
+    with pytest.raises(ValueError, match="member 3 differs from member 0 in its cell layout"):
+        vn.Solver(vessels, joins=joins, nodes=nodes, members=LANES, lanes=LANES)
+    vessels, joins, nodes, _ = stack([member(k) for k in range(3)])
+    with pytest.raises(ValueError, match="divisible"):
+        vn.Solver(vessels, joins=joins, nodes=nodes, members=3, lanes=2)
+
+
+def test_ensemble_in_lanes_equals_the_flat_ensemble():
+    """An ensemble of 10 members (one pack of 8 and a padded one), one of which blows up,
+    gives the rows of the flat ensemble exactly, with the failure named in both."""
+    net = vn.load_network(NET / "boileau_b4_aortic_bifurcation.json")
+    variants = [{"name": f"v{k}", "stiffness": 1.0 + 0.02 * k, "R": 1.0 + 0.01 * k,
+                 "period": 1.0 + 0.01 * k} for k in range(LANES + 2)]
+    variants[6]["stroke_volume"] = 200.0
+    kw = dict(cycles=2, dx=0.04, sample_rate=400, dt_spread=None)
+    lane = vn.simulate_ensemble(net, variants, lanes=LANES, **kw)
+    flat = vn.simulate_ensemble(net, variants, lanes=0, **kw)
+    assert lane.summary["lanes"] == [LANES] and flat.summary["lanes"] == [0]
+    assert lane.summary["failed"] == flat.summary["failed"] == 1
+    assert lane.rows[6]["status"] == "failed" and "'m6:" in lane.rows[6]["error"]
+    assert lane.rows[6]["error"] == flat.rows[6]["error"]
+    assert [r["name"] for r in lane.rows] == [v["name"] for v in variants]
+    for a, b in zip(lane.rows, flat.rows):
+        for key in a:
+            if key.endswith("mmHg") or key.endswith("m_s"):
+                assert a[key] == b[key] or (np.isnan(a[key]) and np.isnan(b[key])), key
