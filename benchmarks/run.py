@@ -154,7 +154,7 @@ def one_case(name, wall):
             "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
-def one_ensemble(fname, members, dx, measure, mode="auto"):
+def one_ensemble(fname, members, dx, measure, mode="auto", lanes=0):
     import taichi as ti
 
     import vesselnet as vn
@@ -162,16 +162,21 @@ def one_ensemble(fname, members, dx, measure, mode="auto"):
     backend.init("cpu")
     from vesselnet.ensemble import stack
     net = vn.load_network(NET / fname)
-    vessels, joins, nodes, _ = stack([net.build_parts(dx=dx, prefix=f"m{k}:")
-                                      for k in range(members)])
-    solver = vn.Solver(vessels, joins=joins, nodes=nodes, mode=mode)
-    solver.run(1e-6)
+    vessels, joins, nodes, offsets = stack([net.build_parts(dx=dx, prefix=f"m{k}:")
+                                            for k in range(members)])
+    solver = vn.Solver(vessels, joins=joins, nodes=nodes, mode=mode, members=members, lanes=lanes)
+    # in-kernel sampled path (advance_interp), as the ensembles run: one inlet sample per member
+    pts = solver.sample_points([(offsets[k], 0.0) for k in range(members)])
+    out = ti.ndarray(ti.f64, shape=(1, 3, members))
     t0 = time.perf_counter()
-    solver.run(solver.t + measure)
+    solver.run_sampled([1e-6], pts, out)
+    compile_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    solver.run_sampled([solver.t + measure], pts, out)
     wall = time.perf_counter() - t0
     T = net.period
     return {"members": members, "cells": solver.ncells_total, "mode": solver.mode,
-            "workers": solver.workers,
+            "workers": solver.workers, "lanes": lanes, "first_call_s": compile_s,
             "member_cycles_per_s": members * (measure / T) / wall,
             "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
@@ -198,15 +203,15 @@ def main():
     ap.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}; small ensemble")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "output" / "run.json"))
     ap.add_argument("--one", nargs=2, metavar=("CASE", "WALL"), help=argparse.SUPPRESS)
-    ap.add_argument("--ensemble", nargs=5, metavar=("FILE", "B", "DX", "T", "MODE"),
+    ap.add_argument("--ensemble", nargs=6, metavar=("FILE", "B", "DX", "T", "MODE", "LANES"),
                     help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
         print(json.dumps(one_case(*args.one)))
         return
     if args.ensemble:
-        f, b, dx, t, mode = args.ensemble
-        print(json.dumps(one_ensemble(f, int(b), float(dx), float(t), mode)))
+        f, b, dx, t, mode, lanes = args.ensemble
+        print(json.dumps(one_ensemble(f, int(b), float(dx), float(t), mode, int(lanes))))
         return
     import vesselnet  # noqa: F401  (fail early if not installed)
     names = QUICK if args.quick else tuple(CASES)
@@ -224,18 +229,23 @@ def main():
     result["stencil_updates_per_s"] = max(c["stencil_updates_per_s"] for c in result["cases"].values())
     members = 16 if args.quick else 256
     # one member alone as a user runs it (default mode: fused on every thread), and on one thread
-    single = _sub(["--ensemble", "matthys37.json", "1", "0.02", "1.0", "auto"])
-    single1 = _sub(["--ensemble", "matthys37.json", "1", "0.02", "1.0", "serial"])
-    batch = _sub(["--ensemble", "matthys37.json", str(members), "0.02",
-                  "0.05" if not args.quick else "0.1", "auto"])
+    single = _sub(["--ensemble", "matthys37.json", "1", "0.02", "1.0", "auto", "0"])
+    single1 = _sub(["--ensemble", "matthys37.json", "1", "0.02", "1.0", "serial", "0"])
+    window = "0.05" if not args.quick else "0.1"
+    # the ensemble as simulate_ensemble runs it (8 members per SIMD vector), and flat
+    batch = _sub(["--ensemble", "matthys37.json", str(members), "0.02", window, "auto", "8"])
+    flat = _sub(["--ensemble", "matthys37.json", str(members), "0.02", window, "auto", "0"])
     result["ensembles"]["matthys37"] = {
         "members": members, "member_cycles_per_s": batch["member_cycles_per_s"],
+        "lanes": batch["lanes"], "flat_member_cycles_per_s": flat["member_cycles_per_s"],
+        "lanes_speedup": batch["member_cycles_per_s"] / flat["member_cycles_per_s"],
         "single_member_cycles_per_s": single["member_cycles_per_s"],
         "ratio": batch["member_cycles_per_s"] / single["member_cycles_per_s"],
         "single_member_one_thread_cycles_per_s": single1["member_cycles_per_s"],
         "ratio_to_one_thread": batch["member_cycles_per_s"] / single1["member_cycles_per_s"],
         "cells": batch["cells"], "mode": batch["mode"], "workers": batch["workers"],
-        "single_workers": single["workers"], "peak_mem_mb": batch["peak_mem_mb"]}
+        "single_workers": single["workers"], "peak_mem_mb": batch["peak_mem_mb"],
+        "flat_peak_mem_mb": flat["peak_mem_mb"]}
     result["cold_compile_s"] = cold_compile_s()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(result, indent=1))
@@ -246,7 +256,8 @@ def main():
         print(f"ensemble matthys37: {members} members {e['member_cycles_per_s']:.3f} member-cycles/s vs "
               f"{e['single_member_cycles_per_s']:.3f} alone (x{e['ratio']:.2f}; "
               f"{e['single_member_one_thread_cycles_per_s']:.3f} alone on one thread: "
-              f"x{e['ratio_to_one_thread']:.2f}), {e['peak_mem_mb']:.0f} MB")
+              f"x{e['ratio_to_one_thread']:.2f}), {e['peak_mem_mb']:.0f} MB; in {e['lanes']} lanes: "
+              f"x{e['lanes_speedup']:.2f} over the flat batch ({e['flat_member_cycles_per_s']:.3f})")
         print(f"cold compile (B4, offline cache off): {result['cold_compile_s']} s")
         print(f"written {args.out}")
 
