@@ -142,12 +142,20 @@ def _sweep(args):
     from .network import load_network
     net = load_network(args.network)
     variants = read_variants(args.variants)
+    lanes = args.lanes
+    if lanes != "auto":
+        try:
+            lanes = int(lanes)
+        except ValueError:
+            raise ValueError(f"--lanes must be auto, 0 or an integer >= 2, got {lanes!r}") from None
     res = simulate_ensemble(net, variants, cycles=args.cycles, dx=args.dx,
                             sample_rate=args.sample_rate, waveforms=args.waveforms,
-                            progress=not args.quiet, arch=args.arch)
+                            progress=not args.quiet, arch=args.arch, lanes=lanes)
     out = res.save(Path(args.out))
     s = res.summary
-    print(f"{net.name}: {s['members']} members in {s['batches']} batch(es), {s['cells']} cells, {s['steps']} steps, "
+    lanes = sorted(set(s["lanes"]))
+    print(f"{net.name}: {s['members']} members in {s['batches']} batch(es) "
+          f"({'lanes ' + '/'.join(map(str, lanes)) if any(lanes) else 'no lanes'}), {s['cells']} cells, {s['steps']} steps, "
           f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
           f"summary in {out}/summary.csv")
     if s["failed"]:
@@ -203,6 +211,9 @@ def main(argv=None) -> int:
     p.add_argument("--dx", type=float, default=None)
     p.add_argument("--sample-rate", type=float, default=1000.0)
     p.add_argument("--waveforms", action="store_true", help="also write the last-cycle waveforms")
+    p.add_argument("--lanes", default="auto",
+                   help="members per SIMD vector: auto (8 on the CPU for batches of >= 8 members "
+                        "of one mesh), 0 (off) or an integer >= 2")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_sweep)
     p = sub.add_parser("riemann", help="run a Riemann problem of the paper (Tables 2-3)")
