@@ -56,11 +56,11 @@ def launch_overheads(n=2000, reps=2000):
     return out
 
 
-def time_solver(vessels, mode, steps, repeats=3):
+def time_solver(vessels, mode, steps, repeats=3, **solver_kw):
     """Seconds for `steps` steps, the best of `repeats` runs (one launch each in the fused
     modes: the best run leaves out the occasional ms-long wait for the OS to give a second
     thread a core of its own at the start of a launch)."""
-    s = vn.Solver(vessels, mode=mode)
+    s = vn.Solver(vessels, mode=mode, **solver_kw)
     workers = s.workers
     t0 = time.perf_counter()
     s.run(3 * s.dt)                       # compile (or load from the offline cache) + warm-up

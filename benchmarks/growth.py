@@ -4,7 +4,8 @@
 
 Cells: one long SLS vessel (the paper's accuracy case, periodic) of 1k .. 1M cells.
 Batch: B independent copies of a 200-cell vessel, B = 1 .. 1024.  For each point the
-time per step (serial, fused and parallel modes, see core.py) and the cell-stage update rate; JSON to
+time per step (serial, fused and parallel modes, see core.py; batches of 8 and more also fused
+in 8 SIMD lanes, Solver(lanes=8)) and the cell-stage update rate; JSON to
 benchmarks/output/growth.json and the two plots to docs/growth_cells.png and
 docs/growth_batch.png.
 """
@@ -20,14 +21,18 @@ ROOT = Path(__file__).resolve().parents[1]
 STAGES = 5          # Runge-Kutta stages per step of BPR(3,4,3), as in benchmarks/core.py
 LABELS = {"serial": "serial: 1 thread, many steps per launch",
           "fused": "fused: every thread, many steps per launch",
-          "parallel": "parallel: 7 launches per step"}
+          "parallel": "parallel: 7 launches per step",
+          "lanes": "fused in 8 SIMD lanes (members per vector)"}
+LANES = 8
 
 
 def time_per_step(vessels, mode):
-    """Seconds per step (benchmarks/core.py's timer), with fewer steps on big meshes."""
+    """Seconds per step (benchmarks/core.py's timer), with fewer steps on big meshes; mode
+    'lanes': fused, the vessels as members packed LANES per vector."""
     cells = sum(v.ncells for v in vessels)
     steps = max(4, min(200, int(2e6 / cells)))
-    r = time_solver(vessels, mode, steps)
+    kw = dict(members=len(vessels), lanes=LANES) if mode == "lanes" else {}
+    r = time_solver(vessels, "fused" if mode == "lanes" else mode, steps, **kw)
     return r["us_per_step"] * 1e-6
 
 
@@ -44,7 +49,7 @@ def main():
         plot(out)
         return
     cells = [1000, 10000, 100000] if args.quick else [1000, 3000, 10000, 30000, 100000, 300000, 1000000]
-    batches = [1, 4, 16, 64] if args.quick else [1, 4, 16, 64, 256, 1024]
+    batches = [1, 4, 8, 16, 64] if args.quick else [1, 4, 8, 16, 64, 256, 1024]
     out = {"cells": [], "batch": []}
     for n in cells:
         row = {"cells": n}
@@ -56,7 +61,7 @@ def main():
         print(row, flush=True)
     for b in batches:
         row = {"members": b, "cells": 200 * b}
-        for mode in MODES:
+        for mode in MODES + (("lanes",) if b % LANES == 0 else ()):
             tps = time_per_step([paper.accuracy_vessel("SLS", 200) for _ in range(b)], mode)
             row[f"{mode}_s_per_step"] = tps
             row[f"{mode}_member_steps_per_s"] = b / tps
@@ -75,9 +80,10 @@ def plot(out):
                                    ("batch", "members", "member steps / s", "growth_batch.png")):
         fig, ax = plt.subplots(figsize=(5.5, 4))
         x = [r[xkey] for r in out[key]]
-        for mode in MODES:
+        for mode in MODES + (("lanes",) if key == "batch" else ()):
             col = f"{mode}_cell_stage_per_s" if key == "cells" else f"{mode}_member_steps_per_s"
-            ax.loglog(x, [r[col] for r in out[key]], "o-", label=LABELS[mode])
+            pts = [(xx, r[col]) for xx, r in zip(x, out[key]) if col in r]
+            ax.loglog(*zip(*pts), "o-", label=LABELS[mode])
         ax.set(xlabel="cells" if key == "cells" else "members (200 cells each)", ylabel=ylab,
                title=f"vesselnet, {'one vessel' if key == 'cells' else 'batch of vessels'} (2-core CPU)")
         ax.grid(True, which="both", alpha=0.3)
