@@ -521,10 +521,13 @@ class Solver:
             nd = self.nodes[k]
             res = float(node_f[J.NF_RES, k])
             names = [self.vessels[vi]["name"] for vi, _ in nd.ends]
+            why = (f"relative mass residual {res:.3g} after {J.MAX_OUTER} Newton iterations"
+                   if nd.kind == "junction" else
+                   f"no star state found in {J.MAX_INNER} Newton iterations (the boundary "
+                   f"condition has no solution with A > 0 near this state)")
             raise SimulationError(
                 f"{nd.kind} node {nd.name!r} (vessels {', '.join(names)}) did not converge at "
-                f"t = {t:.6g} s: relative mass residual {res:.3g} after {J.MAX_OUTER} Newton "
-                f"iterations", vessels=names, node=nd.name, t=t)
+                f"t = {t:.6g} s: {why}", vessels=names, node=nd.name, t=t)
         cell = int(ints[K.I_BADCELL])
         st = self._cells_np(self.st)[int(ints[K.I_PAR])]   # the new (rejected) state: the step
         # that failed still ended with the parity flip, so it is the current slot
