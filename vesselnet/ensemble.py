@@ -17,7 +17,8 @@ on this project's 2-core test machine).
 Per member the summary holds, at every probe, the systolic, diastolic and mean pressure
 [mmHg] over its last cycle, the local pulse wave velocity PWV (Bramwell-Hill: the wave
 speed of the tube law at the probe's mean area, instantaneous modulus) and the
-foot-to-foot PWV_ff from the inlet (foot = the instant of the steepest pressure rise;
+foot-to-foot PWV_ff from the inlet (foot = the instant of the steepest pressure rise; NaN
+where the probe's foot does not come after the inlet's within half a cycle;
 only meaningful over long paths such as carotid-femoral) [m/s].
 
 A member whose state turns non-physical or whose node fails does not take the others down:
@@ -356,8 +357,11 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
             vdata = next(v for v in net.data["vessels"] if v["id"] == vid)
             L = dist[k][vdata["from"]] + s * float(vdata["length"])
             delay = (_foot_time(tt, Pj) - t_in) % T
-            # foot-to-foot from the inlet (meaningful over long paths, e.g. carotid-femoral)
-            row[f"{pname}:PWV_ff_m_s"] = float(L / delay) if delay > 0 and L > 0 else float("nan")
+            # foot-to-foot from the inlet (meaningful over long paths, e.g. carotid-femoral);
+            # a foot found up to half a cycle *before* the inlet's (delay wrapped past T/2)
+            # means the path is too short to resolve the transit time: NaN, not a tiny PWV
+            ok = L > 0 and 0 < delay < 0.5 * T
+            row[f"{pname}:PWV_ff_m_s"] = float(L / delay) if ok else float("nan")
             # local (Bramwell-Hill) wave speed at the probe's mean area, instantaneous modulus
             sv = solver.vessels[offsets[k] + ids.index(vid)]
             i = min(int(s * sv["ncells"]), sv["ncells"] - 1)
