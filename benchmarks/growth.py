@@ -40,6 +40,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--plot-only", action="store_true", help="redraw from benchmarks/output/growth.json")
+    ap.add_argument("--only", choices=("cells", "batch"),
+                    help="measure one curve, keep the other from benchmarks/output/growth.json")
     args = ap.parse_args()
     if args.plot_only:
         out = json.loads((ROOT / "benchmarks" / "output" / "growth.json").read_text())
@@ -51,6 +53,11 @@ def main():
     cells = [1000, 10000, 100000] if args.quick else [1000, 3000, 10000, 30000, 100000, 300000, 1000000]
     batches = [1, 4, 8, 16, 64] if args.quick else [1, 4, 8, 16, 64, 256, 1024]
     out = {"cells": [], "batch": []}
+    saved = ROOT / "benchmarks" / "output" / "growth.json"
+    if args.only:
+        out.update({k: v for k, v in json.loads(saved.read_text()).items() if k != args.only})
+        cells = cells if args.only == "cells" else []
+        batches = batches if args.only == "batch" else []
     for n in cells:
         row = {"cells": n}
         for mode in MODES:
