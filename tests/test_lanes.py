@@ -94,6 +94,9 @@ def test_lanes_need_one_topology_and_a_multiple_of_lanes():
     vessels, joins, nodes, _ = stack([member(k) for k in range(3)])
     with pytest.raises(ValueError, match="divisible"):
         vn.Solver(vessels, joins=joins, nodes=nodes, members=3, lanes=2)
+    vessels, joins, nodes, _ = stack([member(k) for k in range(2)])
+    with pytest.raises(ValueError, match="not in mode 'parallel'"):
+        vn.Solver(vessels, joins=joins, nodes=nodes, members=2, lanes=2, mode="parallel")
 
 
 def test_ensemble_in_lanes_equals_the_flat_ensemble():

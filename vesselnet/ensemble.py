@@ -208,7 +208,7 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
     if lanes == "auto":
         from . import backend
         backend.init(arch)
-        auto = LANES if backend.current_arch() == "cpu" else 0
+        auto = LANES if backend.current_arch() == "cpu" and mode != "parallel" else 0
     elif isinstance(lanes, (int, np.integer)) and (lanes == 0 or lanes >= 2):
         auto = int(lanes)
     else:

@@ -23,7 +23,8 @@ the next time step).  Cell loops run over blocks of BLOCK consecutive cells (par
 blocks), computing each face once.  `advance_fused` and `advance_interp` (with in-kernel
 sampling) run many steps in one launch on nw CPU threads ("workers", each with its share of
 the blocks and nodes, meeting at spin barriers: see _sync); `step_parallel` runs one step as
-seven launches of parallel loops (for a GPU).
+seven launches of parallel loops (for a GPU).  The same source compiles for scalar arrays
+and for arrays of lane vectors, one ensemble member per lane (see "lanes").
 """
 import taichi as ti
 

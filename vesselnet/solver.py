@@ -158,6 +158,9 @@ class Solver:
             raise ValueError(f"workers applies to mode 'fused' (or 'auto' on the CPU), "
                              f"not {mode!r}; got workers={workers!r}")
         if mode == "parallel":
+            if self.lanes:
+                raise ValueError("lanes run in the fused modes ('fused', 'serial', or 'auto' on "
+                                 "the CPU), not in mode 'parallel'")
             return mode, 1
         # a fused worker must have a thread of its own (see kernels.py, "workers")
         limit = _concurrent_workers(min(backend.cpu_threads(), MAX_WORKERS)) if on_cpu else 1
