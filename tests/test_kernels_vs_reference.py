@@ -38,10 +38,7 @@ def test_periodic_smooth_steps(regime, variant):
     steps = 5
     v = s.vessels[0]
     A, q, p = reference_run(v, steps, 1e-6, variant)
-    from vesselnet import kernels as K   # exactly `steps` steps: t_end far away
-    scal = s.scal.to_numpy()
-    scal[K.S_TEND] = 1e9
-    s.scal.from_numpy(scal)
+    s._set_end(1e9)                      # exactly `steps` steps: t_end far away
     s._advance_fused(steps)
     assert s.steps == steps
     assert_same(s.state(), A, q, p)

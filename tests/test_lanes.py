@@ -1,6 +1,7 @@
-"""SIMD lanes (Solver(members=B, lanes=L)): B members of one topology advanced L per vector
-give the flat batch's numbers bit for bit, on a network with every node type, an SLS wall,
-a vein tube law and a join; failures name the member that failed; ensembles use them."""
+"""SIMD lanes (Solver(members=B, lanes=L)): B members of one topology advanced L per vector,
+each with its own time step, give every member's numbers of a run alone bit for bit, on a
+network with every node type, an SLS wall, a vein tube law and a join; failures name the
+member that failed; ensembles use them."""
 from pathlib import Path
 
 import numpy as np
@@ -43,39 +44,54 @@ def member(k, q_scale=1.0):
     return vs, [(2, 3)], nodes
 
 
-def _run(lanes, B=LANES, q_scale=None):
-    parts = [member(k, (q_scale or {}).get(k, 1.0)) for k in range(B)]
+TIMES = (np.arange(40) + 1) * 2.5e-3
+
+
+def _run(parts, lanes):
     vessels, joins, nodes, off = stack(parts)
-    s = vn.Solver(vessels, joins=joins, nodes=nodes, members=B, lanes=lanes, mode="fused")
-    points = [(off[k] + i, x) for k in range(B) for i in range(5) for x in (0.0, 0.4, 1.0)]
+    s = vn.Solver(vessels, joins=joins, nodes=nodes, members=len(parts), lanes=lanes,
+                  mode="fused")
+    points = [(off[k] + i, x) for k in range(len(parts)) for i in range(5) for x in (0.0, 0.4, 1.0)]
     pts = s.sample_points(points)
-    times = (np.arange(40) + 1) * 2.5e-3
-    out = ti.ndarray(ti.f64, shape=(len(times), 3, len(points)))
-    s.run_sampled(times, pts, out)
+    out = ti.ndarray(ti.f64, shape=(len(TIMES), 3, len(points)))
+    s.run_sampled(TIMES, pts, out)
     return s, out.to_numpy()
 
 
-def test_lanes_equal_the_flat_batch_bit_for_bit():
-    (flat, o0), (lane, o1) = _run(0), _run(LANES)
-    assert lane.lanes == LANES and flat.lanes == 0
-    assert flat.steps == lane.steps > 30
-    assert np.all(np.isfinite(o0)) and np.ptp(o0[:, 2]) > 100.0      # pressure waves ran
-    assert np.array_equal(o0, o1)
-    for which in (0, 4, 7 * 5 + 1, 7 * 5 + 4):                       # members 0 and 7
-        for key in ("A", "q", "p"):
-            assert np.array_equal(flat.state(which)[key], lane.state(which)[key])
-    assert np.array_equal(flat.windkessel_pressures(), lane.windkessel_pressures())
-    assert np.array_equal(flat.end_states(), lane.end_states())
-    assert lane.volume() == flat.volume()
+def test_each_lane_equals_its_member_run_alone_bit_for_bit():
+    lane, o = _run([member(k) for k in range(LANES)], LANES)
+    assert lane.lanes == LANES
+    assert np.all(np.isfinite(o)) and np.ptp(o[:, 2]) > 100.0         # pressure waves ran
+    npm = o.shape[2] // LANES
+    steps, wk = [], lane.windkessel_pressures()
+    for k in range(LANES):
+        alone, ok = _run([member(k)], 0)
+        steps.append(alone.steps)
+        assert np.array_equal(o[:, :, k * npm:(k + 1) * npm], ok), k
+        for i in (0, 4):
+            for key in ("A", "q", "p"):
+                assert np.array_equal(lane.state(k * 5 + i)[key], alone.state(i)[key]), (k, i)
+        nn = len(alone.nodes)
+        assert np.array_equal(wk[k * nn:(k + 1) * nn], alone.windkessel_pressures())
+        ne = alone.nends
+        assert np.array_equal(lane.end_states()[:, k * ne:(k + 1) * ne], alone.end_states())
+    # each member its own time step: the stiffer ones took more steps, the pack as many as
+    # its slowest member
+    assert steps[-1] > steps[0] > 30 and lane.steps == max(steps)
 
 
 def test_a_node_failure_in_one_lane_names_that_member():
-    """Member 5 gets a 1000x inflow: its junction fails, and the error names member 5's node
-    and vessels (not those of the pack's first lane)."""
+    """Member 5 gets a 30000x inflow: its RCR outlet fails at the step and time where it fails
+    alone, and the error names member 5's node, vessel and time (the other lanes, with their
+    larger time steps, are further on by then)."""
+    with pytest.raises(SimulationError) as alone:
+        _run([member(5, 3e4)], 0)
     with pytest.raises(SimulationError) as exc:
-        _run(LANES, q_scale={5: 1000.0})
-    assert exc.value.node == "m5:j"
-    assert exc.value.vessels == ["m5:root", "m5:d1", "m5:d2a"]
+        _run([member(k, 3e4 if k == 5 else 1.0) for k in range(LANES)], LANES)
+    assert alone.value.node == "m5:o1" and alone.value.t < 0.05
+    assert exc.value.node == "m5:o1" and exc.value.vessels == ["m5:d1"]
+    assert exc.value.t == alone.value.t
+    assert str(exc.value) == str(alone.value)
 
 
 def test_lanes_need_one_topology_and_a_multiple_of_lanes():
@@ -99,22 +115,30 @@ def test_lanes_need_one_topology_and_a_multiple_of_lanes():
         vn.Solver(vessels, joins=joins, nodes=nodes, members=2, lanes=2, mode="parallel")
 
 
-def test_ensemble_in_lanes_equals_the_flat_ensemble():
+def test_ensemble_in_lanes_equals_each_member_alone():
     """An ensemble of 10 members (one pack of 8 and a padded one), one of which blows up,
-    gives the rows of the flat ensemble exactly, with the failure named in both."""
+    gives for every member the row of that member simulated alone, bit for bit, and the
+    failure's message."""
     net = vn.load_network(NET / "boileau_b4_aortic_bifurcation.json")
+    # one period (the ensemble runs every member for `cycles` of the longest period)
     variants = [{"name": f"v{k}", "stiffness": 1.0 + 0.02 * k, "R": 1.0 + 0.01 * k,
-                 "period": 1.0 + 0.01 * k} for k in range(LANES + 2)]
+                 "stroke_volume": 1.0 - 0.01 * k} for k in range(LANES + 2)]
     variants[6]["stroke_volume"] = 200.0
     kw = dict(cycles=2, dx=0.04, sample_rate=400, dt_spread=None)
     lane = vn.simulate_ensemble(net, variants, lanes=LANES, **kw)
-    flat = vn.simulate_ensemble(net, variants, lanes=0, **kw)
-    assert lane.summary["lanes"] == [LANES] and flat.summary["lanes"] == [0]
-    assert lane.summary["failed"] == flat.summary["failed"] == 1
-    assert lane.rows[6]["status"] == "failed" and "'m6:" in lane.rows[6]["error"]
-    assert lane.rows[6]["error"] == flat.rows[6]["error"]
+    assert lane.summary["lanes"] == [LANES] and lane.summary["failed"] == 1
     assert [r["name"] for r in lane.rows] == [v["name"] for v in variants]
-    for a, b in zip(lane.rows, flat.rows):
+    for k, v in enumerate(variants):
+        a = lane.rows[k]
+        if k == 6:
+            with pytest.raises(SimulationError) as alone:
+                vn.simulate_ensemble(net, [v], lanes=0, **kw)
+            # the member alone is "m0"; in the ensemble "m6"
+            msg = str(alone.value).split("member 0: ", 1)[1].replace("m0:", "m6:")
+            assert a["status"] == "failed" and a["error"] == msg
+            continue
+        b = vn.simulate_ensemble(net, [v], lanes=0, **kw).rows[0]
+        assert a["status"] == b["status"] == "ok", k
         for key in a:
             if key.endswith("mmHg") or key.endswith("m_s"):
-                assert a[key] == b[key] or (np.isnan(a[key]) and np.isnan(b[key])), key
+                assert a[key] == b[key] or (np.isnan(a[key]) and np.isnan(b[key])), (k, key)

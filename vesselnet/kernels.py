@@ -15,7 +15,9 @@ Arrays (ti.ndarray, so the kernels compile once per process, whatever the mesh):
   res[row, cell]       stored stage residuals (rows R_*).
   par[row, cell]       static per-cell data (rows P_*), including the WENO values of the
                        wall parameters at faces and Gauss points, computed once.
-  scal (f64) / ints (i32)  scalars: time, dt, status, ...
+  scal[row, pack] / ints (i32)   scalars: time, dt, status, ...; scal has one column
+                       (pack) in scalar mode and, in lane mode, one per pack of lane
+                       vectors: each member keeps its own time and time step
 
 Per step, for each of the three explicit stages: node star states, the full residual
 loop and the implicit-p loop (the last also does stage 4's p, stage 5, the Windkessels and
@@ -48,6 +50,8 @@ NRES = 17
 # scalars
 S_T, S_DT, S_DTNEXT, S_TEND, S_EPS, S_BADT, S_TPREV, S_STATUS = 0, 1, 2, 3, 4, 5, 6, 7
 I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL, I_NNODE, I_BADNODE, I_SPLIT, I_NSAMP = range(9)
+I_NPACK, I_NCP, I_NNP, I_NEP, I_ALLDONE = 9, 10, 11, 12, 13   # packs; cells, nodes, ends per pack
+I_LANE_NSAMP = 16                  # lane mode: samples written, per pack and lane (ints grows)
 NINTS = 16
 STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
 WENO_Z, WENO_JS = 0, 1
@@ -67,6 +71,7 @@ AI = [[float(v) for v in row] for row in imex.A_IM]
 arr3 = ti.types.ndarray(ndim=3)
 arr2 = ti.types.ndarray(ndim=2)
 arr1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
+sarr = ti.types.ndarray(ndim=2)        # scal[row, pack]: f64, or lane vectors (see "lanes")
 iarr1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
 iarr2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
 
@@ -144,11 +149,32 @@ def _all(c, cfg: ti.template()):
 
 
 @ti.func
-def _lmin(v, cfg: ti.template()):
+def _fill(x, cfg: ti.template()):
+    """The scalar x as a value of this mode (every lane x)."""
+    return _zero(cfg) + x
+
+
+@ti.func
+def _atomic_min(a: ti.template(), i, p, v, cfg: ti.template()):
+    """a[i, p] = min(a[i, p], v), lane by lane; read first: rare writes, no cache-line
+    contention."""
     if ti.static(cfg // 2 > 0):
-        return v.min()
+        for ll in ti.static(range(cfg // 2)):
+            if v[ll] < a[i, p][ll]:
+                ti.atomic_min(a[i, p][ll], v[ll])
     else:
-        return v
+        if v < a[i, p]:
+            ti.atomic_min(a[i, p], v)
+
+
+@ti.func
+def _pack_of(i, ints: ti.template(), per: ti.template(), cfg: ti.template()):
+    """The pack (scal column) of cell, node or end i (per: I_NCP, I_NNP or I_NEP); 0 in
+    scalar mode, where a flat batch shares one time step."""
+    p = 0
+    if ti.static(cfg // 2 > 0):
+        p = i // ints[per]
+    return p
 
 
 @ti.func
@@ -443,7 +469,8 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
             S += AI[k][j] * res[R_REL + j, s]
     akk = AI[k][k]
     X += dt * akk * Lpnc_k
-    return (tau * X - dt * S + dt * akk * F_k) / (tau + dt * akk)
+    # dt = 0: a lane whose member has reached the end time keeps its state (0/0 with tau = 0)
+    return ti.select(dt > 0.0, (tau * X - dt * S + dt * akk * F_k) / (tau + dt * akk), X)
 
 
 PASS_FULL, PASS_P, PASS_LAST = 0, 1, 2
@@ -496,7 +523,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
     X += dt * (AI[4][3] + AI[4][4]) * Lpnc4
     S += AI[4][3] * (p4 - F4)
     a55 = AI[4][4]
-    p5 = (tau * X - dt * S + dt * a55 * F4) / (tau + dt * a55)
+    p5 = ti.select(dt > 0.0, (tau * X - dt * S + dt * a55 * F4) / (tau + dt * a55), X)
     A = st[4, 0, j]
     q = st[4, 1, j]
     st[nb, 0, j] = A
@@ -511,9 +538,8 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
         ok = (A > 0.0) & (c2 > 0.0) & (p5 == p5) & (q == q) & (ti.abs(p5) < 1e300)
         if _all(ok, cfg):
             c = ti.sqrt(c2)
-            dt_j = _lmin(ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg)
-            if dt_j < scal[S_DTNEXT]:      # read first: rare writes, no cache-line contention
-                ti.atomic_min(scal[S_DTNEXT], dt_j)
+            _atomic_min(scal, S_DTNEXT, _pack_of(j, ints, I_NCP, cfg),
+                        ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg)
         else:
             ints[I_STATUS] = STATUS_NONPHYSICAL
             ti.atomic_min(ints[I_BADCELL], j)
@@ -522,7 +548,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               c0, c1, k: ti.template(), kind: ti.template(), b, dt, eps, cfg: ti.template()):
+               c0, c1, k: ti.template(), kind: ti.template(), b, eps, cfg: ti.template()):
     """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage
     update of `kind` (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage
     k's implicit p; PASS_LAST: stage 4's p, stage 5 and the next time step).
@@ -543,6 +569,7 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
         cV = _zeros(3, cfg)
         for j in range(c0 + blk * BLOCK, ti.min(c0 + (blk + 1) * BLOCK, c1)):
             s = src[j]
+            dt = scal[S_DT, _pack_of(j, ints, I_NCP, cfg)]
             use = 0
             if s == cs + 1:
                 use = 1
@@ -625,11 +652,11 @@ def _wave1(wave: ti.template(), w0, wn, period, t, lane: ti.template()):
 
 @ti.func
 def _wave(wave: ti.template(), w0, wn, period, t, cfg: ti.template()):
-    """The waveform at time t; in lane mode each lane has its own samples and period."""
+    """The waveform at time t; in lane mode each lane has its own samples, period and time."""
     if ti.static(cfg // 2 > 0):
         v = _zero(cfg)
         for ll in ti.static(range(cfg // 2)):
-            v[ll] = _wave1(wave, w0, wn, period[ll], t, ll)
+            v[ll] = _wave1(wave, w0, wn, period[ll], t[ll], ll)
         return v
     else:
         return _wave1(wave, w0, wn, period, t, -1)
@@ -666,9 +693,10 @@ def _end_law(par: ti.template(), ends: ti.template(), e, cfg: ti.template()):
 def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
                 wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
-                b, dt, eps, cfg: ti.template(), n0, n1):
+                b, dtf, eps, cfg: ti.template(), n0, n1):
     """Star states of every vessel end at the boundary nodes n0 <= nd < n1, for stage k (0-based,
-    a run-time value: this code is compiled once per kernel, not once per stage).
+    a run-time value: this code is compiled once per kernel, not once per stage), at the
+    stage time with dt = dtf x the pack's time step (dtf = 0: at the current time).
 
     Every node type is one scalar condition per end, h(A) = 0 (see junctions.py):
         h = cQ Q(A) + cP p(A) + cK rho u(A)^2 / 2 + cU u(A) + c0,
@@ -681,8 +709,10 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
     slot = b
     if k > 0:
         slot = k + 1
-    tk = scal[S_T] + _ce(k) * dt
     for nd in range(n0, n1):
+        pk = _pack_of(nd, ints, I_NNP, cfg)
+        dt = dtf * scal[S_DT, pk]
+        tk = scal[S_T, pk] + _ce(k) * dt
         typ = node_i[J.NI_TYPE, nd]
         ne = node_i[J.NI_NENDS, nd]
         e0 = node_i[J.NI_END0, nd]
@@ -813,17 +843,22 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             if typ == J.NODE_RCR:
                 node_f[J.NF_F0 + k, nd] = (s * A * u - (PC - node_f[J.NF_POUT, nd])
                                            / node_f[J.NF_R2, nd]) / node_f[J.NF_C, nd]
-        node_f[J.NF_RES, nd] = resid
-        node_f[J.NF_FAIL, nd] = ti.select(converged == 0, 1.0, 0.0)
+        # a failure sticks (the step's later stages must not hide which node and lane failed,
+        # nor the residual it failed with)
+        failed = node_f[J.NF_FAIL, nd] > 0.0
+        node_f[J.NF_RES, nd] = ti.select(failed, node_f[J.NF_RES, nd], resid)
+        node_f[J.NF_FAIL, nd] = ti.select(failed | (converged == 0), 1.0, 0.0)
         if not _all(converged, cfg):
             ints[I_STATUS] = STATUS_NODE
             ti.atomic_min(ints[I_BADNODE], nd)
 
 
 @ti.func
-def _loop_node_update(node_i: ti.template(), node_f: ti.template(), ints: ti.template(), dt):
+def _loop_node_update(node_i: ti.template(), node_f: ti.template(), scal: ti.template(),
+                      ints: ti.template(), cfg: ti.template()):
     """Windkessel pressures: P_C^{n+1} = P_C^n + dt sum_j b_j F_j (explicit tableau)."""
     for nd in range(ints[I_NNODE]):
+        dt = scal[S_DT, _pack_of(nd, ints, I_NNP, cfg)]
         if node_i[J.NI_TYPE, nd] == J.NODE_RCR:
             for jj in ti.static(range(3)):
                 if ti.static(AE[4][jj] != 0.0):
@@ -831,28 +866,37 @@ def _loop_node_update(node_i: ti.template(), node_f: ti.template(), ints: ti.tem
 
 
 @ti.func
-def _prologue(scal: ti.template(), ints: ti.template()):
-    """dt of this step (clipped to t_end, or split into equal steps that land on it)."""
-    dt = ti.min(scal[S_DTNEXT], scal[S_TEND] - scal[S_T])
-    if ints[I_SPLIT] != 0:
-        rem = scal[S_TEND] - scal[S_T]
-        nst = ti.ceil(rem / scal[S_DTNEXT] * (1.0 - 1e-12))
-        dt = rem / ti.max(nst, 1.0)
-    scal[S_DT] = dt
-    scal[S_DTNEXT] = 1e300
+def _prologue(scal: ti.template(), ints: ti.template(), cfg: ti.template()):
+    """dt of this step for every pack (and lane): clipped to t_end, or split into equal steps
+    that land on it; 0 where t_end is reached."""
+    for p in range(ints[I_NPACK]):
+        dt = ti.min(scal[S_DTNEXT, p], scal[S_TEND, p] - scal[S_T, p])
+        if ints[I_SPLIT] != 0:
+            rem = scal[S_TEND, p] - scal[S_T, p]
+            nst = ti.ceil(rem / scal[S_DTNEXT, p] * (1.0 - 1e-12))
+            dt = rem / ti.max(nst, 1.0)
+        scal[S_DT, p] = dt
+        scal[S_DTNEXT, p] = _fill(1e300, cfg)
 
 
 @ti.func
-def _epilogue(scal: ti.template(), ints: ti.template(), dt):
-    if ints[I_STATUS] == STATUS_OK:
-        scal[S_T] = scal[S_T] + dt
-        if scal[S_TEND] - scal[S_T] < 1e-13 * ti.max(1.0, ti.abs(scal[S_TEND])):
-            scal[S_T] = scal[S_TEND]
-    else:
-        scal[S_BADT] = scal[S_T] + dt
+def _epilogue(scal: ti.template(), ints: ti.template(), cfg: ti.template()):
+    """Time of every pack (and lane) after the step; ints[I_ALLDONE]: all at t_end."""
+    done = 1
+    for p in range(ints[I_NPACK]):
+        dt = scal[S_DT, p]
+        if ints[I_STATUS] == STATUS_OK:
+            t = scal[S_T, p] + dt
+            scal[S_T, p] = ti.select(
+                scal[S_TEND, p] - t < 1e-13 * ti.max(1.0, ti.abs(scal[S_TEND, p])), scal[S_TEND, p], t)
+        else:
+            scal[S_BADT, p] = scal[S_T, p] + dt
+        scal[S_STATUS, p] = _fill(ti.cast(ints[I_STATUS], ti.f64), cfg)  # one read: t and status
+        if not _all(scal[S_T, p] >= scal[S_TEND, p], cfg):
+            done = 0
+    ints[I_ALLDONE] = done
     ints[I_PAR] = 1 - ints[I_PAR]
     ints[I_STEPS] = ints[I_STEPS] + 1
-    scal[S_STATUS] = ti.cast(ints[I_STATUS], ti.f64)     # so one read of scal tells t and status
 
 
 # ----------------------------------------------------------------------------- workers
@@ -925,26 +969,24 @@ def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.te
     worker wr (see _worker), with barriers between the loops (else: top-level parallel loops
     over all cells, wr = _whole)."""
     b = ints[I_PAR]
-    eps = scal[S_EPS]
-    dt = scal[S_DT]
-    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, dt,
-               eps, cfg)
+    eps = scal[S_EPS, 0]
+    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, eps, cfg)
     if ti.static(fused):
         _sync(sync, wr)
     if ti.static(k < 2):
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, dt,
-                   eps, cfg)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, eps,
+                   cfg)
     else:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, dt,
-                   eps, cfg)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, eps,
+                   cfg)
         if ti.static(fused):
             _sync(sync, wr)
             if wr[0] == 0:
-                _loop_node_update(node_i, node_f, ints, dt)
-                _epilogue(scal, ints, dt)
+                _loop_node_update(node_i, node_f, scal, ints, cfg)
+                _epilogue(scal, ints, cfg)
         else:
-            _loop_node_update(node_i, node_f, ints, dt)
-            _epilogue(scal, ints, dt)
+            _loop_node_update(node_i, node_f, scal, ints, cfg)
+            _epilogue(scal, ints, cfg)
 
 
 @ti.func
@@ -966,11 +1008,11 @@ def _stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
 @ti.func
 def _nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
               node_f: ti.template(), ends: ti.template(), eb: ti.template(), wave: ti.template(),
-              scal: ti.template(), ints: ti.template(), kr, dt, cfg: ti.template(),
+              scal: ti.template(), ints: ti.template(), kr, dtf, cfg: ti.template(),
               sync: ti.template(), wr):
     """The node star states of stage kr (fused kernels), followed by their barrier."""
-    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dt,
-                scal[S_EPS], cfg, wr[4], wr[5])
+    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dtf,
+                scal[S_EPS, 0], cfg, wr[4], wr[5])
     _sync(sync, wr)
 
 
@@ -982,32 +1024,31 @@ def _step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: t
     """One BPR(3,4,3) step of worker wk (fused kernels): for stage k = 0, 1, 2 the node
     star states, the full residual and the next implicit p; the node code appears once."""
     if wr[0] == 0:
-        _prologue(scal, ints)
+        _prologue(scal, ints, cfg)
     _sync(sync, wr)
     for kr in range(3):
-        _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, scal[S_DT],
-                  cfg, sync, wr)
+        _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, 1.0, cfg, sync, wr)
         _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, cfg, sync, wr)
 
 
 @ti.kernel
-def par_begin(scal: arr1, ints: iarr1):
+def par_begin(scal: sarr, ints: iarr1, cfg: ti.template()):
     """Parallel mode, step start: the time step."""
-    _prologue(scal, ints)
+    _prologue(scal, ints, cfg)
 
 
 @ti.kernel
 def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
-              node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+              node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
               k: ti.i32, cfg: ti.template()):
     """Parallel mode: node star states of stage k (parallel over nodes)."""
-    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR],
-                scal[S_DT], scal[S_EPS], cfg, 0, ints[I_NNODE])
+    _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR], 1.0,
+                scal[S_EPS, 0], cfg, 0, ints[I_NNODE])
 
 
 @ti.kernel
 def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
-              node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+              node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
               k: ti.template(), cfg: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
     _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, cfg, False, ints,
@@ -1019,7 +1060,7 @@ def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, sca
     """One time step with parallel loops: 7 launches (step start, then nodes and cells for
     each of the three stages); launch costs are small next to the cells of a big mesh."""
     args = (st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints)
-    par_begin(scal, ints)
+    par_begin(scal, ints, cfg)
     for k in range(3):
         par_nodes(*args, k, cfg)
         par_stage(*args, k, cfg)
@@ -1027,7 +1068,7 @@ def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, sca
 
 @ti.kernel
 def advance_fused(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
-                  node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+                  node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
                   sync: iarr1, part: iarr2, max_steps: ti.i32, nw: ti.i32,
                   cfg: ti.template()):
     """Up to max_steps time steps in one launch on nw workers, stopping at t_end or on a
@@ -1037,16 +1078,17 @@ def advance_fused(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr
         if wi % CPU_CHUNK == 0:
             wr = _worker(part, wi // CPU_CHUNK, nw)
             for _ in range(max_steps):
-                if ints[I_STATUS] == STATUS_OK and scal[S_T] < scal[S_TEND]:
+                if ints[I_STATUS] == STATUS_OK and ints[I_ALLDONE] == 0:
                     _step_body(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal,
                                ints, cfg, sync, wr)
 
 
 @ti.kernel
-def compute_dt(st: arr3, par: arr2, src: iarr1, scal: arr1, ints: iarr1, cfg: ti.template()):
+def compute_dt(st: arr3, par: arr2, src: iarr1, scal: sarr, ints: iarr1, cfg: ti.template()):
     """dt for the state in the current base slot (first step)."""
     b = ints[I_PAR]
-    scal[S_DTNEXT] = 1e300
+    for p in range(ints[I_NPACK]):
+        scal[S_DTNEXT, p] = _fill(1e300, cfg)
     for j in range(ints[I_NCELL]):
         if src[j] == j:
             m = _uni(par[P_M, j], cfg)
@@ -1055,17 +1097,17 @@ def compute_dt(st: arr3, par: arr2, src: iarr1, scal: arr1, ints: iarr1, cfg: ti
             _e, g = law_terms(A / par[P_A0C, j], m, n)
             c = ti.sqrt(par[P_K0C, j] * g / par[P_RHO, j])
             u = st[b, 1, j] / A
-            ti.atomic_min(scal[S_DTNEXT],
-                          _lmin(ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg))
+            _atomic_min(scal, S_DTNEXT, _pack_of(j, ints, I_NCP, cfg),
+                        ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg)
 
 
 @ti.kernel
 def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
-                node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1, ints: iarr1,
+                node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
                 cfg: ti.template()):
     """Star states of all node ends for the current state and time (for output)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], cfg, 0, ints[I_NNODE])
+                scal[S_EPS, 0], cfg, 0, ints[I_NNODE])
 
 
 @ti.func
@@ -1087,19 +1129,75 @@ def _sample(st: ti.template(), bs: ti.template(), ints: ti.template(), pc0: ti.t
 
 @ti.kernel
 def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
-               node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
+               node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr,
                ints: iarr1, pc0: iarr1, pc1: iarr1, pw: arr1, out: arr3, ks: ti.i32,
                cfg: ti.template()):
     """Record the sample points for the current state into out[ks] (parallel mode, exact
     sampling)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS], cfg, 0, ints[I_NNODE])
+                scal[S_EPS, 0], cfg, 0, ints[I_NNODE])
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
+
+
+@ti.func
+def _record_lane(t, tp, ints: ti.template(), times: ti.template(), pc0: ti.template(),
+                 out: ti.template(), buf: ti.template(), p, lane: ti.template(),
+                 cfg: ti.template()):
+    """Write the samples of pack p's lane `lane` (lane < 0: scalar mode, one pack) due by
+    time t, interpolated between the previous step (tp, buf[0]) and this one (t, buf[1]).
+    Its count of samples written: ints[I_NSAMP] (scalar mode) or ints[I_LANE_NSAMP + p L +
+    lane]; returns it."""
+    slot = I_NSAMP
+    if ti.static(lane >= 0):
+        slot = I_LANE_NSAMP + p * (cfg // 2) + lane
+    ks = ints[slot]
+    nsamp = times.shape[0]
+    while ks < nsamp and times[ks] <= t * (1.0 + 1e-14):
+        wt = 1.0
+        if t > tp:
+            wt = ti.min(ti.max((times[ks] - tp) / (t - tp), 0.0), 1.0)
+        for k in range(out.shape[2]):
+            if ti.static(lane < 0):
+                for v in ti.static(range(3)):
+                    out[ks, v, k] = (1.0 - wt) * buf[0, v, k] + wt * buf[1, v, k]
+            else:
+                c0 = pc0[k]                    # the point's pack: of its cell or node end
+                pk = c0 // ints[I_NCP] if c0 >= 0 else (-c0 - 1) // ints[I_NEP]
+                if pk == p:
+                    for v in ti.static(range(3)):
+                        out[ks, v, k][lane] = ((1.0 - wt) * buf[0, v, k][lane]
+                                               + wt * buf[1, v, k][lane])
+        ks += 1
+        ints[slot] = ks
+    return ks
+
+
+@ti.func
+def _record(scal: ti.template(), ints: ti.template(), times: ti.template(), pc0: ti.template(),
+            out: ti.template(), buf: ti.template(), cfg: ti.template()):
+    """The samples due at this step (each pack and lane at its own time), then buf[0] =
+    buf[1].  ints[I_NSAMP]: the samples all have written (advance_interp's loop condition)."""
+    if ti.static(cfg // 2 > 0):
+        kmin = times.shape[0]
+        for p in range(ints[I_NPACK]):
+            t = scal[S_T, p]
+            tp = scal[S_TPREV, p]
+            for ll in ti.static(range(cfg // 2)):
+                kmin = ti.min(kmin, _record_lane(t[ll], tp[ll], ints, times, pc0, out, buf, p,
+                                                 ll, cfg))
+            scal[S_TPREV, p] = t
+        ints[I_NSAMP] = kmin
+    else:
+        _record_lane(scal[S_T, 0], scal[S_TPREV, 0], ints, times, pc0, out, buf, 0, -1, cfg)
+        scal[S_TPREV, 0] = scal[S_T, 0]
+    for v in ti.static(range(3)):
+        for k in range(out.shape[2]):
+            buf[0, v, k] = buf[1, v, k]
 
 
 @ti.kernel
 def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
-                   node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: arr1,
+                   node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr,
                    ints: iarr1, sync: iarr1, part: iarr2, times: arr1, pc0: iarr1, pc1: iarr1,
                    pw: arr1, out: arr3, buf: arr3, nw: ti.i32, cfg: ti.template()):
     """Advance to the last sample time with the scheme's own time step and record the
@@ -1112,43 +1210,25 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
         if wi % CPU_CHUNK == 0:
             wr = _worker(part, wi // CPU_CHUNK, nw)
             nsamp = times.shape[0]
-            t_end = times[nsamp - 1]
-            ks = ints[I_NSAMP]
             first = 1
-            if wr[0] == 0:
-                scal[S_TEND] = t_end
             while ints[I_NSAMP] < nsamp and ints[I_STATUS] == STATUS_OK:
                 fin = 0
-                if scal[S_T] >= t_end:
+                if ints[I_ALLDONE] == 1:       # the host set t_end = times[-1] (every pack)
                     fin = 1
                 elif wr[0] == 0:
-                    _prologue(scal, ints)
+                    _prologue(scal, ints, cfg)
                 _sync(sync, wr)
                 for kr in range(3):
                     if fin == 0 or kr == 0:
                         _nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
-                                  scal[S_DT] * (1.0 - fin), cfg, sync, wr)
+                                  1.0 - fin, cfg, sync, wr)
                         if wr[0] == 0 and kr == 0 and ints[I_STATUS] == STATUS_OK:
                             _sample(st, bs, ints, pc0, pc1, pw, buf, 1)
-                            t = scal[S_T]
                             if first == 1:
-                                scal[S_TPREV] = t
+                                for p in range(ints[I_NPACK]):
+                                    scal[S_TPREV, p] = scal[S_T, p]
                                 first = 0
-                            tp = scal[S_TPREV]
-                            while ks < nsamp and times[ks] <= t * (1.0 + 1e-14):
-                                wt = 1.0
-                                if t > tp:
-                                    wt = ti.min(ti.max((times[ks] - tp) / (t - tp), 0.0), 1.0)
-                                for v in ti.static(range(3)):
-                                    for k in range(pc0.shape[0]):
-                                        out[ks, v, k] = ((1.0 - wt) * buf[0, v, k]
-                                                         + wt * buf[1, v, k])
-                                ks += 1
-                                ints[I_NSAMP] = ks
-                            for v in ti.static(range(3)):
-                                for k in range(pc0.shape[0]):
-                                    buf[0, v, k] = buf[1, v, k]
-                            scal[S_TPREV] = t
+                            _record(scal, ints, times, pc0, out, buf, cfg)
                         if fin == 0:
                             _stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr,
                                       cfg, sync, wr)

@@ -13,14 +13,16 @@ import numpy as np
 from . import junctions as J
 from . import kernels as K
 
+MAX_LANES = 64     # the kernel code grows with the lanes (compile time ~ lanes x the scalar one)
+
 
 class Shape:
     """Per-member counts of a stacked batch of B members, packed L per lane vector."""
 
     def __init__(self, members, lanes, ncells, nnodes, nends, nwave, nvessels):
         B, L = members, lanes
-        if not (isinstance(L, (int, np.integer)) and L >= 2):
-            raise ValueError(f"lanes must be an integer >= 2, got {lanes!r}")
+        if not (isinstance(L, (int, np.integer)) and 2 <= L <= MAX_LANES):
+            raise ValueError(f"lanes must be an integer from 2 to {MAX_LANES}, got {lanes!r}")
         if not (isinstance(B, (int, np.integer)) and B >= 1 and B % L == 0):
             raise ValueError(f"lanes = {L} needs a number of members divisible by it, got {members!r}")
         for what, count in (("cells", ncells), ("nodes", nnodes), ("vessel ends", nends),

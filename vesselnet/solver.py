@@ -380,8 +380,10 @@ class Solver:
         self.node_i = ti.ndarray(ti.i32, shape=d["node_i"].shape)
         self.node_f = self._farray(d["node_f"].shape[:2])
         self.wave = self._farray(d["wave"].shape[:2])
-        self.scal = ti.ndarray(ti.f64, shape=(8,))
-        self.ints = ti.ndarray(ti.i32, shape=(K.NINTS,))
+        npack = self._shape.P if self._shape else 1
+        self.scal = self._farray((8, npack))  # per pack (and lane): each its own t and dt
+        nints = K.I_LANE_NSAMP + npack * self.lanes if self.lanes else K.NINTS
+        self.ints = ti.ndarray(ti.i32, shape=(nints,))
         self.sync = ti.ndarray(ti.i32, shape=(K.SYNC_STRIDE * (MAX_WORKERS + 1),))
         self.part = ti.ndarray(ti.i32, shape=(2, MAX_WORKERS + 1))
         self.part.from_numpy(self._partition())
@@ -399,14 +401,19 @@ class Solver:
         self.node_i.from_numpy(d["node_i"])
         self.node_f.from_numpy(d["node_f"])
         self.wave.from_numpy(d["wave"])
-        scal = np.zeros(8)
+        scal = np.zeros((8, npack) + lane)
         scal[K.S_EPS] = self.weno_eps
         self.scal.from_numpy(scal)
-        ints = np.zeros(K.NINTS, np.int32)
+        ints = np.zeros(nints, np.int32)
         ints[K.I_NCELL] = n
         ints[K.I_BADCELL] = n
         ints[K.I_NNODE] = self._nn_k
         ints[K.I_BADNODE] = max(self._nn_k, 1)
+        sh = self._shape
+        ints[K.I_NPACK] = npack
+        ints[K.I_NCP], ints[K.I_NNP], ints[K.I_NEP] = ((sh.nc, max(sh.nn, 1), max(sh.ne, 1)) if sh
+                                                       else (n, max(self.nnodes, 1), ne))
+        ints[K.I_ALLDONE] = 1                          # t = t_end = 0
         self.ints.from_numpy(ints)
         K.compute_dt(self.st, self.par, self.src, self.scal, self.ints, self._variant)
 
@@ -447,7 +454,7 @@ class Solver:
     # ------------------------------------------------------------------ running
     @property
     def t(self) -> float:
-        return float(self.scal.to_numpy()[K.S_T])
+        return float(np.min(self.scal.to_numpy()[K.S_T]))     # lanes: the one behind
 
     @property
     def steps(self) -> int:
@@ -456,13 +463,22 @@ class Solver:
     @property
     def dt(self) -> float:
         """The time step the next step will take (before clipping to the end time)."""
-        return float(self.scal.to_numpy()[K.S_DTNEXT])
+        return float(np.min(self.scal.to_numpy()[K.S_DTNEXT]))
 
     def _advance_fused(self, max_steps):
         """Up to max_steps steps towards scal[S_TEND] in one launch (fused modes)."""
         self.sync.fill(0)          # the barrier counters start at zero in every launch
         K.advance_fused(*self._arrays(), self.sync, self.part, max_steps, self.workers,
                         self._variant)
+
+    def _set_end(self, t_end):
+        """The end time of every pack and lane, and whether all are there already."""
+        scal = self.scal.to_numpy()
+        scal[K.S_TEND] = float(t_end)
+        self.scal.from_numpy(scal)
+        ints = self.ints.to_numpy()
+        ints[K.I_ALLDONE] = int(np.all(scal[K.S_T] >= t_end))
+        self.ints.from_numpy(ints)
 
     def run(self, t_end: float, *, chunk: int = 5000, progress=None, land=False) -> RunInfo:
         """Advance to time t_end [s].  `progress(t)` is called between chunks of steps.
@@ -471,9 +487,7 @@ class Solver:
         not a sliver (used when sampling at fixed times)."""
         if not np.isfinite(t_end):
             raise ValueError(f"t_end must be finite, got {t_end!r}")
-        scal = self.scal.to_numpy()
-        scal[K.S_TEND] = float(t_end)
-        self.scal.from_numpy(scal)
+        self._set_end(t_end)
         ints = self.ints.to_numpy()
         ints[K.I_SPLIT] = int(land)
         self.ints.from_numpy(ints)
@@ -489,8 +503,8 @@ class Solver:
                 for _ in range(chunk):
                     K.step_parallel(*arrays, self._variant)
                     sc = self.scal.to_numpy()          # one host read per step: time and status
-                    t = sc[K.S_T]
-                    if t >= t_end or sc[K.S_STATUS] != K.STATUS_OK:
+                    t = float(np.min(sc[K.S_T]))
+                    if t >= t_end or np.any(sc[K.S_STATUS] != K.STATUS_OK):
                         break
                 ints = self.ints.to_numpy()
             if ints[K.I_STATUS] != K.STATUS_OK:
@@ -511,7 +525,8 @@ class Solver:
         raise IndexError(cell)
 
     def _raise_failure(self, ints):
-        t = float(self.scal.to_numpy()[K.S_BADT])
+        badt = self.scal.to_numpy()[K.S_BADT]          # per pack (and lane)
+        t = float(np.max(badt))
         if ints[K.I_STATUS] == K.STATUS_NODE or 0 <= ints[K.I_BADNODE] < self._nn_k:
             # a failed node is the cause of whatever else went wrong in that step
             k = int(ints[K.I_BADNODE])
@@ -520,7 +535,8 @@ class Solver:
                 sh = self._shape
                 p, j = divmod(k, sh.nn)
                 lanes = [l for l in range(sh.L) if node_f[J.NF_FAIL, (p * sh.L + l) * sh.nn + j]]
-                k = (p * sh.L + (lanes[0] if lanes else 0)) * sh.nn + j
+                lane = lanes[0] if lanes else 0
+                k, t = (p * sh.L + lane) * sh.nn + j, float(badt[p, lane])
             nd = self.nodes[k]
             res = float(node_f[J.NF_RES, k])
             names = [self.vessels[vi]["name"] for vi, _ in nd.ends]
@@ -540,6 +556,7 @@ class Solver:
             cand = [(p * sh.L + l) * sh.nc + c for l in range(sh.L)]
             bad = [x for x in cand if not (st[0, x] > 0 and np.all(np.abs(st[:, x]) < 1e300))]
             cell = (bad or cand)[0]
+            t = float(badt[p, cand.index(cell)])
         v, i = self._locate(cell)
         A, q, p = st[:, cell]
         raise SimulationError(
@@ -628,9 +645,11 @@ class Solver:
         interval; one launch per sample).  Parallel mode always lands exactly."""
         tarr = ti.ndarray(ti.f64, shape=(len(times),))
         tarr.from_numpy(np.asarray(times, float))
+        self._set_end(times[-1])
         ints = self.ints.to_numpy()
         ints[K.I_SPLIT] = 1
         ints[K.I_NSAMP] = 0
+        ints[K.I_LANE_NSAMP:] = 0
         self.ints.from_numpy(ints)
         npts = pts[0].shape[0]
         kout = out if self._shape is None else self._farray((len(times), 3, npts))
