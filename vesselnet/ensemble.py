@@ -10,9 +10,11 @@ does not slow the others down.  Each member keeps its own inflow period.
 
 On the CPU, a batch of at least LANES members with the same cells per vessel runs in SIMD
 lanes (Solver(lanes=LANES)): LANES members share each cell's arithmetic, padded with
-copies of the last member to a multiple of LANES (their results are dropped).  The
-results equal those of the flat batch bit for bit; only the speed differs (about 1.7-2.2x
-on this project's 2-core test machine).
+copies of the last member to a multiple of LANES (their results are dropped).  In lanes
+every member keeps its own time step and its numbers equal those of the member simulated
+alone, bit for bit, whatever batch it is in; the grouping by time step then only serves
+speed (a vector advances at its slowest member's pace), and the members of a batch are
+packed in order of their time step.  Flat batches (lanes=0, or a GPU) share one time step.
 
 Per member the summary holds, at every probe, the systolic, diastolic and mean pressure
 [mmHg] over its last cycle, the local pulse wave velocity PWV (Bramwell-Hill: the wave
@@ -192,10 +194,10 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
     sim = network.data.get("simulation", {})
     cfl_ = cfl if cfl is not None else sim.get("cfl", 0.9)
     groups = [list(range(len(members)))]
+    dts = np.array([_member_dt(p[0], cfl_) for p in parts])      # each one's own CFL step
     if dt_spread is not None and len(members) > 1:
         if not dt_spread >= 1.0:
             raise ValueError(f"dt_spread must be >= 1, got {dt_spread!r}")
-        dts = np.array([_member_dt(p[0], cfl_) for p in parts])
         order = np.argsort(-dts)
         groups, cur = [], [int(order[0])]
         for k in order[1:]:
@@ -222,6 +224,8 @@ def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=No
     owner = {item.name: k for k, (vs, _, ns) in enumerate(parts) for item in (*vs, *ns)}
     for g in groups:
         nl = auto if (lanes != "auto" or len(g) >= LANES) else 0
+        if nl:          # vectors of members with similar time steps (results do not depend on it)
+            g = sorted(g, key=lambda k: -dts[k])
         res, g = _run_isolating_failures(
             g, failed, owner, lambda gg: _run_batch(
                 network, [variants[k] for k in gg], [members[k] for k in gg],
