@@ -38,7 +38,8 @@ def test_bad_vessel_parameters(kw, msg):
 
 
 @pytest.mark.parametrize("kw,msg", [(dict(cfl=1.5), "cfl"), (dict(nu=-1), "nu"),
-                                    (dict(weno_eps=0), "weno_eps"), (dict(weno="eno"), "weno"),
+                                    (dict(weno_eps=0), "weno_eps"), (dict(weno_eps=1e-40), "weno_eps"),
+                                    (dict(weno="eno"), "weno"),
                                     (dict(mode="fast"), "mode"),
                                     (dict(mode="fused", workers=0), "workers"),
                                     (dict(mode="fused", workers=10 ** 6), "workers"),

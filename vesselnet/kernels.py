@@ -37,7 +37,7 @@ from .tubelaw_ti import d_coeff, law_terms
 
 # static per-cell rows
 P_A0, P_K0, P_KI, P_P0 = 0, 4, 8, 12           # each 4 rows: left face, right face, g-, g+
-P_TAU, P_M, P_N, P_RHO, P_DX = 16, 17, 18, 19, 20
+P_TAU, P_M, P_N, P_RHO, P_IDX = 16, 17, 18, 19, 20   # P_IDX: 1/dx
 P_SA, P_SQ, P_SP = 21, 22, 23                   # inverse reconstruction scales of A, q, p
 P_A0C, P_K0C = 24, 25                           # cell averages of A0, K0 (wave speed)
 P_DTPAR, P_CFLDX = 26, 27                       # nu (dx/L)^2 Tbar and CFL dx
@@ -48,7 +48,7 @@ R_LA, R_LQ, R_LPD = 0, 3, 6                     # stages 1..3
 R_LPNC, R_REL = 9, 13                           # stages 1..4
 NRES = 17
 # scalars
-S_T, S_DT, S_DTNEXT, S_TEND, S_EPS, S_BADT, S_TPREV, S_STATUS = 0, 1, 2, 3, 4, 5, 6, 7
+S_T, S_DT, S_DTNEXT, S_TEND, S_IEPS, S_BADT, S_TPREV, S_STATUS = 0, 1, 2, 3, 4, 5, 6, 7
 I_PAR, I_STEPS, I_STATUS, I_BADCELL, I_NCELL, I_NNODE, I_BADNODE, I_SPLIT, I_NSAMP = range(9)
 I_NPACK, I_NCP, I_NNP, I_NEP, I_ALLDONE = 9, 10, 11, 12, 13   # packs; cells, nodes, ends per pack
 I_LANE_NSAMP = 16                  # lane mode: samples written, per pack and lane (ints grows)
@@ -61,7 +61,6 @@ GL3_S = (0.5 - 15 ** 0.5 / 10, 0.5, 0.5 + 15 ** 0.5 / 10)
 GL3_W = (5 / 18, 8 / 18, 5 / 18)
 XI = 1.0 / (2.0 * 3 ** 0.5)                     # interior Gauss points -/+ XI
 XIS = (-XI, XI)
-D1_VAL = 0.5                                    # value weights at -/+ XI: (1/2, 1/2)
 AE = [[float(v) for v in row] for row in imex.A_EX]
 CE = [float(v) for v in imex.C_EX]
 AI = [[float(v) for v in row] for row in imex.A_IM]
@@ -188,17 +187,27 @@ def _uni(v, cfg: ti.template()):
 
 # ----------------------------------------------------------------------------- WENO3
 @ti.func
-def _factors(vm, v0, vp, s, eps, cfg: ti.template()):
+def _factors(vm, v0, vp, s, ie, cfg: ti.template()):
     """Nonlinear factors g0, g1 of the two sub-stencils: a weight is d_k g_k / sum d_j g_j
     for linear weights d_k.  `s` is the INVERSE of the variable's reconstruction scale (par
-    rows P_SA, P_SQ, P_SP hold 1/scale): the smoothness indicators are ((v0 - vm) / scale)^2."""
-    b0 = ((v0 - vm) * s) ** 2
-    b1 = ((vp - v0) * s) ** 2
+    rows P_SA, P_SQ, P_SP hold 1/scale) and `ie` = 1/eps: the smoothness indicators are
+    b_k = ((v0 - vm) / scale)^2, used here as beta_k = b_k / eps.
+
+    Every weight is homogeneous of degree 0 in (g0, g1), so the paper's factors may be
+    multiplied by any common positive number; multiplying by (1 + beta_0)^2 (1 + beta_1)^2
+    clears their denominators.  WENO-Z, 1 + (|b_0 - b_1| / (b_k + eps))^2, becomes
+    B_j^2 (B_k^2 + (beta_0 - beta_1)^2) with B = 1 + beta and j the other sub-stencil;
+    WENO-JS, 1 / (eps + b_k)^2, becomes B_j^2.  No division (divisions dominate the cost
+    of a cell update), and g >= 1, so nothing underflows."""
+    be0 = ((v0 - vm) * s) ** 2 * ie
+    be1 = ((vp - v0) * s) ** 2 * ie
+    B0 = be0 + 1.0
+    B1 = be1 + 1.0
     if ti.static(cfg % 2 == WENO_Z):
-        t = ti.abs(b0 - b1)
-        return 1.0 + (t / (b0 + eps)) ** 2, 1.0 + (t / (b1 + eps)) ** 2
+        t2 = (be0 - be1) ** 2
+        return B1 * B1 * (B0 * B0 + t2), B0 * B0 * (B1 * B1 + t2)
     else:
-        return 1.0 / (eps + b0) ** 2, 1.0 / (eps + b1) ** 2
+        return B1 * B1, B0 * B0
 
 
 # A face value is computed by the same operations whether it comes from weno_left/right or
@@ -219,50 +228,55 @@ def _right_face(vm, v0, vp, g0, g1):
 
 
 @ti.func
-def weno_left(vm, v0, vp, s, eps, cfg: ti.template()):
+def weno_left(vm, v0, vp, s, ie, cfg: ti.template()):
     """Value at the left face of the cell holding v0 (stencil vm, v0, vp)."""
-    g0, g1 = _factors(vm, v0, vp, s, eps, cfg)
+    g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
     return _left_face(vm, v0, vp, g0, g1)
 
 
 @ti.func
-def weno_right(vm, v0, vp, s, eps, cfg: ti.template()):
+def weno_right(vm, v0, vp, s, ie, cfg: ti.template()):
     """Value at the right face of the cell holding v0."""
-    g0, g1 = _factors(vm, v0, vp, s, eps, cfg)
+    g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
     return _right_face(vm, v0, vp, g0, g1)
 
 
 @ti.func
-def weno_cell(vm, v0, vp, s, eps, cfg: ti.template()):
+def weno_cell(vm, v0, vp, s, ie, cfg: ti.template()):
     """All reconstructions of one cell's stencil with the nonlinear factors computed once:
-    (left face, right face, value at -XI, value at +XI, slope at -XI, slope at +XI)."""
-    g0, g1 = _factors(vm, v0, vp, s, eps, cfg)
+    (left face, right face, value at -XI, value at +XI, slope at -XI, slope at +XI).
+    The interior weights use the normalised factors (sum 1), whose denominators lie in
+    [1/2 - XI, 1/2 + XI], so the two slopes share one division."""
+    g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
     dm = v0 - vm
     dp = vp - v0
-    # interior Gauss points: values with weights (1/2, 1/2), slopes with (1/2 -+ xi)
-    wv0 = (1.0 - D1_VAL) * g0 / ((1.0 - D1_VAL) * g0 + D1_VAL * g1)
-    val = [wv0 * (v0 + dm * XIS[k]) + (1.0 - wv0) * (v0 + dp * XIS[k]) for k in ti.static(range(2))]
-    slo = [((0.5 - XIS[k]) * g0 * dm + (0.5 + XIS[k]) * g1 * dp) / ((0.5 - XIS[k]) * g0 + (0.5 + XIS[k]) * g1)
-           for k in ti.static(range(2))]
+    inv_g = 1.0 / (g0 + g1)
+    w0 = g0 * inv_g
+    w1 = g1 * inv_g
+    # interior Gauss points +-XI: values with linear weights (1/2, 1/2), slopes with
+    # (1/2 -+ xi)
+    val = [w0 * (v0 + dm * XIS[k]) + w1 * (v0 + dp * XIS[k]) for k in ti.static(range(2))]
+    num = [(0.5 - XIS[k]) * w0 * dm + (0.5 + XIS[k]) * w1 * dp for k in ti.static(range(2))]
+    den = [(0.5 - XIS[k]) * w0 + (0.5 + XIS[k]) * w1 for k in ti.static(range(2))]
+    inv_dd = 1.0 / (den[0] * den[1])
     return (_left_face(vm, v0, vp, g0, g1), _right_face(vm, v0, vp, g0, g1),
-            val[0], val[1], slo[0], slo[1])
+            val[0], val[1], num[0] * den[1] * inv_dd, num[1] * den[0] * inv_dd)
 
 
 # ----------------------------------------------------------------------------- DOT
 
 
 @ti.func
-def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.template(),
+def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, inv_rho, full: ti.template(),
               cfg: ti.template()):
     """C = sum w M dQ and V = sum w |M| dQ on the segment path (3-point Gauss-Legendre),
-    as _pack3 containers.
+    as _pack3 containers; inv_rho = 1/rho.
 
     With full = False only the p row of C (which needs A and q only) is computed.
     """
     dA = AR - AL
     dq = qR - qL
     dp = pR - pL
-    inv_rho = 1.0 / rho
     C0, C1, C2 = _zero(cfg), _zero(cfg), _zero(cfg)
     V0, V1, V2 = _zero(cfg), _zero(cfg), _zero(cfg)
     for g in ti.static(range(3)):
@@ -271,9 +285,10 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
         A = AL + s * dA
         A0 = A0L + s * (A0R - A0L)
         K0 = K0L + s * (K0R - K0L)
-        _e, lg = law_terms(A / A0, m, n)
+        r = 1.0 / (A * A0)                # one division for 1/A and A/A0
+        inv_A = A0 * r
+        _e, lg = law_terms(A * A * r, m, n)
         Kg = K0 * lg                      # A d(A): the wave speed needs no division by A
-        inv_A = 1.0 / A
         d = Kg * inv_A
         if ti.static(full):
             u = (qL + s * dq) * inv_A
@@ -304,7 +319,7 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, rho, full: ti.te
 # ----------------------------------------------------------------------------- residual
 @ti.func
 def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.template(), slot, i,
-             eps, cfg: ti.template(), full: ti.template(), use, cf, cC, cV):
+             ie, cfg: ti.template(), full: ti.template(), use, cf, cC, cV):
     """Residual parts of cell i for the state in `slot`.
 
     Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR); with full = False only Lpnc and Fbar
@@ -319,10 +334,10 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     end, bs[:, end], as its outer state; its p-row central part is then treated explicitly
     (it goes to Lpd, since the star state depends on p through Gamma_3).
     """
-    rho = par[P_RHO, i]
+    inv_rho = 1.0 / par[P_RHO, i]
     m = _uni(par[P_M, i], cfg)
     n = _uni(par[P_N, i], cfg)
-    dx = par[P_DX, i]
+    inv_dx = par[P_IDX, i]
     sA = par[P_SA, i]
     sq = par[P_SQ, i]
     Am2 = st[slot, 0, i - 2]
@@ -340,18 +355,18 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     A_li = _row(cf, 3, cfg)
     q_rm = _row(cf, 1, cfg)
     q_li = _row(cf, 4, cfg)
-    wA = weno_cell(Am1, A00, Ap1, sA, eps, cfg)
-    wq = weno_cell(qm1, q00, qp1, sq, eps, cfg)
+    wA = weno_cell(Am1, A00, Ap1, sA, ie, cfg)
+    wq = weno_cell(qm1, q00, qp1, sq, ie, cfg)
     if use == 0:
-        A_rm = weno_right(Am2, Am1, A00, sA, eps, cfg)
+        A_rm = weno_right(Am2, Am1, A00, sA, ie, cfg)
         A_li = wA[0]
-        q_rm = weno_right(qm2, qm1, q00, sq, eps, cfg)
+        q_rm = weno_right(qm2, qm1, q00, sq, ie, cfg)
         q_li = wq[0]
     A_ri = wA[1]
-    A_lp = weno_left(A00, Ap1, Ap2, sA, eps, cfg)
+    A_lp = weno_left(A00, Ap1, Ap2, sA, ie, cfg)
     q_ri = wq[1]
-    q_lp = weno_left(q00, qp1, qp2, sq, eps, cfg)
-    p_rm, p_li, p_ri, p_lp, sp0, sp1 = _p_faces(st, par, slot, i, cf, use, eps, full, cfg)
+    q_lp = weno_left(q00, qp1, qp2, sq, ie, cfg)
+    p_rm, p_li, p_ri, p_lp, sp0, sp1 = _p_faces(st, par, slot, i, cf, use, ie, full, cfg)
     eL = bf[0, i]
     eR = bf[1, i]
     # outer states of the two faces: the neighbour's reconstruction, or at a boundary node
@@ -370,9 +385,9 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     VL = cV
     if use == 0:
         CL, VL = dot_parts(oAL, oqL, opL, A_li, q_li, p_li, A0L, K0L, par[P_A0, i], par[P_K0, i],
-                           m, n, rho, full, cfg)
+                           m, n, inv_rho, full, cfg)
     CR, VR = dot_parts(A_ri, q_ri, p_ri, oAR, oqR, opR, par[P_A0 + 1, i], par[P_K0 + 1, i],
-                       A0R, K0R, m, n, rho, full, cfg)
+                       A0R, K0R, m, n, inv_rho, full, cfg)
     # at a node the interface state is the star state: the whole jump enters the cell
     # (D+ = C on the left, D- = C on the right), so the mass flux there is the star flux
     if eL >= 0:
@@ -391,30 +406,31 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         K0g = par[P_K0 + 2 + g, i]
         Kig = par[P_KI + 2 + g, i]
         p0g = par[P_P0 + 2 + g, i]
-        e, lg = law_terms(Ag / A0g, m, n)         # one evaluation for d(A) and F(A)
-        Ip += 0.5 * K0g * lg / Ag * qs
+        r = 1.0 / (Ag * A0g)                      # one division for 1/Ag and Ag/A0g
+        e, lg = law_terms(Ag * Ag * r, m, n)      # one evaluation for d(A) and F(A)
+        Ip += 0.5 * K0g * lg * (A0g * r) * qs
         Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
-            Iq += 0.5 * Ag / rho * (sp0, sp1)[g]
-    Lpnc = -(0.5 * _row(CL, 2, cfg) * (1.0 - bLf) + 0.5 * _row(CR, 2, cfg) * (1.0 - bRf) + Ip) / dx
+            Iq += 0.5 * Ag * inv_rho * (sp0, sp1)[g]
+    Lpnc = -(0.5 * _row(CL, 2, cfg) * (1.0 - bLf) + 0.5 * _row(CR, 2, cfg) * (1.0 - bRf) + Ip) * inv_dx
     LA = _zero(cfg)
     Lq = _zero(cfg)
     Lpd = _zero(cfg)
     if ti.static(full):
         fA = q_ri - q_li
-        fq = q_ri * q_ri / A_ri - q_li * q_li / A_li
+        fq = (q_ri * q_ri * A_li - q_li * q_li * A_ri) / (A_ri * A_li)
         LA = -(0.5 * (_row(CL, 0, cfg) + _row(VL, 0, cfg)) + 0.5 * (_row(CR, 0, cfg) - _row(VR, 0, cfg))
-               + fA) / dx
+               + fA) * inv_dx
         Lq = -(0.5 * (_row(CL, 1, cfg) + _row(VL, 1, cfg)) + 0.5 * (_row(CR, 1, cfg) - _row(VR, 1, cfg))
-               + fq + Iq) / dx - par[P_FRIC, i] * q00 / A00
+               + fq + Iq) * inv_dx - par[P_FRIC, i] * q00 / A00
         Lpd = -(0.5 * _row(VL, 2, cfg) - 0.5 * _row(VR, 2, cfg) + 0.5 * _row(CL, 2, cfg) * bLf
-                + 0.5 * _row(CR, 2, cfg) * bRf) / dx
+                + 0.5 * _row(CR, 2, cfg) * bRf) * inv_dx
     faceR = _pack6(A_ri, q_ri, p_ri, A_lp, q_lp, p_lp, cfg)
     return LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR
 
 
 @ti.func
-def _p_faces(st: ti.template(), par: ti.template(), slot, i, cf, use, eps, full: ti.template(),
+def _p_faces(st: ti.template(), par: ti.template(), slot, i, cf, use, ie, full: ti.template(),
              cfg: ti.template()):
     """p at the four faces around cell i (as residual's A and q) and its slopes at the
     interior Gauss points; zeros when only the A, q part is wanted (full = False)."""
@@ -427,11 +443,11 @@ def _p_faces(st: ti.template(), par: ti.template(), slot, i, cf, use, eps, full:
         pp2 = st[slot, 2, i + 2]
         p_rm = _row(cf, 2, cfg)
         p_li = _row(cf, 5, cfg)
-        wp = weno_cell(pm1, p00, pp1, sp, eps, cfg)
+        wp = weno_cell(pm1, p00, pp1, sp, ie, cfg)
         if use == 0:
-            p_rm = weno_right(pm2, pm1, p00, sp, eps, cfg)
+            p_rm = weno_right(pm2, pm1, p00, sp, ie, cfg)
             p_li = wp[0]
-        return p_rm, p_li, wp[1], weno_left(p00, pp1, pp2, sp, eps, cfg), wp[4], wp[5]
+        return p_rm, p_li, wp[1], weno_left(p00, pp1, pp2, sp, ie, cfg), wp[4], wp[5]
     else:
         z = _zero(cfg)
         return z, z, z, z, z, z
@@ -469,8 +485,18 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
             S += AI[k][j] * res[R_REL + j, s]
     akk = AI[k][k]
     X += dt * akk * Lpnc_k
-    # dt = 0: a lane whose member has reached the end time keeps its state (0/0 with tau = 0)
-    return ti.select(dt > 0.0, (tau * X - dt * S + dt * akk * F_k) / (tau + dt * akk), X)
+    return _relaxed_p(tau, X, S, F_k, dt, akk)
+
+
+@ti.func
+def _relaxed_p(tau, X, S, F, dt, akk):
+    """(tau X - dt S + dt akk F) / (tau + dt akk); X where dt = 0 (a lane whose member has
+    reached its end time keeps its state; 0/0 with tau = 0).  No division inside the
+    select: LLVM turns a select of a division into a branch per lane, which keeps the
+    lanes from being vectorised."""
+    run = dt > 0.0
+    inv = 1.0 / (tau + dt * akk + ti.select(run, 0.0, 1.0))
+    return ti.select(run, (tau * X - dt * S + dt * akk * F) * inv, X)
 
 
 PASS_FULL, PASS_P, PASS_LAST = 0, 1, 2
@@ -522,8 +548,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
             S += AI[4][jj] * res[R_REL + jj, s]
     X += dt * (AI[4][3] + AI[4][4]) * Lpnc4
     S += AI[4][3] * (p4 - F4)
-    a55 = AI[4][4]
-    p5 = ti.select(dt > 0.0, (tau * X - dt * S + dt * a55 * F4) / (tau + dt * a55), X)
+    p5 = _relaxed_p(tau, X, S, F4, dt, AI[4][4])
     A = st[4, 0, j]
     q = st[4, 1, j]
     st[nb, 0, j] = A
@@ -548,7 +573,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               c0, c1, k: ti.template(), kind: ti.template(), b, eps, cfg: ti.template()):
+               c0, c1, k: ti.template(), kind: ti.template(), b, ie, cfg: ti.template()):
     """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage
     update of `kind` (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage
     k's implicit p; PASS_LAST: stage 4's p, stage 5 and the next time step).
@@ -573,7 +598,7 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
             use = 0
             if s == cs + 1:
                 use = 1
-            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, eps, cfg,
+            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, ie, cfg,
                                                           ti.static(kind == PASS_FULL),
                                                           use, cf, cC, cV)
             cs = s
@@ -663,7 +688,7 @@ def _wave(wave: ti.template(), w0, wn, period, t, cfg: ti.template()):
 
 
 @ti.func
-def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, cfg: ti.template()):
+def _end_state(st: ti.template(), par: ti.template(), slot, c, s, ie, cfg: ti.template()):
     """Boundary-extrapolated (A, u, p) at the node-side face of end cell c (WENO3).
 
     The left-face value is the right-face formula on the mirrored stencil (exactly), so
@@ -673,9 +698,9 @@ def _end_state(st: ti.template(), par: ti.template(), slot, c, s, eps, cfg: ti.t
     if s < 0:
         cm = c + 1
         cp = c - 1
-    A = weno_right(st[slot, 0, cm], st[slot, 0, c], st[slot, 0, cp], par[P_SA, c], eps, cfg)
-    q = weno_right(st[slot, 1, cm], st[slot, 1, c], st[slot, 1, cp], par[P_SQ, c], eps, cfg)
-    p = weno_right(st[slot, 2, cm], st[slot, 2, c], st[slot, 2, cp], par[P_SP, c], eps, cfg)
+    A = weno_right(st[slot, 0, cm], st[slot, 0, c], st[slot, 0, cp], par[P_SA, c], ie, cfg)
+    q = weno_right(st[slot, 1, cm], st[slot, 1, c], st[slot, 1, cp], par[P_SQ, c], ie, cfg)
+    p = weno_right(st[slot, 2, cm], st[slot, 2, c], st[slot, 2, cp], par[P_SP, c], ie, cfg)
     face = 1 if s > 0 else 0
     return A, q / A, p, par[P_A0 + face, c], par[P_K0 + face, c]
 
@@ -693,7 +718,7 @@ def _end_law(par: ti.template(), ends: ti.template(), e, cfg: ti.template()):
 def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
                 wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
-                b, dtf, eps, cfg: ti.template(), n0, n1):
+                b, dtf, ie, cfg: ti.template(), n0, n1):
     """Star states of every vessel end at the boundary nodes n0 <= nd < n1, for stage k (0-based,
     a run-time value: this code is compiled once per kernel, not once per stage), at the
     stage time with dt = dtf x the pack's time step (dtf = 0: at the current time).
@@ -724,7 +749,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
         pscale = _zero(cfg)
         for e in range(e0, e0 + ne):
             c, s, m, n, rho = _end_law(par, ends, e, cfg)
-            Ab, ub, pb, A0, K0 = _end_state(st, par, slot, c, s, eps, cfg)
+            Ab, ub, pb, A0, K0 = _end_state(st, par, slot, c, s, ie, cfg)
             eb[0, e] = Ab
             eb[1, e] = ub
             eb[2, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
@@ -969,15 +994,15 @@ def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.te
     worker wr (see _worker), with barriers between the loops (else: top-level parallel loops
     over all cells, wr = _whole)."""
     b = ints[I_PAR]
-    eps = scal[S_EPS, 0]
-    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, eps, cfg)
+    ie = scal[S_IEPS, 0]
+    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, ie, cfg)
     if ti.static(fused):
         _sync(sync, wr)
     if ti.static(k < 2):
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, eps,
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, ie,
                    cfg)
     else:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, eps,
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, ie,
                    cfg)
         if ti.static(fused):
             _sync(sync, wr)
@@ -1012,7 +1037,7 @@ def _nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: 
               sync: ti.template(), wr):
     """The node star states of stage kr (fused kernels), followed by their barrier."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dtf,
-                scal[S_EPS, 0], cfg, wr[4], wr[5])
+                scal[S_IEPS, 0], cfg, wr[4], wr[5])
     _sync(sync, wr)
 
 
@@ -1043,7 +1068,7 @@ def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               k: ti.i32, cfg: ti.template()):
     """Parallel mode: node star states of stage k (parallel over nodes)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR], 1.0,
-                scal[S_EPS, 0], cfg, 0, ints[I_NNODE])
+                scal[S_IEPS, 0], cfg, 0, ints[I_NNODE])
 
 
 @ti.kernel
@@ -1107,7 +1132,7 @@ def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                 cfg: ti.template()):
     """Star states of all node ends for the current state and time (for output)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS, 0], cfg, 0, ints[I_NNODE])
+                scal[S_IEPS, 0], cfg, 0, ints[I_NNODE])
 
 
 @ti.func
@@ -1135,7 +1160,7 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
     """Record the sample points for the current state into out[ks] (parallel mode, exact
     sampling)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_EPS, 0], cfg, 0, ints[I_NNODE])
+                scal[S_IEPS, 0], cfg, 0, ints[I_NNODE])
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
 
 

@@ -97,7 +97,7 @@ class Solver:
         end that is neither joined nor at a node is transmissive.
     cfl, nu : stability constants of the time-step rule (paper: 0.9 and 0.5).  nu = 0
         (default) turns the parabolic branch off; see the module docstring.
-    weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems).
+    weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems), 1e-30 to 1e30.
     weno : 'z' (WENO-Z weights, default) or 'js' (Jiang-Shu).
     mode : 'fused' (many steps per launch on `workers` CPU threads that meet at in-kernel
         barriers), 'serial' (fused on one thread), 'parallel' (seven launches per step of
@@ -122,8 +122,9 @@ class Solver:
             raise ValueError(f"cfl must be in (0, 1], got {cfl!r}")
         if not (nu >= 0):
             raise ValueError(f"nu must be >= 0, got {nu!r}")
-        if not (weno_eps > 0):
-            raise ValueError(f"weno_eps must be > 0, got {weno_eps!r}")
+        if not (1e-30 <= weno_eps <= 1e30):
+            # the kernels scale the smoothness indicators by 1/eps (kernels._factors)
+            raise ValueError(f"weno_eps must be between 1e-30 and 1e30, got {weno_eps!r}")
         if weno not in ("z", "js"):
             raise ValueError(f"weno must be 'z' or 'js', got {weno!r}")
         backend.init(arch)
@@ -292,7 +293,7 @@ class Solver:
                 for j in range(4):   # cells 1..N+2 of the padded array are reconstructed
                     P[row + j, 1:-1] = rpar[name][j]
             P[K.P_TAU] = padded["tau"]
-            P[K.P_M], P[K.P_N], P[K.P_RHO], P[K.P_DX] = v["m"], v["n"], v["rho"], v["dx"]
+            P[K.P_M], P[K.P_N], P[K.P_RHO], P[K.P_IDX] = v["m"], v["n"], v["rho"], 1.0 / v["dx"]
             P[K.P_SA], P[K.P_SQ], P[K.P_SP] = (1.0 / x for x in scales)   # kernels multiply
             P[K.P_A0C], P[K.P_K0C] = padded["A0"], padded["K0"]
             P[K.P_DTPAR] = self.nu * (v["dx"] / v["length"]) ** 2 * T_BAR
@@ -402,7 +403,7 @@ class Solver:
         self.node_f.from_numpy(d["node_f"])
         self.wave.from_numpy(d["wave"])
         scal = np.zeros((8, npack) + lane)
-        scal[K.S_EPS] = self.weno_eps
+        scal[K.S_IEPS] = 1.0 / self.weno_eps
         self.scal.from_numpy(scal)
         ints = np.zeros(nints, np.int32)
         ints[K.I_NCELL] = n
