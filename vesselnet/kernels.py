@@ -33,7 +33,7 @@ import taichi as ti
 from . import imex
 from . import junctions as J
 from . import tubelaw_ti as T
-from .tubelaw_ti import d_coeff, law_terms
+from .tubelaw_ti import alpha_inv_area, law_terms
 
 # static per-cell rows
 P_A0, P_K0, P_KI, P_P0 = 0, 4, 8, 12           # each 4 rows: left face, right face, g-, g+
@@ -197,8 +197,8 @@ def _factors(vm, v0, vp, s, ie, cfg: ti.template()):
     multiplied by any common positive number; multiplying by (1 + beta_0)^2 (1 + beta_1)^2
     clears their denominators.  WENO-Z, 1 + (|b_0 - b_1| / (b_k + eps))^2, becomes
     B_j^2 (B_k^2 + (beta_0 - beta_1)^2) with B = 1 + beta and j the other sub-stencil;
-    WENO-JS, 1 / (eps + b_k)^2, becomes B_j^2.  No division (divisions dominate the cost
-    of a cell update), and g >= 1, so nothing underflows."""
+    WENO-JS, 1 / (eps + b_k)^2, becomes B_j^2.  No division (the slowest vector operation),
+    and g >= 1, so nothing underflows."""
     be0 = ((v0 - vm) * s) ** 2 * ie
     be1 = ((vp - v0) * s) ** 2 * ie
     B0 = be0 + 1.0
@@ -285,9 +285,8 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, inv_rho, full: t
         A = AL + s * dA
         A0 = A0L + s * (A0R - A0L)
         K0 = K0L + s * (K0R - K0L)
-        r = 1.0 / (A * A0)                # one division for 1/A and A/A0
-        inv_A = A0 * r
-        _e, lg = law_terms(A * A * r, m, n)
+        alpha, inv_A = alpha_inv_area(A, A0)
+        _e, lg = law_terms(alpha, m, n)
         Kg = K0 * lg                      # A d(A): the wave speed needs no division by A
         d = Kg * inv_A
         if ti.static(full):
@@ -406,9 +405,9 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         K0g = par[P_K0 + 2 + g, i]
         Kig = par[P_KI + 2 + g, i]
         p0g = par[P_P0 + 2 + g, i]
-        r = 1.0 / (Ag * A0g)                      # one division for 1/Ag and Ag/A0g
-        e, lg = law_terms(Ag * Ag * r, m, n)      # one evaluation for d(A) and F(A)
-        Ip += 0.5 * K0g * lg * (A0g * r) * qs
+        alpha, inv_Ag = alpha_inv_area(Ag, A0g)
+        e, lg = law_terms(alpha, m, n)            # one evaluation for d(A) and F(A)
+        Ip += 0.5 * K0g * lg * inv_Ag * qs
         Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
             Iq += 0.5 * Ag * inv_rho * (sp0, sp1)[g]
@@ -490,13 +489,12 @@ def _implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k:
 
 @ti.func
 def _relaxed_p(tau, X, S, F, dt, akk):
-    """(tau X - dt S + dt akk F) / (tau + dt akk); X where dt = 0 (a lane whose member has
-    reached its end time keeps its state; 0/0 with tau = 0).  No division inside the
-    select: LLVM turns a select of a division into a branch per lane, which keeps the
-    lanes from being vectorised."""
+    """(tau X - dt S + dt akk F) / (tau + dt akk), the closed form of eq. IMEX_p; X where
+    dt = 0 (a lane whose member has reached its end time keeps its state; the denominator
+    is then 1, not 0/0 when tau = 0)."""
     run = dt > 0.0
-    inv = 1.0 / (tau + dt * akk + ti.select(run, 0.0, 1.0))
-    return ti.select(run, (tau * X - dt * S + dt * akk * F) * inv, X)
+    return ti.select(run, (tau * X - dt * S + dt * akk * F) / (tau + dt * akk + ti.select(run, 0.0, 1.0)),
+                     X)
 
 
 PASS_FULL, PASS_P, PASS_LAST = 0, 1, 2

@@ -32,9 +32,10 @@ def law_terms(a, m, n):
 
 
 @ti.func
-def d_coeff(A, A0, K0, m, n):
-    _e, g = law_terms(A / A0, m, n)
-    return K0 * g / A
+def alpha_inv_area(A, A0):
+    """(A/A0, 1/A) from one division (the cell update's slowest operation)."""
+    r = 1.0 / (A * A0)
+    return A * A * r, A0 * r
 
 
 @ti.func
