@@ -142,3 +142,49 @@ def test_ensemble_in_lanes_equals_each_member_alone():
         for key in a:
             if key.endswith("mmHg") or key.endswith("m_s"):
                 assert a[key] == b[key] or (np.isnan(a[key]) and np.isnan(b[key])), (k, key)
+
+
+def test_lane_math_equals_numpy_on_llvm_vectors():
+    """The helpers that stand in for what Taichi's LLVM vectors lack (vesselnet/lanemath.py,
+    kernels._all), compiled as the lane kernels are (backend.vector_codegen), give NumPy's
+    numbers lane by lane, zeros, negatives and masks with mixed lanes included."""
+    from vesselnet import backend
+    from vesselnet import kernels as K
+    from vesselnet.lanemath import lane_pow, lanewise, vabs, vsign
+    cfg = K.make_cfg(K.WENO_Z, LANES)
+    vec = ti.types.ndarray(dtype=ti.types.vector(LANES, ti.f64), ndim=1)
+    ivec = ti.types.ndarray(dtype=ti.i32, ndim=2)
+
+    @ti.kernel
+    def lane_math(x: vec, out: vec, flags: ivec):
+        for i in range(x.shape[0]):
+            v = x[i]
+            out[6 * i] = vabs(v)
+            out[6 * i + 1] = vsign(v)
+            out[6 * i + 2] = lanewise(ti.exp, v)
+            out[6 * i + 3] = lanewise(ti.log, vabs(v) + 1.0)
+            out[6 * i + 4] = lane_pow(vabs(v), 0.3)
+            out[6 * i + 5] = -1.0 * v
+            flags[i, 0] = K._all(v > -0.5, cfg)
+            flags[i, 1] = K._all(ti.select(v > -0.5, 1, 0) == 1, cfg)
+
+    rng = np.random.default_rng(3)
+    x = rng.uniform(-1.0, 1.0, (64, LANES))
+    x[:8] = np.where(rng.random((8, LANES)) < 0.5, 0.0, x[:8])
+    x[8:16] = np.abs(x[8:16]) - 0.4           # mostly above -0.5: some rows entirely
+    xa = ti.ndarray(ti.types.vector(LANES, ti.f64), 64)
+    xa.from_numpy(x)
+    out = ti.ndarray(ti.types.vector(LANES, ti.f64), 6 * 64)
+    flags = ti.ndarray(ti.i32, (64, 2))
+    with backend.vector_codegen():
+        lane_math(xa, out, flags)
+    o = out.to_numpy().reshape(64, 6, LANES)
+    assert np.array_equal(o[:, 0], np.abs(x)) and np.array_equal(o[:, 1], np.sign(x))
+    assert np.allclose(o[:, 2], np.exp(x), rtol=1e-15, atol=0)
+    assert np.allclose(o[:, 3], np.log(np.abs(x) + 1.0), rtol=1e-15, atol=1e-300)
+    assert np.allclose(o[:, 4], np.abs(x) ** 0.3, rtol=1e-15, atol=0)
+    assert np.array_equal(o[:, 5], -x)
+    want = np.all(x > -0.5, axis=1).astype(np.int32)
+    assert 0 < want.sum() < 64
+    f = flags.to_numpy()
+    assert np.array_equal(f[:, 0], want) and np.array_equal(f[:, 1], want)

@@ -68,6 +68,24 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
     return used
 
 
+@contextlib.contextmanager
+def vector_codegen(enabled: bool = True):
+    """Kernels first called inside compile with Taichi's LLVM vectors: a ti.Vector value is
+    one LLVM vector (``real_matrix_scalarize=False``) instead of one scalar per element that
+    LLVM must put together again.  The lane kernels need it to run as SIMD code (an 8-lane
+    ensemble ~1.4x faster per member); scalar kernels are faster without it (their small
+    vectors), and Taichi 1.7's vector path has gaps the lane code avoids (lanemath.py).  The
+    switch matters only when a kernel compiles (its first call for a set of template
+    arguments): the setting each kernel was compiled with stays with it."""
+    cfg = ti.lang.impl.current_cfg()
+    old = cfg.real_matrix_scalarize
+    cfg.real_matrix_scalarize = not enabled
+    try:
+        yield
+    finally:
+        cfg.real_matrix_scalarize = old
+
+
 def usable_cpus(cpu_max: str = "/sys/fs/cgroup/cpu.max") -> int:
     """CPUs this process may run on: its affinity mask, capped by a cgroup CPU quota
     (containers).  Taichi's own default counts every core of the host, which would put

@@ -33,6 +33,7 @@ import taichi as ti
 from . import imex
 from . import junctions as J
 from . import tubelaw_ti as T
+from .lanemath import vabs, vsign
 from .tubelaw_ti import alpha_inv_area, law_terms
 
 # static per-cell rows
@@ -78,11 +79,14 @@ iarr2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
 # ----------------------------------------------------------------------------- lanes
 # Lane mode: every float array element holds LANES members of an ensemble that share one
 # topology (the same cells, nodes and ends), so that one cell's arithmetic runs on all of
-# them at once (the compiler turns the lane vectors into SIMD instructions).  The code
-# below is written once for both modes: values are scalars or lane vectors, per-lane
-# decisions are masks (ti.select), and only values that are equal in every lane (the
-# tube-law exponents, the topology) steer branches.  The compile-time switch `cfg`
-# carries the WENO variant and the lane count: cfg = weno + 2 * lanes (lanes 0: scalars).
+# them at once.  Lane kernels are compiled with Taichi's LLVM vectors (the solver wraps
+# their calls in backend.vector_codegen), so a lane vector is one LLVM vector and its
+# arithmetic SIMD instructions; lanemath.py lists what that code path lacks and how the
+# code below avoids it.  The code is written once for both modes: values are scalars or
+# lane vectors, per-lane decisions are masks (ti.select), and only values that are equal
+# in every lane (the tube-law exponents, the topology) steer branches.  The compile-time
+# switch `cfg` carries the WENO variant and the lane count: cfg = weno + 2 * lanes (lanes
+# 0: scalars).
 def make_cfg(weno, lanes=0):
     return weno + 2 * lanes
 
@@ -140,9 +144,14 @@ def _row(M, i: ti.template(), cfg: ti.template()):
 
 @ti.func
 def _all(c, cfg: ti.template()):
-    """True where every lane of a condition holds."""
+    """True where every lane of a condition holds.  The mask becomes integers first: lanes of
+    a mask read one by one come out wrong in Taichi's LLVM vectors (see lanemath)."""
     if ti.static(cfg // 2 > 0):
-        return c.all()
+        m = ti.select(c, 1, 0)
+        r = m[0]
+        for ll in ti.static(range(1, cfg // 2)):
+            r = r & m[ll]
+        return r
     else:
         return c
 
@@ -294,13 +303,13 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, inv_rho, full: t
             c = ti.sqrt(Kg * inv_rho)
             Ar = A * inv_rho
             M0 = dq
-            M1 = -u * u * dA + 2.0 * u * dq + Ar * dp
+            M1 = -1.0 * u * u * dA + 2.0 * u * dq + Ar * dp
             M2 = d * dq
             # |M| = a1 M + a2 M^2 (eigenvalues u - c, 0, u + c), valid in any flow regime
             l1 = u - c
             l3 = u + c
-            s1 = ti.math.sign(l1)
-            s3 = ti.math.sign(l3)
+            s1 = vsign(l1)
+            s3 = vsign(l3)
             inv_2c = 0.5 / c              # l3 - l1 = 2 c
             a1 = (s1 * l3 - s3 * l1) * inv_2c
             a2 = (s3 - s1) * inv_2c
@@ -308,7 +317,7 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, inv_rho, full: t
             C1 += w * M1
             C2 += w * M2
             V0 += w * (a1 * M0 + a2 * M1)
-            V1 += w * (a1 * M1 + a2 * (-u * u * M0 + 2.0 * u * M1 + Ar * M2))
+            V1 += w * (a1 * M1 + a2 * (-1.0 * u * u * M0 + 2.0 * u * M1 + Ar * M2))
             V2 += w * (a1 * M2 + a2 * (d * M1))
         else:
             C2 += w * d * dq
@@ -392,7 +401,7 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     if eL >= 0:
         VL = CL
     if eR >= 0:
-        VR = -CR
+        VR = -1.0 * CR
     bLf = ti.select(eL >= 0, 1.0, 0.0)
     bRf = ti.select(eR >= 0, 1.0, 0.0)
     Iq = _zero(cfg)
@@ -411,19 +420,21 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
         Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
             Iq += 0.5 * Ag * inv_rho * (sp0, sp1)[g]
-    Lpnc = -(0.5 * _row(CL, 2, cfg) * (1.0 - bLf) + 0.5 * _row(CR, 2, cfg) * (1.0 - bRf) + Ip) * inv_dx
+    Lpnc = -1.0 * (0.5 * _row(CL, 2, cfg) * (1.0 - bLf) + 0.5 * _row(CR, 2, cfg) * (1.0 - bRf)
+                   + Ip) * inv_dx
     LA = _zero(cfg)
     Lq = _zero(cfg)
     Lpd = _zero(cfg)
     if ti.static(full):
         fA = q_ri - q_li
         fq = (q_ri * q_ri * A_li - q_li * q_li * A_ri) / (A_ri * A_li)
-        LA = -(0.5 * (_row(CL, 0, cfg) + _row(VL, 0, cfg)) + 0.5 * (_row(CR, 0, cfg) - _row(VR, 0, cfg))
-               + fA) * inv_dx
-        Lq = -(0.5 * (_row(CL, 1, cfg) + _row(VL, 1, cfg)) + 0.5 * (_row(CR, 1, cfg) - _row(VR, 1, cfg))
-               + fq + Iq) * inv_dx - par[P_FRIC, i] * q00 / A00
-        Lpd = -(0.5 * _row(VL, 2, cfg) - 0.5 * _row(VR, 2, cfg) + 0.5 * _row(CL, 2, cfg) * bLf
-                + 0.5 * _row(CR, 2, cfg) * bRf) * inv_dx
+        LA = -1.0 * (0.5 * (_row(CL, 0, cfg) + _row(VL, 0, cfg))
+                     + 0.5 * (_row(CR, 0, cfg) - _row(VR, 0, cfg)) + fA) * inv_dx
+        Lq = -1.0 * (0.5 * (_row(CL, 1, cfg) + _row(VL, 1, cfg))
+                     + 0.5 * (_row(CR, 1, cfg) - _row(VR, 1, cfg))
+                     + fq + Iq) * inv_dx - par[P_FRIC, i] * q00 / A00
+        Lpd = -1.0 * (0.5 * _row(VL, 2, cfg) - 0.5 * _row(VR, 2, cfg) + 0.5 * _row(CL, 2, cfg) * bLf
+                      + 0.5 * _row(CR, 2, cfg) * bRf) * inv_dx
     faceR = _pack6(A_ri, q_ri, p_ri, A_lp, q_lp, p_lp, cfg)
     return LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR
 
@@ -558,11 +569,11 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
         _e, g = law_terms(A / par[P_A0C, j], m, n)
         c2 = par[P_K0C, j] * g / par[P_RHO, j]
         u = q / A
-        ok = (A > 0.0) & (c2 > 0.0) & (p5 == p5) & (q == q) & (ti.abs(p5) < 1e300)
+        ok = (A > 0.0) & (c2 > 0.0) & (p5 == p5) & (q == q) & (vabs(p5) < 1e300)
         if _all(ok, cfg):
             c = ti.sqrt(c2)
             _atomic_min(scal, S_DTNEXT, _pack_of(j, ints, I_NCP, cfg),
-                        ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg)
+                        ti.max(par[P_CFLDX, j] / (vabs(u) + c), par[P_DTPAR, j]), cfg)
         else:
             ints[I_STATUS] = STATUS_NONPHYSICAL
             ti.atomic_min(ints[I_BADCELL], j)
@@ -571,7 +582,7 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
                bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-               c0, c1, k: ti.template(), kind: ti.template(), b, ie, cfg: ti.template()):
+               c0, c1, k: ti.template(), kind: ti.template(), b, cfg: ti.template()):
     """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage
     update of `kind` (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage
     k's implicit p; PASS_LAST: stage 4's p, stage 5 and the next time step).
@@ -587,6 +598,8 @@ def _cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: t
         slot = k + 1
     for blk in range((c1 - c0 + BLOCK - 1) // BLOCK):
         cs = -10                              # cell of the previous iteration in this block
+        ie = scal[S_IEPS, 0]                  # read in the loop (lanemath: no vector may
+                                              # enter a parallel loop from outside it)
         cf = _zeros(6, cfg)
         cC = _zeros(3, cfg)
         cV = _zeros(3, cfg)
@@ -716,7 +729,7 @@ def _end_law(par: ti.template(), ends: ti.template(), e, cfg: ti.template()):
 def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
                 wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
-                b, dtf, ie, cfg: ti.template(), n0, n1):
+                b, dtf, cfg: ti.template(), n0, n1):
     """Star states of every vessel end at the boundary nodes n0 <= nd < n1, for stage k (0-based,
     a run-time value: this code is compiled once per kernel, not once per stage), at the
     stage time with dt = dtf x the pack's time step (dtf = 0: at the current time).
@@ -733,6 +746,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
     if k > 0:
         slot = k + 1
     for nd in range(n0, n1):
+        ie = scal[S_IEPS, 0]               # read in the loop, as in _cell_pass
         pk = _pack_of(nd, ints, I_NNP, cfg)
         dt = dtf * scal[S_DT, pk]
         tk = scal[S_T, pk] + _ce(k) * dt
@@ -780,8 +794,8 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             c0 = ti.cast(ends[1, e0], ti.f64) * qin
         elif typ == J.NODE_PRESSURE:
             cP = 1.0
-            c0 = -_wave(wave, node_i[J.NI_WAVE0, nd], node_i[J.NI_WAVEN, nd],
-                        node_f[J.NF_PERIOD, nd], tk, cfg)
+            c0 = -1.0 * _wave(wave, node_i[J.NI_WAVE0, nd], node_i[J.NI_WAVEN, nd],
+                              node_f[J.NF_PERIOD, nd], tk, cfg)
         elif typ == J.NODE_RCR or typ == J.NODE_RESIST:
             PC = node_f[J.NF_POUT, nd]
             if typ == J.NODE_RCR:
@@ -805,7 +819,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             if not _all(converged, cfg):
                 act = converged == 0                       # lanes still iterating
                 if typ == J.NODE_JUNCTION:
-                    c0 = -H
+                    c0 = -1.0 * H
                 g = _zero(cfg)
                 dg = _zero(cfg)
                 inner_ok = _izero(cfg) + 1
@@ -831,7 +845,7 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                             dh = cQ * (un + A * du) + cP * rho * csn * csn / A \
                                 + cK * rho * un * du + cU * du
                             step = h / dh
-                            done = ti.abs(step) <= J.TOL * A     # keep A: u and c belong to it
+                            done = vabs(step) <= J.TOL * A     # keep A: u and c belong to it
                             A_new = A - step
                             A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
                             u = ti.select(it, un, u)
@@ -848,9 +862,9 @@ def _loop_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                 if typ == J.NODE_JUNCTION:
                     # converged when the mass residual is at round-off, or the head update is
                     # below round-off of the pressure scale rho c^2
-                    rn = ti.abs(g) / qscale
+                    rn = vabs(g) / qscale
                     dH = g / dg
-                    now = (inner_ok == 1) & ((rn < J.TOL_MASS) | (ti.abs(dH) < 1e-14 * pscale))
+                    now = (inner_ok == 1) & ((rn < J.TOL_MASS) | (vabs(dH) < 1e-14 * pscale))
                     resid = ti.select(act, rn, resid)
                     H = ti.select(act & ~now, H - dH, H)
                     converged = ti.select(act & now, 1, converged)
@@ -885,7 +899,7 @@ def _loop_node_update(node_i: ti.template(), node_f: ti.template(), scal: ti.tem
         if node_i[J.NI_TYPE, nd] == J.NODE_RCR:
             for jj in ti.static(range(3)):
                 if ti.static(AE[4][jj] != 0.0):
-                    node_f[J.NF_PC, nd] += dt * AE[4][jj] * node_f[J.NF_F0 + jj, nd]
+                    node_f[J.NF_PC, nd] = node_f[J.NF_PC, nd] + dt * AE[4][jj] * node_f[J.NF_F0 + jj, nd]
 
 
 @ti.func
@@ -911,7 +925,7 @@ def _epilogue(scal: ti.template(), ints: ti.template(), cfg: ti.template()):
         if ints[I_STATUS] == STATUS_OK:
             t = scal[S_T, p] + dt
             scal[S_T, p] = ti.select(
-                scal[S_TEND, p] - t < 1e-13 * ti.max(1.0, ti.abs(scal[S_TEND, p])), scal[S_TEND, p], t)
+                scal[S_TEND, p] - t < 1e-13 * ti.max(1.0, vabs(scal[S_TEND, p])), scal[S_TEND, p], t)
         else:
             scal[S_BADT, p] = scal[S_T, p] + dt
         scal[S_STATUS, p] = _fill(ti.cast(ints[I_STATUS], ti.f64), cfg)  # one read: t and status
@@ -941,12 +955,6 @@ def _worker(part: ti.template(), wk, nw):
     """wr = (wk, nw, c0, c1, n0, n1): worker wk of nw, its cells c0 <= j < c1 and nodes
     n0 <= nd < n1 (part: the partition made by the solver)."""
     return ti.Vector([wk, nw, part[0, wk], part[0, wk + 1], part[1, wk], part[1, wk + 1]])
-
-
-@ti.func
-def _whole(ints: ti.template()):
-    """wr of the parallel kernels: one "worker" with every cell and node."""
-    return ti.Vector([0, 1, 0, ints[I_NCELL], 0, ints[I_NNODE]])
 
 
 @ti.func
@@ -990,18 +998,21 @@ def _stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.te
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
     one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: the cells of
     worker wr (see _worker), with barriers between the loops (else: top-level parallel loops
-    over all cells, wr = _whole)."""
+    over all cells; wr unused).  No vector crosses from a kernel's serial part into its
+    loops (Taichi's LLVM vectors cannot), so the parallel kernels get plain cell bounds."""
     b = ints[I_PAR]
-    ie = scal[S_IEPS, 0]
-    _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k, PASS_FULL, b, ie, cfg)
+    c0 = 0
+    c1 = ints[I_NCELL]
+    if ti.static(fused):
+        c0 = wr[2]
+        c1 = wr[3]
+    _cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, PASS_FULL, b, cfg)
     if ti.static(fused):
         _sync(sync, wr)
     if ti.static(k < 2):
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], k + 1, PASS_P, b, ie,
-                   cfg)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k + 1, PASS_P, b, cfg)
     else:
-        _cell_pass(st, res, par, src, bf, bs, scal, ints, wr[2], wr[3], 3, PASS_LAST, b, ie,
-                   cfg)
+        _cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, 3, PASS_LAST, b, cfg)
         if ti.static(fused):
             _sync(sync, wr)
             if wr[0] == 0:
@@ -1035,7 +1046,7 @@ def _nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: 
               sync: ti.template(), wr):
     """The node star states of stage kr (fused kernels), followed by their barrier."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dtf,
-                scal[S_IEPS, 0], cfg, wr[4], wr[5])
+                cfg, wr[4], wr[5])
     _sync(sync, wr)
 
 
@@ -1066,7 +1077,7 @@ def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               k: ti.i32, cfg: ti.template()):
     """Parallel mode: node star states of stage k (parallel over nodes)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR], 1.0,
-                scal[S_IEPS, 0], cfg, 0, ints[I_NNODE])
+                cfg, 0, ints[I_NNODE])
 
 
 @ti.kernel
@@ -1074,8 +1085,7 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
               k: ti.template(), cfg: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, cfg, False, ints,
-           _whole(ints))
+    _stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, cfg, False, ints, 0)
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -1121,7 +1131,7 @@ def compute_dt(st: arr3, par: arr2, src: iarr1, scal: sarr, ints: iarr1, cfg: ti
             c = ti.sqrt(par[P_K0C, j] * g / par[P_RHO, j])
             u = st[b, 1, j] / A
             _atomic_min(scal, S_DTNEXT, _pack_of(j, ints, I_NCP, cfg),
-                        ti.max(par[P_CFLDX, j] / (ti.abs(u) + c), par[P_DTPAR, j]), cfg)
+                        ti.max(par[P_CFLDX, j] / (vabs(u) + c), par[P_DTPAR, j]), cfg)
 
 
 @ti.kernel
@@ -1130,7 +1140,7 @@ def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                 cfg: ti.template()):
     """Star states of all node ends for the current state and time (for output)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_IEPS, 0], cfg, 0, ints[I_NNODE])
+                cfg, 0, ints[I_NNODE])
 
 
 @ti.func
@@ -1158,7 +1168,7 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
     """Record the sample points for the current state into out[ks] (parallel mode, exact
     sampling)."""
     _loop_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
-                scal[S_IEPS, 0], cfg, 0, ints[I_NNODE])
+                cfg, 0, ints[I_NNODE])
     _sample(st, bs, ints, pc0, pc1, pw, out, ks)
 
 

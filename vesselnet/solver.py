@@ -416,7 +416,7 @@ class Solver:
                                                        else (n, max(self.nnodes, 1), ne))
         ints[K.I_ALLDONE] = 1                          # t = t_end = 0
         self.ints.from_numpy(ints)
-        K.compute_dt(self.st, self.par, self.src, self.scal, self.ints, self._variant)
+        self._launch(K.compute_dt, self.st, self.par, self.src, self.scal, self.ints)
 
     # host views of the kernel arrays in the flat member-major layout (unpacking lanes)
     def _cells_np(self, arr):
@@ -448,6 +448,12 @@ class Solver:
         part[1, nw] = self._nn_k
         return part
 
+    def _launch(self, kernel, *args):
+        """kernel(*args, variant); lane kernels compile with LLVM vectors (see
+        backend.vector_codegen)."""
+        with backend.vector_codegen(self.lanes > 0):
+            kernel(*args, self._variant)
+
     def _arrays(self):
         return (self.st, self.res, self.par, self.src, self.bf, self.bs, self.node_i,
                 self.node_f, self.ends, self.eb, self.wave, self.scal, self.ints)
@@ -469,8 +475,8 @@ class Solver:
     def _advance_fused(self, max_steps):
         """Up to max_steps steps towards scal[S_TEND] in one launch (fused modes)."""
         self.sync.fill(0)          # the barrier counters start at zero in every launch
-        K.advance_fused(*self._arrays(), self.sync, self.part, max_steps, self.workers,
-                        self._variant)
+        self._launch(K.advance_fused, *self._arrays(), self.sync, self.part, max_steps,
+                     self.workers)
 
     def _set_end(self, t_end):
         """The end time of every pack and lane, and whether all are there already."""
@@ -502,7 +508,7 @@ class Solver:
                 t = self.t
             else:
                 for _ in range(chunk):
-                    K.step_parallel(*arrays, self._variant)
+                    self._launch(K.step_parallel, *arrays)
                     sc = self.scal.to_numpy()          # one host read per step: time and status
                     t = float(np.min(sc[K.S_T]))
                     if t >= t_end or np.any(sc[K.S_STATUS] != K.STATUS_OK):
@@ -587,7 +593,7 @@ class Solver:
     def end_states(self) -> np.ndarray:
         """Star states (A, q, p) at every node end for the current state, shape (3, nends);
         columns follow the order of the nodes' ends."""
-        K.node_states(*self._arrays(), self._variant)
+        self._launch(K.node_states, *self._arrays())
         return self._ends_np(self.bs)[:, :self.nends]
 
     def end_index(self, vessel: int, side: int):
@@ -658,13 +664,13 @@ class Solver:
             if getattr(self, "_buf", None) is None or self._buf.shape[2] != npts:
                 self._buf = self._farray((2, 3, npts))
             self.sync.fill(0)
-            K.advance_interp(*self._arrays(), self.sync, self.part, tarr, *pts[:3], kout,
-                             self._buf, self.workers, self._variant)
+            self._launch(K.advance_interp, *self._arrays(), self.sync, self.part, tarr, *pts[:3],
+                         kout, self._buf, self.workers)
             ints = self.ints.to_numpy()
         else:
             for ks, t in enumerate(times):
                 self.run(t, land=True)
-                K.sample_now(*self._arrays(), *pts[:3], kout, ks, self._variant)
+                self._launch(K.sample_now, *self._arrays(), *pts[:3], kout, ks)
             ints = self.ints.to_numpy()
         if self._shape is not None:           # lane l of pack point which[j] is point j
             which, lane = pts[3]

@@ -5,6 +5,8 @@ boundary-node solver (kernels._loop_nodes).
 """
 import taichi as ti
 
+from .lanemath import lane_pow, lanewise
+
 GL6_X = (-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
          0.2386191860831969, 0.6612093864662645, 0.9324695142031521)
 GL6_W = (0.1713244923791704, 0.3607615730111039, 0.4679139345726910,
@@ -19,7 +21,7 @@ def powe(a, e):
     if e == 0.5:
         r = ti.sqrt(a)
     elif e != 0.0:
-        r = a ** e
+        r = lane_pow(a, e)
     return r
 
 
@@ -59,13 +61,13 @@ def cint(Aa, Ab, A0, K0, m, n, rho):
     if n == 0.0:
         r = (2.0 / m) * (celerity(Ab, A0, K0, m, n, rho) - celerity(Aa, A0, K0, m, n, rho))
     else:
-        la = ti.log(Aa)
-        lb = ti.log(Ab)
+        la = lanewise(ti.log, Aa)
+        lb = lanewise(ti.log, Ab)
         h = 0.5 * (lb - la)
         mid = 0.5 * (lb + la)
         gx = ti.Vector(GL6_X)
         gw = ti.Vector(GL6_W)
         for g in range(6):          # a loop, not unrolled: keeps the kernels small
-            r += gw[g] * celerity(ti.exp(mid + h * gx[g]), A0, K0, m, n, rho)
+            r += gw[g] * celerity(lanewise(ti.exp, mid + h * gx[g]), A0, K0, m, n, rho)
         r *= h
     return r
