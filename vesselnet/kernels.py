@@ -899,7 +899,8 @@ def _loop_node_update(node_i: ti.template(), node_f: ti.template(), scal: ti.tem
         if node_i[J.NI_TYPE, nd] == J.NODE_RCR:
             for jj in ti.static(range(3)):
                 if ti.static(AE[4][jj] != 0.0):
-                    node_f[J.NF_PC, nd] = node_f[J.NF_PC, nd] + dt * AE[4][jj] * node_f[J.NF_F0 + jj, nd]
+                    node_f[J.NF_PC, nd] = (node_f[J.NF_PC, nd]
+                                           + dt * AE[4][jj] * node_f[J.NF_F0 + jj, nd])
 
 
 @ti.func
