@@ -504,8 +504,8 @@ def _relaxed_p(tau, X, S, F, dt, akk):
     dt = 0 (a lane whose member has reached its end time keeps its state; the denominator
     is then 1, not 0/0 when tau = 0)."""
     run = dt > 0.0
-    return ti.select(run, (tau * X - dt * S + dt * akk * F) / (tau + dt * akk + ti.select(run, 0.0, 1.0)),
-                     X)
+    den = tau + dt * akk + ti.select(run, 0.0, 1.0)
+    return ti.select(run, (tau * X - dt * S + dt * akk * F) / den, X)
 
 
 PASS_FULL, PASS_P, PASS_LAST = 0, 1, 2

@@ -450,8 +450,12 @@ class Solver:
 
     def _launch(self, kernel, *args):
         """kernel(*args, variant); lane kernels compile with LLVM vectors (see
-        backend.vector_codegen)."""
-        with backend.vector_codegen(self.lanes > 0):
+        backend.vector_codegen).  Scalar launches go straight to the kernel: entering the
+        switch costs ~3 us, a fifth of a GPU launch in parallel mode."""
+        if self.lanes:
+            with backend.vector_codegen():
+                kernel(*args, self._variant)
+        else:
             kernel(*args, self._variant)
 
     def _arrays(self):
