@@ -15,7 +15,7 @@ from pathlib import Path
 
 
 from core import MODES, time_solver   # noqa: E402  (benchmarks/ is on sys.path when run as a script)
-from vesselnet import paper
+from vesselnet.reference import paper
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGES = 5          # Runge-Kutta stages per step of BPR(3,4,3), as in benchmarks/core.py

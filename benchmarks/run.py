@@ -60,11 +60,11 @@ def machine():
 
 def stencil_rate(ncells, workers=1, steps=200):
     """Cell updates per second of a trivial fused 3-point stencil over three fields, many
-    steps per launch on `workers` threads meeting at the scheme's barrier (kernels._sync)
+    steps per launch on `workers` threads meeting at the scheme's barrier (kernels/workers.barrier)
     twice per step, as the scheme's fused kernels do."""
     import numpy as np
     import taichi as ti
-    from vesselnet import kernels as K
+    from vesselnet.kernels import workers as K
 
     @ti.kernel
     def stencil(a: ti.types.ndarray(dtype=ti.f64, ndim=2), b: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -80,11 +80,11 @@ def stencil_rate(ncells, workers=1, steps=200):
                     for i in range(lo, hi):
                         for v in ti.static(range(3)):
                             b[v, i] = a[v, i] + 0.25 * (a[v, i - 1] - 2.0 * a[v, i] + a[v, i + 1])
-                    K._sync(sync, wr)
+                    K.barrier(sync, wr)
                     for i in range(lo, hi):
                         for v in ti.static(range(3)):
                             a[v, i] = b[v, i]
-                    K._sync(sync, wr)
+                    K.barrier(sync, wr)
 
     a = ti.ndarray(ti.f64, shape=(3, ncells + 2))
     b = ti.ndarray(ti.f64, shape=(3, ncells + 2))
@@ -160,7 +160,7 @@ def one_ensemble(fname, members, dx, measure, mode="auto", lanes=0):
     import vesselnet as vn
     from vesselnet import backend
     backend.init("cpu")
-    from vesselnet.ensemble import stack
+    from vesselnet.run.ensemble import stack
     net = vn.load_network(NET / fname)
     vessels, joins, nodes, offsets = stack([net.build_parts(dx=dx, prefix=f"m{k}:")
                                             for k in range(members)])

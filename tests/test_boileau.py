@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet import bench, tubelaw
+from vesselnet import tubelaw
+from vesselnet.app import bench
 
 NET = Path(__file__).resolve().parents[1] / "networks"
 # published values (Boileau 2015 tables): id -> (rho, r_d [m], h [m], E [Pa], p_d [Pa])

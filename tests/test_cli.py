@@ -1,7 +1,7 @@
 """The console script's subcommands and exit codes."""
 import json
 
-from vesselnet import cli
+from vesselnet.app import cli
 
 
 def test_riemann_json(capsys):
@@ -27,7 +27,7 @@ def test_json_output_is_one_json_object_on_stdout():
     import json as _json
     import subprocess
     import sys
-    r = subprocess.run([sys.executable, "-m", "vesselnet.cli", "riemann", "RP1", "--ncells", "40",
+    r = subprocess.run([sys.executable, "-m", "vesselnet", "riemann", "RP1", "--ncells", "40",
                         "--json"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     out = _json.loads(r.stdout)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet.cli import main
-from vesselnet.ensemble import scaled
+from vesselnet.app.cli import main
+from vesselnet.run.variants import scaled
 from pathlib import Path
 
 NET = Path(__file__).resolve().parents[1] / "networks" / "boileau_b2_carotid.json"

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from vesselnet import exact_riemann as er, paper, tubelaw
+from vesselnet import tubelaw
+from vesselnet.reference import exact_riemann as er, paper
 
 RHO = 1050.0
 # Star states computed independently (../shared/notes/numerics.md, "Checked facts"), with

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet import paper
+from vesselnet.reference import paper
 from vesselnet.reference import scheme as ref
 
 
@@ -38,8 +38,7 @@ def test_periodic_smooth_steps(regime, variant):
     steps = 5
     v = s.vessels[0]
     A, q, p = reference_run(v, steps, 1e-6, variant)
-    s._set_end(1e9)                      # exactly `steps` steps: t_end far away
-    s._advance_fused(steps)
+    s.step(steps)                        # exactly `steps` steps of the scheme's own size
     assert s.steps == steps
     assert_same(s.state(), A, q, p)
 

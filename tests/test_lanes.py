@@ -10,10 +10,10 @@ import taichi as ti
 
 import vesselnet as vn
 from vesselnet import wall
-from vesselnet.ensemble import LANES, stack
-from vesselnet.nodes import Node
+from vesselnet.run.ensemble import LANES, stack
+from vesselnet import Node
 from vesselnet.solver import SimulationError
-from vesselnet.vessel import Vessel
+from vesselnet import Vessel
 
 RHO = 1050.0
 NET = Path(__file__).resolve().parents[1] / "networks"
@@ -146,12 +146,13 @@ def test_ensemble_in_lanes_equals_each_member_alone():
 
 def test_lane_math_equals_numpy_on_llvm_vectors():
     """The helpers that stand in for what Taichi's LLVM vectors lack (vesselnet/lanemath.py,
-    kernels._all), compiled as the lane kernels are (backend.vector_codegen), give NumPy's
+    kernels/lanes.all_lanes), compiled as the lane kernels are (backend.vector_codegen), give NumPy's
     numbers lane by lane, zeros, negatives and masks with mixed lanes included."""
     from vesselnet import backend
-    from vesselnet import kernels as K
-    from vesselnet.lanemath import lane_pow, lanewise, vabs, vsign
-    cfg = K.make_cfg(K.WENO_Z, LANES)
+    from vesselnet.kernels import lanes as K
+    from vesselnet.kernels.layout import WENO_Z, make_cfg
+    from vesselnet.kernels.lanemath import lane_pow, lanewise, vabs, vsign
+    cfg = make_cfg(WENO_Z, LANES)
     vec = ti.types.ndarray(dtype=ti.types.vector(LANES, ti.f64), ndim=1)
     ivec = ti.types.ndarray(dtype=ti.i32, ndim=2)
 
@@ -165,8 +166,8 @@ def test_lane_math_equals_numpy_on_llvm_vectors():
             out[6 * i + 3] = lanewise(ti.log, vabs(v) + 1.0)
             out[6 * i + 4] = lane_pow(vabs(v), 0.3)
             out[6 * i + 5] = -1.0 * v
-            flags[i, 0] = K._all(v > -0.5, cfg)
-            flags[i, 1] = K._all(ti.select(v > -0.5, 1, 0) == 1, cfg)
+            flags[i, 0] = K.all_lanes(v > -0.5, cfg)
+            flags[i, 1] = K.all_lanes(ti.select(v > -0.5, 1, 0) == 1, cfg)
 
     rng = np.random.default_rng(3)
     x = rng.uniform(-1.0, 1.0, (64, LANES))

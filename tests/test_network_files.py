@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet.cli import main
+from vesselnet.app.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 STENTED = ROOT / "networks" / "thoracic_aorta_stented.json"

@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet import junctions as J
+from vesselnet.kernels import nodes as KN
 from vesselnet import backend, tubelaw, wall
-from vesselnet.nodes import Node
+from vesselnet import Node
 from vesselnet.reference import junction as refj
-from vesselnet.vessel import Vessel
+from vesselnet import Vessel
 
 RHO = 1050.0
 
@@ -94,7 +94,7 @@ def test_closed_loop_conserves_volume_and_junction_fluxes():
         qscale = sum(es[0, c] * tubelaw.wave_speed(es[0, c], s.vessels[vi]["A0"][0],
                                                    s.vessels[vi]["K0"][0], 0.5, 0.0, RHO)
                      for (vi, _), c in zip(nd.ends, cols))
-        assert abs(flux) <= 2 * J.TOL_MASS * qscale       # zero to the Newton tolerance
+        assert abs(flux) <= 2 * KN.TOL_MASS * qscale       # zero to the Newton tolerance
         assert np.max(np.abs(es[1, cols])) > 1e-6                      # flow does pass
         H = es[2, cols] + 0.5 * RHO * (es[1, cols] / es[0, cols]) ** 2
         assert np.ptp(H) < 1e-9 * np.max(np.abs(H))                  # common total pressure
@@ -184,9 +184,9 @@ def test_rcr_steady_state_under_constant_inflow():
 def test_junction_failure_is_reported_with_node_and_vessels(workers):
     s = _loop_solver(mode="fused", workers=min(workers, backend.cpu_threads()))
     # make the first junction impossible: an end with a huge incoming velocity (supercritical)
-    st = s.st.to_numpy()
-    st[0, 1, s.vessels[0]["offset"]] = 50.0 * st[0, 0, s.vessels[0]["offset"]]
-    st[1] = st[0]
-    s.st.from_numpy(st)
+    st = s.state(0)
+    q = st["q"].copy()
+    q[0] = 50.0 * st["A"][0]
+    s.set_state(0, q=q)
     with pytest.raises(vn.SimulationError, match=r"junction node 'n1' \(vessels a, b, c\)"):
         s.run(0.01)

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from vesselnet.reference import dot, weno
+from vesselnet.model import weno
+from vesselnet.reference import dot
 
 
 def parabola_averages(a, b, c, centers, dx=1.0):

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet import paper, tubelaw, wall
+from vesselnet import tubelaw, wall
+from vesselnet.reference import paper
 
 
 def uniform_vessel(law, p_init, n=8, A0=3e-4, h0=1e-3):

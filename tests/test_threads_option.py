@@ -2,7 +2,7 @@
 import pytest
 
 from vesselnet import backend
-from vesselnet.cli import main
+from vesselnet.app.cli import main
 
 
 @pytest.mark.parametrize("value", ["0", "-2", "two"])

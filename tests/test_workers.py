@@ -31,7 +31,9 @@ def test_two_workers_equal_one_worker_bit_for_bit():
     assert s2.workers == 2 and s1.workers == 1
     assert s1.steps == s2.steps > 50
     assert np.array_equal(o1, o2)
-    assert np.array_equal(s1.st.to_numpy()[:2], s2.st.to_numpy()[:2])
+    for i in range(len(s1.vessels)):
+        a, b = s1.state(i), s2.state(i)
+        assert all(np.array_equal(a[k], b[k]) for k in ("A", "q", "p"))
     assert np.array_equal(s1.windkessel_pressures(), s2.windkessel_pressures())
     assert np.array_equal(s1.end_states(), s2.end_states())
 
@@ -40,7 +42,7 @@ def test_probe_sees_concurrent_workers_and_catches_a_shared_thread():
     """The once-per-process probe: every worker sees the others on this Taichi; with more
     workers than threads (two workers in one thread's chunk) the probe reports it instead
     of hanging."""
-    from vesselnet import kernels as K
+    from vesselnet.kernels import workers as K
     backend.init()
     if backend.cpu_threads() < 2 or backend.current_arch() != "cpu":
         pytest.skip("needs two CPU threads")

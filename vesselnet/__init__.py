@@ -2,20 +2,30 @@
 
 Multiscale viscoelastic (Standard Linear Solid) wall model and its asymptotic-preserving
 IMEX Runge-Kutta finite-volume scheme (Bertaglia & Pareschi), in Taichi kernels.
+
+The layers, each importing only those below it (docs/architecture.md):
+  units, files, backend    constants, atomic files, the one ti.init
+  model                    tube laws, wall laws, vessels, nodes, tableau, WENO (NumPy)
+  reference                NumPy twins of the scheme, exact Riemann solver, paper cases
+  kernels                  the Taichi kernels
+  solver                   flat layout, nodes, lanes, device arrays, the time loop
+  network                  the JSON format, validation, builder
+  run                      simulate, ensembles, results
+  app                      command line, figures, benchmarks
 """
 import os as _os
 
 # keep stdout for results (--json prints one JSON object): no Taichi banner on import
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 
-from . import tubelaw, wall  # noqa: E402
-from .ensemble import simulate_ensemble  # noqa: E402
-from .network import Network, NetworkError, load_network
-from .nodes import Node
-from .results import Results
-from .simulate import simulate
-from .solver import RunInfo, SimulationError, Solver
-from .vessel import Vessel, cell_average
+from .model import tubelaw, wall  # noqa: E402
+from .model.nodes import Node  # noqa: E402
+from .model.vessel import Vessel, cell_average  # noqa: E402
+from .network import Network, NetworkError, load_network  # noqa: E402
+from .run.ensemble import simulate_ensemble  # noqa: E402
+from .run.results import Results  # noqa: E402
+from .run.simulate import simulate  # noqa: E402
+from .solver import RunInfo, SimulationError, Solver  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["Network", "NetworkError", "load_network", "simulate", "simulate_ensemble", "Results", "Node",

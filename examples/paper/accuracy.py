@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 import vesselnet as vn
-from vesselnet import paper
+from vesselnet.reference import paper
 
 
 def main(argv=None):

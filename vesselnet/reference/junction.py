@@ -3,10 +3,9 @@
 An end is a dict with the boundary-extrapolated state Ab, ub, pb, its side s (+1: the
 vessel ends at the node), and A0, K0, m, n, rho.  See vesselnet/junctions.py.
 """
-import numpy as np
 from scipy.optimize import brentq
 
-from .. import tubelaw
+from ..model import tubelaw
 
 
 def _u(A, e):

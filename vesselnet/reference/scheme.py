@@ -14,10 +14,9 @@ the third-order cell average of the relaxed tube law F(A) used by the relaxation
 """
 import numpy as np
 
-from .. import imex
-from . import dot, weno
-
-PARAM_SCALE = {"A0": 0, "K0": 2, "Kinf": 2, "p0": 2}   # which of (sA, sq, sp) scales each
+from ..model import imex
+from ..model.weno import reconstruct, reconstruct_params
+from . import dot
 
 
 def pad(v, bc):
@@ -28,30 +27,6 @@ def pad(v, bc):
     if bc == "transmissive":
         return np.concatenate([[v[0], v[0]], v, [v[-1], v[-1]]])
     raise ValueError(f"unknown boundary {bc!r}")
-
-
-def reconstruct(v, s, eps, variant="z"):
-    """Left/right face values and Gauss-point (value, slope) of a padded array, cells 1..N+2."""
-    vm, v0, vp = v[:-2], v[1:-1], v[2:]
-    left, right = weno.faces(vm, v0, vp, s, eps, variant)
-    g = weno.GAUSS2
-    gm = weno.gauss_point(vm, v0, vp, s, eps, -g, variant)
-    gp = weno.gauss_point(vm, v0, vp, s, eps, +g, variant)
-    return left, right, gm, gp
-
-
-def reconstruct_params(par, scales, eps, variant="z"):
-    """WENO3 values of the static wall parameters (padded arrays) at faces and Gauss points.
-
-    The parameters are extra variables of the augmented system (d/dt = 0), so they are
-    reconstructed like the state; at a jump WENO picks the one-sided stencil, which keeps
-    rest states exact.  Returns {name: (left, right, g-, g+)} for cells 1..N+2.
-    """
-    out = {}
-    for name, si in PARAM_SCALE.items():
-        left, right, gm, gp = reconstruct(par[name], scales[si], eps, variant)
-        out[name] = (left, right, gm[0], gp[0])
-    return out
 
 
 def residual(A, q, p, par, m, n, rho, dx, scales, eps, variant="z"):

@@ -1,0 +1,6 @@
+"""The application layer: the command line, figures, and the validation benchmark.
+
+  cli     the vesselnet command (run, check, plot, bench, sweep, riemann, info)
+  plot    waveform and space-time figures
+  bench   validation against Boileau et al. 2015 and the whole-body networks
+"""

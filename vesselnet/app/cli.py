@@ -1,0 +1,241 @@
+"""Command line: ``vesselnet run|check|plot|info|riemann``.
+
+Exit codes: 0 success; 1 a run failed (non-physical state, junction failure); 2 bad input
+or usage.  Errors are one line on stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+
+
+def _info(args):
+    import taichi as ti
+
+    from .. import __version__, backend
+    arch = backend.init(args.arch)
+    n = backend.cpu_threads()
+    threads = f", {n} CPU thread{'s' if n > 1 else ''}" if arch == "cpu" else ""
+    print(f"vesselnet {__version__}  (taichi {'.'.join(map(str, ti.__version__))}, arch {arch}, f64"
+          f"{threads})")
+    return 0
+
+
+def _riemann(args):
+    import numpy as np
+
+    from .. import backend
+    from ..reference import paper
+    from ..solver import Solver
+    backend.init(args.arch)
+    if args.problem not in paper.RP_DATA:
+        raise ValueError(f"unknown Riemann problem {args.problem!r}; choose from {sorted(paper.RP_DATA)}")
+    case = "" if args.problem == "RP1" else args.case
+    s = Solver(paper.rp_vessel(args.problem, case, args.ncells), weno_eps=1e-14)
+    info = s.run(paper.RP_DATA[args.problem]["t_end"])
+    st = s.state()
+    out = {"problem": args.problem, "case": case, "ncells": args.ncells, "steps": info.steps,
+           "wall_s": info.wall_s}
+    if args.problem != "RP1" and case == "a":
+        Ae, ue, pe = paper.rp_exact_cell_averages(args.problem, args.ncells)
+        out["L1"] = {"A": paper.relative_l1(st["A"], Ae), "u": paper.relative_l1(st["u"], ue),
+                     "p": paper.relative_l1(st["p"], pe)}
+    elif args.problem == "RP1":
+        v = s.vessels[0]
+        out["max_abs_u"] = float(np.max(np.abs(st["u"])))
+        out["max_rel_dp"] = float(np.max(np.abs(st["p"] - v["p"]) / v["p"]))
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{args.problem}{case}: Nx = {args.ncells}, {info.steps} steps, {info.wall_s:.2f} s")
+        for k, v in out.items():
+            if isinstance(v, dict):
+                print(f"  {k}: " + ", ".join(f"{a} {b:.3e}" for a, b in v.items()))
+            elif k.startswith("max"):
+                print(f"  {k}: {v:.3e}")
+    return 0
+
+
+def _check(args):
+    from ..model import tubelaw
+    from ..network import load_network
+    net = load_network(args.network)
+    solver = net.build_solver(dx=args.dx)
+    val = net._validated
+    print(f"{args.network}: network {net.name!r} is valid")
+    print(f"  vessels   {len(solver.vessels)}  ({sum(v['ncells'] for v in solver.vessels)} cells)")
+    roles = {}
+    for name, nd in val["nodes"].items():
+        roles.setdefault(nd["role"], []).append(str(name))
+    for role in ("inlet", "junction", "join", "outlet"):
+        names = roles.get(role, [])
+        print(f"  {role + 's':<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))
+    print(f"  period    {net.period:g} s")
+    print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl})")
+    if args.verbose:
+        for v in solver.vessels:
+            c = tubelaw.wave_speed(v["A0"], v["A0"], v["K0"], v["m"], v["n"], v["rho"])
+            print(f"    {v['name']:<24} L = {v['length'] * 100:7.2f} cm  cells {v['ncells']:4d}  "
+                  f"A0 = {v['A0'].mean() * 1e6:8.3f} mm^2  c0 = {c.mean():6.2f} m/s")
+    return 0
+
+
+def _run(args):
+    import time
+    from pathlib import Path
+
+    from ..network import load_network
+    from ..run.simulate import simulate
+    from .plot import waveforms
+    net = load_network(args.network)
+    out = Path(args.out) if args.out else Path("results") / net.name
+    t0 = time.perf_counter()
+    res = simulate(net, cycles=args.cycles, until_periodic=args.until_periodic,
+                   tol_mmHg=args.tol, sample_rate=args.sample_rate, snapshots=args.snapshots,
+                   dx=args.dx, arch=args.arch, progress=not args.quiet)
+    res.save(out)
+    waveforms(res, out / "waveforms.png")
+    s = res.summary
+    print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s), "
+          f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
+          f"({s['wall_s_per_cycle']:.3g} s per cycle)")
+    last = s["change_mmHg"][-1]
+    print(f"  periodicity: last change {last if last is None else round(last, 4)} mmHg "
+          f"({'below' if s['periodic'] else 'above'} {s['tol_mmHg']} mmHg)")
+    for v, ss, n in res.labels:
+        if n not in ("inlet", "mid", "outlet"):
+            st = res.stats(v, ss)
+            print(f"  {n:<10} {v}@{ss:g}: P {st['P_sys_mmHg']:.1f}/{st['P_dia_mmHg']:.1f} mmHg "
+                  f"(mean {st['P_mean_mmHg']:.1f}), mean Q {st['Q_mean_mLs']:.2f} mL/s")
+    print(f"  results in {out}/")
+    return 0
+
+
+def _plot(args):
+    from pathlib import Path
+
+    from ..run.results import Results
+    from .plot import spacetime, waveforms
+    res = Results.load(args.results)
+    out = Path(args.results)
+    print(waveforms(res, out / "waveforms.png"))
+    if args.vessel:
+        print(spacetime(res, args.vessel, out / f"spacetime_{args.vessel}_{args.quantity}.png",
+                        args.quantity))
+    return 0
+
+
+def _bench(args):
+    from . import bench
+    if args.suite != "boileau":
+        raise ValueError(f"unknown benchmark suite {args.suite!r}; available: boileau")
+    bench.main(args.cases, data=args.data, as_json=args.json, out=args.out, dx=args.dx)
+    return 0
+
+
+def _sweep(args):
+    from pathlib import Path
+
+    from ..network import load_network
+    from ..run.ensemble import simulate_ensemble
+    from ..run.variants import read_variants
+    net = load_network(args.network)
+    variants = read_variants(args.variants)
+    lanes = args.lanes
+    if lanes != "auto":
+        try:
+            lanes = int(lanes)
+        except ValueError:
+            raise ValueError(f"--lanes must be auto, 0 or an integer >= 2, got {lanes!r}") from None
+    res = simulate_ensemble(net, variants, cycles=args.cycles, dx=args.dx,
+                            sample_rate=args.sample_rate, waveforms=args.waveforms,
+                            progress=not args.quiet, arch=args.arch, lanes=lanes)
+    out = res.save(Path(args.out))
+    s = res.summary
+    lanes = sorted(set(s["lanes"]))
+    print(f"{net.name}: {s['members']} members in {s['batches']} batch(es) "
+          f"({'lanes ' + '/'.join(map(str, lanes)) if any(lanes) else 'no lanes'}), {s['cells']} cells, {s['steps']} steps, "
+          f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
+          f"summary in {out}/summary.csv")
+    if s["failed"]:
+        print(f"{s['failed']} member(s) failed (blow-up or node failure) and were left out of "
+              f"their batch: see the status and error columns of summary.csv")
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="vesselnet", description="1D blood flow with viscoelastic walls")
+    ap.add_argument("--arch", choices=["cpu", "cuda"], default=None, help="Taichi backend (default cpu)")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="CPU threads (default: VESSELNET_THREADS, else the CPUs this process may use)")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("info", help="versions and backend")
+    p.set_defaults(func=_info)
+    p = sub.add_parser("run", help="simulate a network over cardiac cycles")
+    p.add_argument("network", help="network JSON file")
+    p.add_argument("--cycles", type=int, default=None, help="cycles (default: the file's, else 10)")
+    p.add_argument("--until-periodic", action="store_true",
+                   help="stop when the change between cycles is below --tol")
+    p.add_argument("--tol", type=float, default=None, help="periodicity tolerance [mmHg]")
+    p.add_argument("--sample-rate", type=float, default=None, help="samples per second (default 1000)")
+    p.add_argument("--snapshots", action="store_true", help="record every cell (space-time plots)")
+    p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
+    p.add_argument("--out", default=None, help="output folder (default results/NAME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
+    p = sub.add_parser("check", help="validate a network and print what it holds")
+    p.add_argument("network")
+    p.add_argument("--dx", type=float, default=None)
+    p.add_argument("-v", "--verbose", action="store_true", help="one line per vessel")
+    p.set_defaults(func=_check)
+    p = sub.add_parser("plot", help="figures of a results folder")
+    p.add_argument("results", help="folder written by 'vesselnet run'")
+    p.add_argument("--vessel", default=None, help="vessel for a space-time picture (needs --snapshots)")
+    p.add_argument("--quantity", default="P", choices=["P", "Q", "A"])
+    p.set_defaults(func=_plot)
+    p = sub.add_parser("bench", help="validation: 'bench boileau [B1 B2 B3 B4]'")
+    p.add_argument("suite", help="boileau")
+    p.add_argument("cases", nargs="*", help="B1 B2 B3 B4 (default all)")
+    p.add_argument("--data", default=None, help="folder holding data_raw/ (default ../shared)")
+    p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
+    p.add_argument("--out", default=None, help="output folder (default results/boileau)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_bench)
+    p = sub.add_parser("sweep", help="run many variants of a network together")
+    p.add_argument("network")
+    p.add_argument("variants", help="CSV: columns among stiffness, radius, length, R, C, period, "
+                                    "stroke_volume, tau_r (scale factors) and name")
+    p.add_argument("--out", required=True)
+    p.add_argument("--cycles", type=int, default=10)
+    p.add_argument("--dx", type=float, default=None)
+    p.add_argument("--sample-rate", type=float, default=1000.0)
+    p.add_argument("--waveforms", action="store_true", help="also write the last-cycle waveforms")
+    p.add_argument("--lanes", default="auto",
+                   help="members per SIMD vector: auto (8 on the CPU for batches of >= 8 members "
+                        "of one mesh), 0 (off) or an integer >= 2")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_sweep)
+    p = sub.add_parser("riemann", help="run a Riemann problem of the paper (Tables 2-3)")
+    p.add_argument("problem", help="RP1 .. RP5")
+    p.add_argument("--case", default="a", choices=["a", "b", "c"])
+    p.add_argument("--ncells", type=int, default=100)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_riemann)
+    args = ap.parse_args(argv)
+    try:
+        if args.threads is not None or args.arch is not None:
+            from .. import backend
+            backend.init(args.arch, threads=args.threads)
+        return args.func(args)
+    except ValueError as exc:
+        print(f"vesselnet: error: {exc}", file=sys.stderr)
+        return 2
+    except RuntimeError as exc:      # SimulationError
+        print(f"vesselnet: run failed: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,59 @@
+"""Figures of a results folder: waveforms at the probes, space-time of a vessel."""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+from ..run.results import Results
+from ..units import MMHG
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def waveforms(res: Results, path, points=None):
+    """P [mmHg] and Q [mL/s] over the last cycle at the given points (default: the
+    probes, or every vessel's midpoint when there are none)."""
+    plt = _plt()
+    if points is None:
+        points = [(v, s, n) for v, s, n in res.labels if n not in ("inlet", "mid", "outlet")]
+        if not points:
+            points = [(v, s, n) for v, s, n in res.labels if n == "mid"][:12]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for v, s, n in points:
+        t, P = res.probe(v, "P", s)
+        _, Q = res.probe(v, "Q", s)
+        lab = n if n not in ("inlet", "mid", "outlet") else f"{v} @ {s:g}"
+        ax[0].plot(t, P / MMHG, label=lab)
+        ax[1].plot(t, Q * 1e6, label=lab)
+    ax[0].set(xlabel="t in last cycle [s]", ylabel="P [mmHg]")
+    ax[1].set(xlabel="t in last cycle [s]", ylabel="Q [mL/s]")
+    ax[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def spacetime(res: Results, vessel, path, quantity="P"):
+    """x-t picture of one vessel over the last cycle (needs snapshots)."""
+    if not res.snapshots or vessel not in res.snapshots:
+        have = sorted(res.snapshots) if res.snapshots else []
+        raise ValueError(f"no snapshots of vessel {vessel!r} in these results "
+                         f"(run with --snapshots){'; have ' + ', '.join(have) if have else ''}")
+    plt = _plt()
+    sn = res.snapshots[vessel]
+    key = {"P": "p", "Q": "q", "A": "A"}[quantity]
+    scale, unit = {"P": (1 / MMHG, "mmHg"), "Q": (1e6, "mL/s"), "A": (1e6, "mm^2")}[quantity]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    im = ax.pcolormesh(sn["x"] * 100, res.t, sn[key] * scale, shading="nearest")
+    fig.colorbar(im, ax=ax, label=f"{quantity} [{unit}]")
+    ax.set(xlabel="x [cm]", ylabel="t in last cycle [s]", title=vessel)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)

@@ -1,0 +1,247 @@
+"""Boundary nodes: the star states of the vessel ends at every node, one Newton for all kinds.
+
+Each node couples the ends of the vessels that meet there.  For vessel end i with sign
+s_i (+1: the vessel ends at the node, -1: it starts there) and boundary-extrapolated state
+(A_b, u_b, p_b), the star state (A*, u*, p*) obeys (paper section 4.4, Riemann invariants
+of section 3, eqs. (23)-(24))
+
+    u* + s I(A*) = u_b + s I(A_b)             outgoing invariant (Gamma_2 at an outlet end,
+                                              Gamma_1 at an inlet end), I = int c/A dA with E0
+    p* = Gamma_3 + psi_E0(A*),  Gamma_3 = p_b - psi_E0(A_b)      viscoelastic invariant
+
+and one condition per node: prescribed flow, prescribed pressure, the RCR relation
+A*u* = (p* - P_C)/R1 (eq. (54)), or, at a junction, mass sum_i s_i A_i* u_i* = 0 and a
+common total pressure H = p* + rho u*^2/2 (or static pressure p*).  Junctions are solved
+with one unknown H: for each vessel a scalar Newton gives A_i(H), and the mass residual
+g(H) = sum s_i A_i u_i has the derivative -sum A_i/(rho c_i) (subcritical), so the outer
+Newton is monotone and safe for any number of vessels.  Every Newton has a fixed maximum
+number of iterations; a node that does not converge sets the status and its residual.
+The NumPy twin is vesselnet/reference/junction.py.
+"""
+import taichi as ti
+
+from . import tubelaw as T
+from .lanemath import vabs
+from .lanes import all_lanes, izero, pack_of, uniform, zero
+from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_G3, EB_K0, EB_U, EB_UIT, END_CELL,
+                     END_SIDE, I_BADNODE, I_NNODE, I_NNP, I_STATUS, NF_C, NF_F, NF_FAIL, NF_PC,
+                     NF_PERIOD, NF_POUT, NF_R1, NF_R2, NF_RES, NF_RT, NI_END0, NI_NENDS, NI_STATIC,
+                     NI_TYPE, NI_WAVE0, NI_WAVEN, NODE_FLOW, NODE_JUNCTION, NODE_PRESSURE, NODE_RCR,
+                     NODE_REFLECT, NODE_RESIST, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
+                     S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q)
+from .tableau import AE, NEXPLICIT, ae_at, ce_at
+from .waveform import waveform
+from .weno import weno_right
+
+MAX_OUTER = 40       # junction Newton iterations on the head H
+MAX_INNER = 40       # per-end Newton iterations on A
+TOL = 1e-14          # relative step of the per-end Newton on A (the last step is not applied)
+TOL_MASS = 1e-13     # junction mass residual relative to sum A c
+# a junction also stops when its head update is below this fraction of the pressure
+# scale rho c^2: a round-off limit, reached where the mass residual cannot get smaller
+TOL_HEAD = 1e-14
+
+
+@ti.func
+def _end_state(st: ti.template(), par: ti.template(), slot, c, s, ie, cfg: ti.template()):
+    """Boundary-extrapolated (A, u, p) at the node-side face of end cell c (WENO3).
+
+    The left-face value is the right-face formula on the mirrored stencil (exactly), so
+    one reconstruction per variable serves both ends."""
+    cm = c - 1
+    cp = c + 1
+    if s < 0:
+        cm = c + 1
+        cp = c - 1
+    A = weno_right(st[slot, V_A, cm], st[slot, V_A, c], st[slot, V_A, cp], par[P_SA, c], ie, cfg)
+    q = weno_right(st[slot, V_Q, cm], st[slot, V_Q, c], st[slot, V_Q, cp], par[P_SQ, c], ie, cfg)
+    p = weno_right(st[slot, V_P, cm], st[slot, V_P, c], st[slot, V_P, cp], par[P_SP, c], ie, cfg)
+    face = AT_RIGHT if s > 0 else AT_LEFT
+    return A, q / A, p, par[P_A0 + face, c], par[P_K0 + face, c]
+
+
+@ti.func
+def _end_law(par: ti.template(), ends: ti.template(), e, cfg: ti.template()):
+    """Vessel end e: its end cell c, side s (+1: the vessel ends at the node, -1: it starts
+    there) and that vessel's tube-law exponents m, n and density rho."""
+    c = ends[END_CELL, e]
+    return (c, ti.cast(ends[END_SIDE, e], ti.f64), uniform(par[P_M, c], cfg), uniform(par[P_N, c], cfg),
+            par[P_RHO, c])
+
+
+@ti.func
+def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
+                node_f: ti.template(), ends: ti.template(), eb: ti.template(),
+                wave: ti.template(), scal: ti.template(), ints: ti.template(), k,
+                b, dtf, cfg: ti.template(), n0, n1):
+    """Star states of every vessel end at the boundary nodes n0 <= nd < n1, for stage k (0-based,
+    a run-time value: this code is compiled once per kernel, not once per stage), at the
+    stage time with dt = dtf x the pack's time step (dtf = 0: at the current time).
+
+    Every node type is one scalar condition per end, h(A) = 0 (see junctions.py):
+        h = cQ Q(A) + cP p(A) + cK rho u(A)^2 / 2 + cU u(A) + c0,
+    with u(A) = u_b - s int_{A_b}^{A} c/a, p(A) = Gamma_3 + psi_E0(A), Q = A u.  A junction
+    wraps it in an outer Newton on the common head H (c0 = -H), whose residual is the
+    mass sum.  One Newton routine serves every type, which keeps the kernel small.
+    In lane mode every lane iterates until it has converged and then keeps its values
+    (masks), so each lane ends with the numbers a scalar run of its member gives.
+    """
+    slot = b
+    if k > 0:
+        slot = k + 1
+    for nd in range(n0, n1):
+        ie = scal[S_IEPS, 0]               # read in the loop, as in cell_pass
+        pk = pack_of(nd, ints, I_NNP, cfg)
+        dt = dtf * scal[S_DT, pk]
+        tk = scal[S_T, pk] + ce_at(k) * dt
+        typ = node_i[NI_TYPE, nd]
+        ne = node_i[NI_NENDS, nd]
+        e0 = node_i[NI_END0, nd]
+        static = node_i[NI_STATIC, nd]
+        # boundary-extrapolated states, Gamma_3, and the initial head of a junction
+        num = zero(cfg)
+        den = zero(cfg)
+        qscale = zero(cfg)
+        pscale = zero(cfg)
+        for e in range(e0, e0 + ne):
+            c, s, m, n, rho = _end_law(par, ends, e, cfg)
+            Ab, ub, pb, A0, K0 = _end_state(st, par, slot, c, s, ie, cfg)
+            eb[EB_A, e] = Ab
+            eb[EB_U, e] = ub
+            eb[EB_G3, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
+            eb[EB_A0, e] = A0
+            eb[EB_K0, e] = K0
+            eb[EB_AIT, e] = Ab                                   # Newton iterate
+            cb = T.celerity(Ab, A0, K0, m, n, rho)
+            w = Ab / (rho * cb)
+            num += w * (pb + (1.0 - static) * 0.5 * rho * ub * ub)
+            den += w
+            qscale += Ab * cb
+            pscale = ti.max(pscale, rho * cb * cb)
+        # coefficients of h for the single-end types (cP, cK, cU: the same in every lane)
+        cQ = zero(cfg)
+        cP = 0.0
+        cK = 0.0
+        cU = 0.0
+        c0 = zero(cfg)
+        H = num / den
+        nouter = 1
+        PC = zero(cfg)
+        if typ == NODE_JUNCTION:
+            cP = 1.0
+            cK = 1.0 - static
+            nouter = MAX_OUTER
+        elif typ == NODE_FLOW:
+            qin = waveform(wave, node_i[NI_WAVE0, nd], node_i[NI_WAVEN, nd],
+                        node_f[NF_PERIOD, nd], tk, cfg)
+            cQ = zero(cfg) + 1.0
+            c0 = ti.cast(ends[END_SIDE, e0], ti.f64) * qin
+        elif typ == NODE_PRESSURE:
+            cP = 1.0
+            c0 = -1.0 * waveform(wave, node_i[NI_WAVE0, nd], node_i[NI_WAVEN, nd],
+                              node_f[NF_PERIOD, nd], tk, cfg)
+        elif typ == NODE_RCR or typ == NODE_RESIST:
+            PC = node_f[NF_POUT, nd]
+            if typ == NODE_RCR:
+                PC = node_f[NF_PC, nd]
+                for jj in ti.static(range(NEXPLICIT)):
+                    if jj < k:
+                        PC += dt * ae_at(k, jj) * node_f[NF_F + jj, nd]
+            cQ = node_f[NF_R1, nd] * ti.cast(ends[END_SIDE, e0], ti.f64)
+            cP = -1.0
+            c0 = PC
+        elif typ == NODE_REFLECT:
+            # incoming invariant = -Rt x outgoing one: int_{A0}^{A*} c/a = (1 + Rt) W_out/(2 s)
+            _c, s, m, n, rho = _end_law(par, ends, e0, cfg)
+            Ib = T.cint(eb[EB_A0, e0], eb[EB_A, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n, rho)
+            Wout = eb[EB_U, e0] + s * Ib
+            cU = -s
+            c0 = Ib + s * eb[EB_U, e0] - (1.0 + node_f[NF_RT, nd]) * Wout / (2.0 * s)
+        converged = izero(cfg)
+        resid = zero(cfg)
+        for _it in range(nouter):
+            if not all_lanes(converged, cfg):
+                act = converged == 0                       # lanes still iterating
+                if typ == NODE_JUNCTION:
+                    c0 = -1.0 * H
+                g = zero(cfg)
+                dg = zero(cfg)
+                inner_ok = izero(cfg) + 1
+                for e in range(e0, e0 + ne):
+                    c, s, m, n, rho = _end_law(par, ends, e, cfg)
+                    Ab = eb[EB_A, e]
+                    ub = eb[EB_U, e]
+                    G3 = eb[EB_G3, e]
+                    A0 = eb[EB_A0, e]
+                    K0 = eb[EB_K0, e]
+                    A = eb[EB_AIT, e]
+                    ok = ti.select(act, 0, 1)
+                    u = ub
+                    cs = zero(cfg)
+                    for _i in range(MAX_INNER + 1):
+                        if not all_lanes(ok, cfg):
+                            it = ok == 0
+                            un = ub - s * T.cint(Ab, A, A0, K0, m, n, rho)
+                            csn = T.celerity(A, A0, K0, m, n, rho)
+                            du = -s * csn / A
+                            h = cQ * A * un + cP * (G3 + T.psi(A, A0, K0, m, n)) \
+                                + cK * 0.5 * rho * un * un + cU * un + c0
+                            dh = cQ * (un + A * du) + cP * rho * csn * csn / A \
+                                + cK * rho * un * du + cU * du
+                            step = h / dh
+                            done = vabs(step) <= TOL * A     # keep A: u and c belong to it
+                            A_new = A - step
+                            A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
+                            u = ti.select(it, un, u)
+                            cs = ti.select(it, csn, cs)
+                            A = ti.select(it & ~done, A_new, A)
+                            ok = ti.select(it & done, 1, ok)
+                    inner_ok = inner_ok * ok
+                    eb[EB_UIT, e] = ti.select(act, u, eb[EB_UIT, e])
+                    eb[EB_AIT, e] = ti.select(act, A, eb[EB_AIT, e])
+                    g += s * A * u
+                    # dA/dH = 1/h'(A), so d(s A u)/dH = s (u - s c) / h'
+                    dh = cP * rho * cs * cs / A + cK * rho * u * (-s * cs / A)
+                    dg += s * (u - s * cs) / dh
+                if typ == NODE_JUNCTION:
+                    # converged when the mass residual is at round-off, or the head update is
+                    # below round-off of the pressure scale rho c^2
+                    rn = vabs(g) / qscale
+                    dH = g / dg
+                    now = (inner_ok == 1) & ((rn < TOL_MASS) | (vabs(dH) < TOL_HEAD * pscale))
+                    resid = ti.select(act, rn, resid)
+                    H = ti.select(act & ~now, H - dH, H)
+                    converged = ti.select(act & now, 1, converged)
+                else:
+                    converged = inner_ok
+        for e in range(e0, e0 + ne):
+            c, s, m, n, _rho = _end_law(par, ends, e, cfg)
+            A = eb[EB_AIT, e]
+            u = eb[EB_UIT, e]
+            bs[V_A, e] = A
+            bs[V_Q, e] = A * u
+            bs[V_P, e] = eb[EB_G3, e] + T.psi(A, eb[EB_A0, e], eb[EB_K0, e], m, n)
+            if typ == NODE_RCR:
+                node_f[NF_F + k, nd] = (s * A * u - (PC - node_f[NF_POUT, nd])
+                                           / node_f[NF_R2, nd]) / node_f[NF_C, nd]
+        # a failure sticks (the step's later stages must not hide which node and lane failed,
+        # nor the residual it failed with)
+        failed = node_f[NF_FAIL, nd] > 0.0
+        node_f[NF_RES, nd] = ti.select(failed, node_f[NF_RES, nd], resid)
+        node_f[NF_FAIL, nd] = ti.select(failed | (converged == 0), 1.0, 0.0)
+        if not all_lanes(converged, cfg):
+            ints[I_STATUS] = STATUS_NODE
+            ti.atomic_min(ints[I_BADNODE], nd)
+
+
+@ti.func
+def update_windkessels(node_i: ti.template(), node_f: ti.template(), scal: ti.template(),
+                       ints: ti.template(), cfg: ti.template()):
+    """Windkessel pressures: P_C^{n+1} = P_C^n + dt sum_j b_j F_j (explicit tableau)."""
+    for nd in range(ints[I_NNODE]):
+        dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)]
+        if node_i[NI_TYPE, nd] == NODE_RCR:
+            for jj in ti.static(range(NEXPLICIT)):
+                if ti.static(AE[4][jj] != 0.0):
+                    node_f[NF_PC, nd] = (node_f[NF_PC, nd]
+                                           + dt * AE[4][jj] * node_f[NF_F + jj, nd])

@@ -1,0 +1,89 @@
+"""One BPR(3,4,3) time step: stages of node solves and cell passes, in fused or parallel form.
+
+Per step, for each of the three explicit stages: node star states, the full residual
+loop and the implicit-p loop (the last also does stage 4's p, stage 5, the Windkessels and
+the next time step).  Fused kernels run it on workers with barriers between the loops;
+parallel mode runs each loop as its own launch.
+"""
+import taichi as ti
+
+from .layout import I_NCELL, I_PAR
+from .nodes import solve_nodes, update_windkessels
+from .stages import PASS_FULL, PASS_LAST, PASS_P, cell_pass
+from .timestep import begin_step, end_step
+from .workers import WR_C0, WR_C1, WR_ID, WR_N0, WR_N1, barrier
+
+
+@ti.func
+def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+          bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
+          scal: ti.template(), ints: ti.template(), k: ti.template(), cfg: ti.template(),
+          fused: ti.template(), sync: ti.template(), wr):
+    """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
+    one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: the cells of
+    worker wr (see worker_range), with barriers between the loops (else: top-level parallel loops
+    over all cells; wr unused).  No vector crosses from a kernel's serial part into its
+    loops (Taichi's LLVM vectors cannot), so the parallel kernels get plain cell bounds."""
+    b = ints[I_PAR]
+    c0 = 0
+    c1 = ints[I_NCELL]
+    if ti.static(fused):
+        c0 = wr[WR_C0]
+        c1 = wr[WR_C1]
+    cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, PASS_FULL, b, cfg)
+    if ti.static(fused):
+        barrier(sync, wr)
+    if ti.static(k < 2):
+        cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k + 1, PASS_P, b, cfg)
+    else:
+        cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, 3, PASS_LAST, b, cfg)
+        if ti.static(fused):
+            barrier(sync, wr)
+            if wr[WR_ID] == 0:
+                update_windkessels(node_i, node_f, scal, ints, cfg)
+                end_step(scal, ints, cfg)
+        else:
+            update_windkessels(node_i, node_f, scal, ints, cfg)
+            end_step(scal, ints, cfg)
+
+
+@ti.func
+def stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+             bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
+             scal: ti.template(), ints: ti.template(), kr, cfg: ti.template(),
+             sync: ti.template(), wr):
+    """stage for a run-time stage index (fused kernels loop over the stages), followed
+    by the barrier that ends it."""
+    if kr == 0:
+        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, cfg, True, sync, wr)
+    elif kr == 1:
+        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, cfg, True, sync, wr)
+    else:
+        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, cfg, True, sync, wr)
+    barrier(sync, wr)
+
+
+@ti.func
+def nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: ti.template(),
+             node_f: ti.template(), ends: ti.template(), eb: ti.template(), wave: ti.template(),
+             scal: ti.template(), ints: ti.template(), kr, dtf, cfg: ti.template(),
+             sync: ti.template(), wr):
+    """The node star states of stage kr (fused kernels), followed by their barrier."""
+    solve_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dtf,
+                cfg, wr[WR_N0], wr[WR_N1])
+    barrier(sync, wr)
+
+
+@ti.func
+def step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+              bf: ti.template(), bs: ti.template(), node_i: ti.template(), node_f: ti.template(),
+              ends: ti.template(), eb: ti.template(), wave: ti.template(), scal: ti.template(),
+              ints: ti.template(), cfg: ti.template(), sync: ti.template(), wr):
+    """One BPR(3,4,3) step of worker wk (fused kernels): for stage k = 0, 1, 2 the node
+    star states, the full residual and the next implicit p; the node code appears once."""
+    if wr[WR_ID] == 0:
+        begin_step(scal, ints, cfg)
+    barrier(sync, wr)
+    for kr in range(3):
+        nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, 1.0, cfg, sync, wr)
+        stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, cfg, sync, wr)

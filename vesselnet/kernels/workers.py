@@ -1,0 +1,64 @@
+"""Workers of the fused kernels: CPU threads that meet at spin barriers inside one launch.
+
+Fused kernels run many time steps in one launch on nw workers (CPU threads), each with its
+own share of the cells and of the nodes, meeting at a spin barrier between the loops
+that depend on each other (11 per step).  Taichi's CPU backend gives each thread one chunk
+of at least CPU_CHUNK iterations of a top-level loop (its MakeCPUMultithreadedRangeFor
+pass), so a loop over nw * CPU_CHUNK iterations whose first iteration of every chunk does
+the work starts exactly nw workers on nw threads.  The caller must keep nw <= Taichi's
+cpu_max_num_threads (else two workers share a thread and wait for each other for ever;
+the solver also checks once per process with probe_workers) and zero `sync` before each
+launch.
+"""
+import taichi as ti
+
+from .types import iarr1
+
+CPU_CHUNK = 512
+SYNC_STRIDE = 16                               # i32s between counters: one cache line each
+# the solver's partition part[row, worker]: PART_CELLS row: first cell of each worker (and
+# the end), PART_NODES row: first node
+PART_CELLS, PART_NODES = 0, 1
+# a worker's range wr: its index, the number of workers, its cells c0 <= j < c1, its nodes
+WR_ID, WR_NW, WR_C0, WR_C1, WR_N0, WR_N1 = range(6)
+
+
+@ti.func
+def worker_range(part: ti.template(), wk, nw):
+    """wr = (wk, nw, c0, c1, n0, n1): worker wk of nw, its cells c0 <= j < c1 and nodes
+    n0 <= nd < n1 (part: the partition made by the solver)."""
+    return ti.Vector([wk, nw, part[PART_CELLS, wk], part[PART_CELLS, wk + 1], part[PART_NODES, wk],
+                      part[PART_NODES, wk + 1]])
+
+
+@ti.func
+def barrier(sync: ti.template(), wr):
+    """Barrier of the nw workers: the count at sync[0] reaches nw times this worker's
+    generation (kept at sync[(wk + 1) * SYNC_STRIDE]).  Atomic reads keep the compiler from
+    hoisting the load out of the wait loop and order this worker's earlier writes."""
+    wk = wr[WR_ID]
+    nw = wr[WR_NW]
+    if nw > 1:
+        g = sync[(wk + 1) * SYNC_STRIDE] + 1
+        sync[(wk + 1) * SYNC_STRIDE] = g
+        ti.atomic_add(sync[0], 1)
+        while ti.atomic_add(sync[0], 0) < g * nw:
+            pass
+
+
+@ti.kernel
+def probe_workers(sync: iarr1, nw: ti.i32, max_spins: ti.i32):
+    """Do nw workers of a fused kernel run at the same time?  Each one checks in, then waits
+    (at most max_spins polls) for the others; sync[(wk + 1) * SYNC_STRIDE] = 1 for a worker
+    that saw them all.  Run once per process before the first fused kernel on several
+    threads, so that a Taichi that schedules the workers differently costs a slower run,
+    not a hang."""
+    for wi in range(nw * CPU_CHUNK):
+        if wi % CPU_CHUNK == 0:
+            wk = wi // CPU_CHUNK
+            ti.atomic_add(sync[0], 1)
+            spins = 0
+            while ti.atomic_add(sync[0], 0) < nw and spins < max_spins:
+                spins += 1
+            if ti.atomic_add(sync[0], 0) >= nw:
+                sync[(wk + 1) * SYNC_STRIDE] = 1

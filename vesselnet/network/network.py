@@ -1,0 +1,211 @@
+"""Vessel networks: the Network description and builder, and loading it from a file.
+
+Parsing and validation are kept apart from the model (``Network``) and the solver
+(``Network.build_solver``): a file is checked against a JSON schema (schema.py), then
+semantically (validate.py: ids, nodes, connectivity, waveforms), and every error is a
+``NetworkError`` (a ValueError) whose message names the file, the vessel, node or field,
+and the value.  The format is documented field by field in docs/network-format.md.
+
+A network is a directed multigraph (networkx): each vessel is an edge from its proximal
+node to its distal node.  Nodes are where boundary conditions live: an inlet, an outlet, a
+junction of two or more vessel ends, or a 1-to-1 join.
+"""
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import networkx as nx
+
+from ..files import write_atomic
+from ..model.nodes import Node
+from ..units import MU_BLOOD, RHO_BLOOD
+from .errors import NetworkError
+from .schema import FORMAT, VERSION
+from .validate import validate
+from .vessels import make_vessel
+
+
+class Network:
+    """A vessel network: a networkx MultiDiGraph plus inlets, outlets, probes and blood.
+
+    Build it from a file (:func:`load_network`), from a dict (:meth:`from_dict`), or
+    piece by piece::
+
+        net = Network(name="bifurcation", rho=1060.0, mu=0.0)
+        net.add_vessel("parent", "in", "j", length=0.2, radius=0.01, thickness=1e-3,
+                       wall={"law": "elastic", "E": 4e5})
+        ...
+        net.add_inlet("in", period=1.0, t=[...], q=[...])
+        net.add_outlet("out1", "rcr", R1=..., R2=..., C=...)
+    """
+
+    def __init__(self, name: str = "network", *, rho: float = RHO_BLOOD, mu: float = MU_BLOOD,
+                 source: str | None = None, path=None):
+        self.data = {"format": FORMAT, "version": VERSION, "name": name,
+                     "blood": {"rho": rho, "mu": mu}, "vessels": [], "inlets": [], "outlets": [],
+                     "junctions": [], "probes": []}
+        if source is not None:
+            self.data["source"] = source
+        self.path = path
+        self._validated = None
+
+    # ---------------------------------------------------------------- building
+    def _add(self, section, item):
+        """Append an item to a section of the description; the next use validates again."""
+        self.data[section].append(item)
+        self._validated = None
+        return self
+
+    def add_vessel(self, id, from_node, to_node, *, length, **fields):
+        v = {"id": id, "from": from_node, "to": to_node, "length": length}
+        v.update({k: val for k, val in fields.items() if val is not None})
+        return self._add("vessels", v)
+
+    def add_inlet(self, node, *, period, t=None, q=None, p=None, file=None, fourier=None,
+                  type="flow", **units):
+        wf = {}
+        for key, val in (("t", t), ("q", q), ("p", p), ("file", file), ("fourier", fourier)):
+            if val is not None:
+                wf[key] = list(map(float, val)) if key in "tqp" else val
+        wf.update(units)
+        return self._add("inlets", {"node": node, "type": type, "period": period, "waveform": wf})
+
+    def add_outlet(self, node, type="rcr", **params):
+        return self._add("outlets", {"node": node, "type": type, **params})
+
+    def add_junction(self, node, *, pressure="total", coupling=None):
+        j = {"node": node, "pressure": pressure}
+        if coupling:
+            j["coupling"] = coupling
+        return self._add("junctions", j)
+
+    def add_probe(self, vessel, s, name=None):
+        pr = {"vessel": vessel, "s": s}
+        if name:
+            pr["name"] = name
+        return self._add("probes", pr)
+
+    @classmethod
+    def from_dict(cls, data, path=None) -> "Network":
+        net = cls.__new__(cls)
+        net.data = copy.deepcopy(data)
+        for key in ("vessels", "inlets", "outlets", "junctions", "probes"):
+            net.data.setdefault(key, [])
+        net.path = path
+        net._validated = None
+        net.validate()
+        return net
+
+    @classmethod
+    def from_graph(cls, G, *, inlets, outlets, name: str = "network", rho: float = RHO_BLOOD,
+                   mu: float = MU_BLOOD, probes=()) -> "Network":
+        """From a networkx (Multi)DiGraph whose edges carry the vessel fields (id, length,
+        radius, ...) as attributes; inlets/outlets/probes as lists of dicts of this format."""
+        net = cls(name, rho=rho, mu=mu)
+        for u, w, attrs in G.edges(data=True):
+            a = dict(attrs)
+            vid = a.pop("id", f"{u}-{w}")
+            net.add_vessel(vid, u, w, **a)
+        net.data["inlets"] = [dict(i) for i in inlets]
+        net.data["outlets"] = [dict(o) for o in outlets]
+        net.data["probes"] = [dict(p) for p in probes]
+        return net
+
+    def to_dict(self) -> dict:
+        return copy.deepcopy(self.data)
+
+    def save(self, path):
+        write_atomic(path, json.dumps(self.data, indent=1))
+
+    # ---------------------------------------------------------------- validation
+    def validate(self) -> "Network":
+        if self._validated is None:
+            self._validated = validate(self.data, self.path)
+        return self
+
+    @property
+    def graph(self) -> nx.MultiDiGraph:
+        return self.validate()._validated["graph"]
+
+    @property
+    def vessel_ids(self):
+        return [v["id"] for v in self.data["vessels"]]
+
+    @property
+    def period(self) -> float:
+        return self.validate()._validated["period"]
+
+    @property
+    def name(self) -> str:
+        return self.data.get("name", "network")
+
+    def vessel(self, vid) -> dict:
+        return self.validate()._validated["vessels"][self.vessel_ids.index(vid)]
+
+    def summary(self) -> dict:
+        """Counts of vessels, nodes by role, cells (after meshing)."""
+        val = self.validate()._validated
+        roles = {}
+        for nd in val["nodes"].values():
+            roles[nd["role"]] = roles.get(nd["role"], 0) + 1
+        return {"vessels": len(val["vessels"]), "nodes": roles,
+                "cells": int(sum(v["ncells"] for v in val["vessels"])),
+                "period": val["period"]}
+
+    # ---------------------------------------------------------------- solver
+    def build_solver(self, *, cfl=None, dx=None, arch=None, mode="auto", **kw):
+        """The Solver for this network (vessels, joins and boundary nodes) at rest."""
+        from ..solver import Solver
+        sim = self.data.get("simulation", {})
+        cfl = cfl if cfl is not None else sim.get("cfl", 0.9)
+        vessels, joins, nodes = self.build_parts(dx=dx)
+        return Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, arch=arch, mode=mode, **kw)
+
+    def build_parts(self, *, dx=None, prefix=""):
+        """(vessels, joins, nodes) for the solver; vessel and node names get `prefix`
+        (ensemble.stack puts several networks side by side)."""
+        val = self.validate()._validated
+        vessels = [make_vessel(v, self.data, dx=dx) for v in val["vessels"]]
+        if prefix:
+            for v in vessels:
+                v.name = prefix + v.name
+        index = {v["id"]: k for k, v in enumerate(val["vessels"])}
+        joins, nodes = [], []
+        for name, nd in val["nodes"].items():
+            ends = [(index[vid], side) for vid, side in nd["ends"]]
+            role = nd["role"]
+            if role == "join":
+                (a, sa), (b, sb) = ends
+                joins.append((a, b) if sa > 0 else (b, a))
+            elif role == "junction":
+                nodes.append(Node(prefix + str(name), "junction", ends, static=nd.get("static", False)))
+            elif role == "inlet":
+                inl = nd["inlet"]
+                nodes.append(Node(prefix + str(name), inl["type"], ends, period=inl["period"],
+                                  wave_t=inl["t"], wave_v=inl["v"]))
+            elif role == "outlet":
+                o = nd["outlet"]
+                kind = {"rcr": "rcr", "resistance": "resistance", "reflection": "reflection"}[o["type"]]
+                nodes.append(Node(prefix + str(name), kind, ends, R1=o.get("R1", o.get("R", 0.0)),
+                                  R2=o.get("R2", 0.0), C=o.get("C", 0.0), p_out=o.get("p_out", 0.0),
+                                  Rt=o.get("Rt", 0.0)))
+        return vessels, joins, nodes
+
+
+def load_network(path) -> Network:
+    """Read and validate a network file; raises NetworkError naming the file and field."""
+    path = Path(path)
+    if not path.exists():
+        raise NetworkError(f"{path}: no such file")
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise NetworkError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise NetworkError(f"{path}: invalid JSON at line {exc.lineno} column {exc.colno}: "
+                           f"{exc.msg}") from None
+    return Network.from_dict(data, path=path)

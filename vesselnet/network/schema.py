@@ -1,0 +1,190 @@
+"""The JSON schema of the network format (version 1) and its check (jsonschema), so that
+the structural rules read as data.  docs/network-format.md documents it field by field."""
+from __future__ import annotations
+
+from .errors import NetworkError, where
+
+FORMAT = "vesselnet-network"
+VERSION = 1
+
+_num = {"type": "number"}
+_pos = {"type": "number", "exclusiveMinimum": 0}
+_nonneg = {"type": "number", "minimum": 0}
+_wall_schema = {
+    "type": "object",
+    "required": ["law"],
+    "properties": {
+        "law": {"enum": ["elastic", "sls", "kelvin_voigt", "maxwell", "second_order"]},
+        "E": _pos, "E0": _pos, "Einf": _nonneg, "tau_r": _nonneg, "eta": _nonneg,
+        "ratio": {"type": "number", "exclusiveMinimum": 1},
+    },
+    "additionalProperties": False,
+}
+_stiffness_schema = {
+    "type": "object",
+    "properties": {"beta": _pos, "K": _pos, "c0": _pos},
+    "minProperties": 1, "maxProperties": 1, "additionalProperties": False,
+}
+_waveform_schema = {
+    "type": "object",
+    "properties": {
+        "t": {"type": "array", "items": _num, "minItems": 1},
+        "q": {"type": "array", "items": _num, "minItems": 1},
+        "p": {"type": "array", "items": _num, "minItems": 1},
+        "file": {"type": "string"},
+        "fourier": {
+            "type": "object", "required": ["a0"],
+            "properties": {"a0": _num, "a": {"type": "array", "items": _num},
+                           "b": {"type": "array", "items": _num}},
+            "additionalProperties": False},
+        "t_unit": {"enum": ["s", "ms"]},
+        "q_unit": {"enum": ["m3/s", "mL/s", "L/min"]},
+        "p_unit": {"enum": ["Pa", "mmHg"]},
+        "scale": _num,
+    },
+    "additionalProperties": False,
+}
+SCHEMA = {
+    "type": "object",
+    "required": ["vessels", "inlets", "outlets"],
+    "properties": {
+        "format": {"const": FORMAT},
+        "version": {"const": VERSION},
+        "name": {"type": "string"},
+        "source": {"type": ["string", "object"]},
+        "blood": {"type": "object",
+                  "properties": {"rho": _pos, "mu": _nonneg},
+                  "additionalProperties": False},
+        "defaults": {"type": "object"},
+        "initial": {"type": "object", "properties": {"p": _num, "q": _num},
+                    "additionalProperties": False},
+        "vessels": {
+            "type": "array", "minItems": 1,
+            "items": {
+                "type": "object",
+                "required": ["id", "from", "to", "length"],
+                "properties": {
+                    "id": {"type": "string", "minLength": 1},
+                    "from": {"type": ["string", "integer"]},
+                    "to": {"type": ["string", "integer"]},
+                    "length": _pos,
+                    "radius": _pos, "radius_distal": _pos,
+                    "area": _pos, "area_distal": _pos,
+                    "thickness": _pos, "thickness_distal": _pos,
+                    "kind": {"enum": ["artery", "vein"]},
+                    "m": _pos, "n": {"type": "number", "minimum": -2, "maximum": 0},
+                    "wall": _wall_schema,
+                    "stiffness": _stiffness_schema,
+                    "p0": _num,
+                    "gamma": {"type": "number", "exclusiveMinimum": -2},
+                    "poisson": {"type": "number", "minimum": 0, "exclusiveMaximum": 1},
+                    "ncells": {"type": "integer", "minimum": 1},
+                    "dx": _pos,
+                    "comment": {"type": "string"},
+                },
+                "additionalProperties": False,
+            },
+        },
+        "inlets": {
+            "type": "array", "minItems": 1,
+            "items": {
+                "type": "object",
+                "required": ["node", "period"],
+                "properties": {
+                    "node": {"type": ["string", "integer"]},
+                    "type": {"enum": ["flow", "pressure"]},
+                    "period": _pos,
+                    "waveform": _waveform_schema,
+                    "comment": {"type": "string"},
+                },
+                "additionalProperties": False,
+            },
+        },
+        "outlets": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "required": ["node", "type"],
+                "properties": {
+                    "node": {"type": ["string", "integer"]},
+                    "type": {"enum": ["rcr", "resistance", "reflection"]},
+                    "R1": _pos, "R2": _pos, "C": _pos, "R": _pos,
+                    "Rt": {"type": "number", "minimum": -1, "maximum": 1},
+                    "p_out": _num,
+                    "comment": {"type": "string"},
+                },
+                "additionalProperties": False,
+            },
+        },
+        "junctions": {
+            "type": "array",
+            "items": {
+                "type": "object", "required": ["node"],
+                "properties": {"node": {"type": ["string", "integer"]},
+                               "pressure": {"enum": ["total", "static"]},
+                               "coupling": {"enum": ["riemann", "face"]}},
+                "additionalProperties": False,
+            },
+        },
+        "probes": {
+            "type": "array",
+            "items": {
+                "type": "object", "required": ["vessel", "s"],
+                "properties": {"name": {"type": "string"}, "vessel": {"type": "string"},
+                               "s": {"type": "number", "minimum": 0, "maximum": 1}},
+                "additionalProperties": False,
+            },
+        },
+        "simulation": {
+            "type": "object",
+            "properties": {"cycles": {"type": "integer", "minimum": 1},
+                           "sample_rate": _pos, "cfl": {"type": "number", "exclusiveMinimum": 0,
+                                                        "maximum": 1},
+                           "periodic_tol_mmHg": _pos, "dx": _pos},
+            "additionalProperties": False,
+        },
+    },
+    "additionalProperties": False,
+}
+
+
+def schema_path(data, err) -> str:
+    """'vessels[3] (aorta).length' for a jsonschema error."""
+    parts = []
+    node = data
+    for p in err.absolute_path:
+        if isinstance(p, int):
+            label = f"[{p}]"
+            try:
+                item = node[p]
+                if isinstance(item, dict) and ("id" in item or "node" in item):
+                    label += f" ({item.get('id', item.get('node'))})"
+            except (IndexError, KeyError, TypeError):
+                pass
+            parts.append(label)
+        else:
+            parts.append(("." if parts else "") + str(p))
+        try:
+            node = node[p]
+        except (IndexError, KeyError, TypeError):
+            node = None
+    return "".join(parts) or "top level"
+
+
+def schema_check(data, path):
+    import jsonschema
+    if not isinstance(data, dict):
+        raise NetworkError(f"{where(path)}a network file must hold a JSON object, got "
+                           f"{type(data).__name__}")
+    validator = jsonschema.Draft202012Validator(SCHEMA)
+    errors = sorted(validator.iter_errors(data), key=lambda e: list(map(str, e.absolute_path)))
+    if errors:
+        # the most specific error first: deepest path
+        err = max(errors, key=lambda e: len(e.absolute_path))
+        at = schema_path(data, err)
+        msg = err.message
+        if err.validator == "required":
+            msg = msg.replace("is a required property", "is missing (required)")
+        elif err.validator == "additionalProperties":
+            msg = "unknown field: " + msg.split("(")[-1].rstrip(")")
+        raise NetworkError(f"{where(path)}{at}: {msg}")

@@ -1,0 +1,145 @@
+"""Semantic checks of a network description (after the schema): ids, nodes, boundary
+conditions, connectivity, waveforms and the mesh.  Returns the validated pieces."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import networkx as nx
+
+from ..units import GAMMA_PROFILE
+
+from .errors import NetworkError, where
+from .schema import SCHEMA, schema_check
+from .vessels import DEFAULT_DX, cells_for, law_exponents, wall_law
+from .waveforms import waveform
+
+RCR_FIELDS = ("R1", "R2", "C")
+VESSEL_DEFAULTS = {"kind": "artery", "p0": 0.0, "gamma": GAMMA_PROFILE, "wall": None}
+
+
+def validate(data, path) -> dict:
+    schema_check(data, path)
+    W = where(path)
+    defaults = data.get("defaults", {})
+    vessels = []
+    seen = {}
+    for k, raw in enumerate(data["vessels"]):
+        v = dict(VESSEL_DEFAULTS)
+        v.update({kk: vv for kk, vv in defaults.items() if kk in SCHEMA["properties"]["vessels"]["items"]["properties"]})
+        v.update(raw)
+        vid = v["id"]
+        if vid in seen:
+            raise NetworkError(f"{W}vessels[{k}]: duplicated id {vid!r} (also vessels[{seen[vid]}])")
+        seen[vid] = k
+        pre = f"{W}vessel {vid!r}"
+        if v["from"] == v["to"]:
+            raise NetworkError(f"{pre}: from and to are the same node {v['from']!r}")
+        if ("radius" in v) == ("area" in v):
+            raise NetworkError(f"{pre}: give exactly one of radius or area (lumen at the "
+                               f"reference pressure p0)")
+        if "radius_distal" in v and "radius" not in v or "area_distal" in v and "area" not in v:
+            raise NetworkError(f"{pre}: a distal radius/area needs the proximal one of the same kind")
+        if "stiffness" not in v:
+            if v["wall"] is None:
+                raise NetworkError(f"{pre}: wall is missing (give wall with its moduli and a "
+                                   f"thickness, or a stiffness)")
+            if "thickness" not in v:
+                raise NetworkError(f"{pre}: thickness is missing (needed to turn the wall "
+                                   f"moduli into a stiffness; or give stiffness)")
+        if "stiffness" in v and "beta" in v["stiffness"] and (v.get("m", 0.5), v.get("n", 0.0)) != (0.5, 0.0) \
+                and v["kind"] == "vein":
+            raise NetworkError(f"{pre}: stiffness.beta is defined for the arterial law only")
+        try:
+            wall_law(v.get("wall"), vid)
+        except ValueError as exc:
+            raise NetworkError(f"{pre}: wall: {exc}") from None
+        vessels.append(v)
+
+    G = nx.MultiDiGraph()
+    for v in vessels:
+        G.add_edge(v["from"], v["to"], key=v["id"], id=v["id"])
+    nodes = {n: {"ends": [], "role": None} for n in G.nodes}
+    for v in vessels:
+        nodes[v["to"]]["ends"].append((v["id"], +1))
+        nodes[v["from"]]["ends"].append((v["id"], -1))
+
+    def node_ref(kind, k, item):
+        n = item["node"]
+        if n not in nodes:
+            raise NetworkError(f"{W}{kind}[{k}]: unknown node {n!r} (no vessel starts or ends there)")
+        if nodes[n]["role"] is not None:
+            raise NetworkError(f"{W}{kind}[{k}]: node {n!r} already has a {nodes[n]['role']}")
+        if len(nodes[n]["ends"]) != 1 and kind != "junctions":
+            raise NetworkError(f"{W}{kind}[{k}]: node {n!r} joins {len(nodes[n]['ends'])} vessel "
+                               f"ends; a boundary condition needs a node with exactly one")
+        return n
+
+    periods = []
+    base = Path(path).parent if path else Path(".")
+    for k, inl in enumerate(data["inlets"]):
+        n = node_ref("inlets", k, inl)
+        typ = inl.get("type", "flow")
+        t, val = waveform(inl.get("waveform"), typ, inl["period"], f"{W}inlets[{k}] (node {n!r})", base)
+        nodes[n]["role"] = "inlet"
+        nodes[n]["inlet"] = {"type": typ, "period": float(inl["period"]), "t": t, "v": val}
+        periods.append(float(inl["period"]))
+    if len(set(periods)) > 1:
+        raise NetworkError(f"{W}inlets: all inlets must share one period, got {sorted(set(periods))}")
+    for k, o in enumerate(data["outlets"]):
+        n = node_ref("outlets", k, o)
+        need = {"rcr": RCR_FIELDS, "resistance": ("R",), "reflection": ("Rt",)}[o["type"]]
+        for f in need:
+            if f not in o:
+                raise NetworkError(f"{W}outlets[{k}] (node {n!r}): {o['type']} outlet needs {f}")
+        nodes[n]["role"] = "outlet"
+        nodes[n]["outlet"] = dict(o)
+    for k, j in enumerate(data.get("junctions", [])):
+        n = node_ref("junctions", k, j)
+        if len(nodes[n]["ends"]) < 2:
+            raise NetworkError(f"{W}junctions[{k}]: node {n!r} has a single vessel end; it needs "
+                               f"an inlet or an outlet, not a junction")
+        nodes[n]["static"] = j.get("pressure", "total") == "static"
+        nodes[n]["coupling"] = j.get("coupling")
+    # remaining nodes: junctions (or joins) by default; free ends are errors
+    vmap = {v["id"]: v for v in vessels}
+    for n, nd in nodes.items():
+        if nd["role"] is not None:
+            continue
+        ends = nd["ends"]
+        if len(ends) == 1:
+            vid, side = ends[0]
+            raise NetworkError(f"{W}node {n!r}: the {'outlet' if side > 0 else 'inlet'} of vessel "
+                               f"{vid!r} ends there with no boundary condition (add an inlet or "
+                               f"an outlet for node {n!r})")
+        if len(ends) == 2 and sorted(s for _, s in ends) == [-1, 1] and nd.get("coupling") != "riemann":
+            a, b = (vmap[e[0]] for e in ends)
+            same_law = law_exponents(a) == law_exponents(b)
+            if same_law or nd.get("coupling") == "face":
+                if not same_law:
+                    raise NetworkError(f"{W}junctions: node {n!r}: coupling 'face' needs vessels with "
+                                       f"the same tube law")
+                nd["role"] = "join"
+                continue
+        nd["role"] = "junction"
+        nd.setdefault("static", False)
+    # connectivity: every connected piece needs an inlet
+    if not data["inlets"]:
+        raise NetworkError(f"{W}inlets: the network has no inlet")
+    for comp in nx.weakly_connected_components(G):
+        if not any(nodes[n]["role"] == "inlet" for n in comp):
+            ids = sorted({e[2] for e in G.subgraph(comp).edges(keys=True)})
+            raise NetworkError(f"{W}vessel {ids[0]!r} is disconnected from every inlet "
+                               f"(its part of the network: {', '.join(map(repr, ids[:5]))}"
+                               f"{' ...' if len(ids) > 5 else ''})")
+    vid_set = {v["id"] for v in vessels}
+    for k, pr in enumerate(data.get("probes", [])):
+        if pr["vessel"] not in vid_set:
+            raise NetworkError(f"{W}probes[{k}]: unknown vessel {pr['vessel']!r}")
+    # mesh: cells per vessel
+    sim_dx = data.get("simulation", {}).get("dx")
+    for v in vessels:
+        if "ncells" not in v:
+            dx = v.get("dx", sim_dx)
+            v["ncells"] = cells_for(v["length"], dx if dx else DEFAULT_DX)
+    return {"vessels": vessels, "graph": G, "nodes": nodes,
+            "period": periods[0] if periods else None}

@@ -1,0 +1,305 @@
+"""Ensembles: many variants of one network advanced together in the same kernels.
+
+Each member is a copy of the network with its own parameters (scalings of stiffness,
+radii, lengths, Windkessel R and C, heart period, stroke volume, relaxation time); the
+members are laid side by side in one flat cell array, so one kernel launch advances all
+of them (parallel over cells on large ensembles).  The time step is common to all members
+(the smallest of their CFL limits) within a batch; members are grouped into batches by
+their own CFL time step (within a factor dt_spread = 1.25 by default), so a stiff member
+does not slow the others down.  Each member keeps its own inflow period.
+
+On the CPU, a batch of at least LANES members with the same cells per vessel runs in SIMD
+lanes (Solver(lanes=LANES)): LANES members share each cell's arithmetic, padded with
+copies of the last member to a multiple of LANES (their results are dropped).  In lanes
+every member keeps its own time step and its numbers equal those of the member simulated
+alone, bit for bit, whatever batch it is in; the grouping by time step then only serves
+speed (a vector advances at its slowest member's pace), and the members of a batch are
+packed in order of their time step.  Flat batches (lanes=0, or a GPU) share one time step.
+
+Per member the summary holds, at every probe, the systolic, diastolic and mean pressure
+[mmHg] over its last cycle, the local pulse wave velocity PWV (Bramwell-Hill: the wave
+speed of the tube law at the probe's mean area, instantaneous modulus) and the
+foot-to-foot PWV_ff from the inlet (foot = the instant of the steepest pressure rise; NaN
+where the probe's foot does not come after the inlet's within half a cycle;
+only meaningful over long paths such as carotid-femoral) [m/s].
+
+A member whose state turns non-physical or whose node fails does not take the others down:
+its row gets status "failed" and the solver's message (vessel, position, time), and its
+batch runs again without it (rows of the others: status "ok").
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import time
+from pathlib import Path
+
+import networkx as nx
+import numpy as np
+
+from ..files import write_atomic
+from ..model import tubelaw
+from ..network import Network, load_network
+from ..solver import SimulationError, Solver
+from ..solver.timestep import cfl_time_step
+from .progress import progress_bar
+from .stats import cycle_change_mmHg, foot_time, pressure_stats
+from .variants import SCALINGS, scaled
+
+LANES = 8          # members per SIMD vector: 2 x 4 doubles of AVX2 (8: 1.75x over 4 lanes' 1.4x)
+
+
+class EnsembleResults:
+    def __init__(self, rows, probes, summary, waveforms=None):
+        self.rows = rows                  # one dict per member
+        self.probes = probes              # [(name, vessel, s)]
+        self.summary = summary
+        self.waveforms = waveforms        # {member: {"t": ..., probe: P}} when recorded
+
+    def save(self, out_dir):
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        buf = io.StringIO()
+        keys = list(dict.fromkeys(k for r in self.rows for k in r))   # failed rows: fewer
+        w = csv.DictWriter(buf, fieldnames=keys, restval="nan")
+        w.writeheader()
+        for r in self.rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+        write_atomic(out / "summary.csv", buf.getvalue())
+        import json
+        write_atomic(out / "run.json", json.dumps(self.summary, indent=1))
+        if self.waveforms:
+            arrs = {}
+            for m, wv in self.waveforms.items():
+                for k, v in wv.items():
+                    arrs[f"{m}/{k}"] = v
+            b = io.BytesIO()
+            np.savez_compressed(b, **arrs)
+            write_atomic(out / "waveforms.npz", b.getvalue())
+        return out
+
+
+def _path_lengths(network: Network):
+    """Distance [m] along the vessels from the inlet node to every node."""
+    G = nx.Graph()
+    for v in network.data["vessels"]:
+        G.add_edge(v["from"], v["to"], weight=float(v["length"]))
+    return nx.single_source_dijkstra_path_length(G, network.data["inlets"][0]["node"])
+
+
+def stack(parts):
+    """Several networks' (vessels, joins, nodes) side by side for one Solver: vessel
+    indices of joins and node ends shifted.  Returns (vessels, joins, nodes, offsets)."""
+    vessels, joins, nodes, offsets = [], [], [], []
+    for vs, js, ns in parts:
+        off = len(vessels)
+        offsets.append(off)
+        vessels += vs
+        joins += [(a + off, b + off) for a, b in js]
+        nodes += [dataclasses.replace(nd, ends=[(vi + off, side) for vi, side in nd.ends])
+                  for nd in ns]
+    return vessels, joins, nodes, offsets
+
+
+def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=None,
+                      cfl=None, mode="auto", arch=None, waveforms=False, progress=False,
+                      dt_spread=1.25, lanes="auto"):
+    """Run the variants of `network` (a Network or a path) together; see the module doc.
+
+    variants : list of dicts {scaling: factor, "name": optional label}.
+    dt_spread : members are grouped by their own CFL time step so that within a group
+        the largest is at most dt_spread times the smallest; each group is one batch (so
+        a stiff member does not slow the whole ensemble down).  None: one batch.
+    lanes : members per SIMD vector ("auto": LANES on the CPU for batches of at least LANES
+        members of one mesh, else 0 = none; an integer >= 2 forces it, 0 turns it off).
+    Returns EnsembleResults with one summary row per member (in the order of variants)."""
+    if not isinstance(network, Network):
+        network = load_network(network)
+    if not variants:
+        raise ValueError("simulate_ensemble needs at least one variant")
+    members = [scaled(network, v) for v in variants]
+    parts = [m.build_parts(dx=dx, prefix=f"m{k}:") for k, m in enumerate(members)]
+    sim = network.data.get("simulation", {})
+    cfl_ = cfl if cfl is not None else sim.get("cfl", 0.9)
+    groups = [list(range(len(members)))]
+    dts = np.array([cfl_time_step([v.build() for v in p[0]], cfl_) for p in parts])   # own CFL step
+    if dt_spread is not None and len(members) > 1:
+        if not dt_spread >= 1.0:
+            raise ValueError(f"dt_spread must be >= 1, got {dt_spread!r}")
+        order = np.argsort(-dts)
+        groups, cur = [], [int(order[0])]
+        for k in order[1:]:
+            if dts[cur[0]] / dts[k] <= dt_spread:
+                cur.append(int(k))
+            else:
+                groups.append(sorted(cur))
+                cur = [int(k)]
+        groups.append(sorted(cur))
+    if lanes == "auto":
+        from .. import backend
+        backend.init(arch)
+        auto = LANES if backend.current_arch() == "cpu" and mode != "parallel" else 0
+    elif isinstance(lanes, (int, np.integer)) and (lanes == 0 or lanes >= 2):
+        auto = int(lanes)
+    else:
+        raise ValueError(f"lanes must be 'auto', 0 or an integer >= 2, got {lanes!r}")
+    if auto:
+        # lanes need one mesh: split each group by the members' cells per vessel
+        mesh = [tuple(v.ncells for v in p[0]) for p in parts]
+        groups = [[k for k in g if mesh[k] == key] for g in groups
+                  for key in dict.fromkeys(mesh[k] for k in g)]
+    rows, wf, batches, failed = [None] * len(members), {}, [], {}
+    owner = {item.name: k for k, (vs, _, ns) in enumerate(parts) for item in (*vs, *ns)}
+    for g in groups:
+        nl = auto if (lanes != "auto" or len(g) >= LANES) else 0
+        if nl:          # vectors of members with similar time steps (results do not depend on it)
+            g = sorted(g, key=lambda k: -dts[k])
+        res, g = _run_isolating_failures(
+            g, failed, owner, lambda gg: _run_batch(
+                network, [variants[k] for k in gg], [members[k] for k in gg],
+                [parts[k] for k in gg], cycles=cycles, sample_rate=sample_rate, cfl=cfl_,
+                mode=mode, arch=arch, waveforms=waveforms, progress=progress, lanes=nl))
+        if res is None:
+            continue
+        probes = res.probes
+        for local, k in enumerate(g):
+            row = dict(res.rows[local])
+            row["member"] = k
+            if row["name"] == f"m{local}":
+                row["name"] = f"m{k}"
+            row["batch"] = len(batches)
+            rows[k] = row
+            if res.waveforms:
+                wf[f"m{k}"] = res.waveforms[f"m{local}"]
+        batches.append(res.summary)
+    for k, msg in failed.items():
+        rows[k] = {"member": k, "name": variants[k].get("name", f"m{k}"),
+                   **{s: float(variants[k].get(s, 1.0)) for s in SCALINGS},
+                   "status": "failed", "error": msg}
+    if not batches:
+        raise SimulationError(f"every member failed; member 0: {failed[0]}")
+    wall = sum(p["wall_s"] for p in batches)
+    mc = sum(p["member_cycles"] for p in batches)
+    summary = {"members": len(members), "batches": len(batches),
+               "cells": int(sum(p["cells"] for p in batches)),
+               "steps": int(sum(p["steps"] for p in batches)), "wall_s": wall,
+               "setup_s": sum(p["setup_s"] for p in batches), "cycles": cycles,
+               "member_cycles": mc, "member_cycles_per_s": mc / wall if wall > 0 else None,
+               "dt_s": [p["dt_s"] for p in batches], "mode": [p["mode"] for p in batches],
+               "lanes": [p["lanes"] for p in batches],
+               "failed": len(failed)}
+    return EnsembleResults(rows, probes, summary, wf or None)
+
+
+def _run_isolating_failures(group, failed, owner, run):
+    """run(group) for a batch of members; when a member's state blows up or one of its
+    nodes fails (a SimulationError naming its vessels or node; owner: name -> member), that
+    member is recorded in `failed` (member -> message) and the batch runs again without it.
+    Returns (result, members that ran), or (None, []) when every member failed."""
+    group = list(group)
+    while group:
+        try:
+            return run(group), group
+        except SimulationError as exc:
+            names = ([exc.node] if exc.node else []) + exc.vessels
+            bad = {owner[n] for n in names if n in owner} & set(group)
+            if not bad:
+                raise
+            for k in bad:
+                failed[k] = str(exc)
+            group = [k for k in group if k not in bad]
+    return None, []
+
+
+def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, mode, arch,
+               waveforms, progress, lanes=0):
+    """One batch: the members side by side in one solver, one common time step; with
+    lanes, padded with copies of the last member to a multiple of `lanes` (same names: a
+    failure of a copy is one of that member, whose lane comes first)."""
+    pad = (-len(parts)) % lanes if lanes else 0
+    vessels, joins, nodes, offsets = stack(list(parts) + [parts[-1]] * pad)
+    t0 = time.perf_counter()
+    solver = Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, mode=mode, arch=arch,
+                    members=len(parts) + pad, lanes=lanes)
+    setup = time.perf_counter() - t0
+    ids = network.vessel_ids
+    probes = [(p.get("name", f"probe{i}"), p["vessel"], float(p["s"]))
+              for i, p in enumerate(network.data.get("probes", []))]
+    if not probes:
+        probes = [(f"{vid}@0.5", vid, 0.5) for vid in ids[:3]]
+    inlet_vessel = next(i for i, v in enumerate(network.data["vessels"])
+                        if v["from"] == network.data["inlets"][0]["node"])
+    points = []
+    for k in range(len(members)):
+        points.append((offsets[k] + inlet_vessel, 0.0))
+        for _, vid, s in probes:
+            points.append((offsets[k] + ids.index(vid), s))
+    npp = len(probes) + 1
+    periods = np.array([m.period for m in members])
+    Tmax = float(periods.max())
+    t_end = cycles * Tmax
+    window = min(2 * Tmax, t_end)
+    ns = int(round(window * sample_rate))
+    times = t_end - window + (np.arange(ns) + 1) * (window / ns)
+    pts = solver.sample_points(points)
+    out = solver.new_output(ns, len(points))
+    bar = progress_bar(int(np.ceil(t_end / Tmax)), progress, f"{len(members)} members")
+    t_run = time.perf_counter()
+    # warm-up cycles through the same in-kernel sampled path as the recorded window (one
+    # dummy sample at the end of each cycle, for the progress bar): one kernel to compile
+    warm_pts = solver.sample_points(points[:1])
+    warm_out = solver.new_output(1, 1)
+    c = 0
+    while (c + 1) * Tmax <= t_end - window + 1e-12:
+        c += 1
+        solver.run_sampled([c * Tmax], warm_pts, warm_out)
+        if bar:
+            bar.update(1)
+    solver.run_sampled(times, pts, out)
+    if bar:
+        bar.update(bar.total - bar.n)
+        bar.close()
+    wall = time.perf_counter() - t_run
+    data = out.to_numpy()
+    dist = [_path_lengths(m) for m in members]
+    rows, wf = [], {}
+    for k, (net, var) in enumerate(zip(members, variants)):
+        T = periods[k]
+        n_last = int(round(T / (window / ns)))
+        P = data[:, 2, k * npp:(k + 1) * npp]
+        last = P[-n_last:]
+        prev = P[-2 * n_last:-n_last] if 2 * n_last <= ns else None
+        tt = times[-n_last:]
+        row = {"member": k, "name": var.get("name", f"m{k}")}
+        row.update({s: float(var.get(s, 1.0)) for s in SCALINGS})
+        row["status"] = "ok"
+        row["change_mmHg"] = cycle_change_mmHg(last, prev) if prev is not None else float("nan")
+        t_in = foot_time(tt, last[:, 0])
+        for j, (pname, vid, s) in enumerate(probes):
+            Pj = last[:, j + 1]
+            row.update({f"{pname}:{key}": val for key, val in pressure_stats(Pj).items()})
+            vdata = next(v for v in net.data["vessels"] if v["id"] == vid)
+            L = dist[k][vdata["from"]] + s * float(vdata["length"])
+            delay = (foot_time(tt, Pj) - t_in) % T
+            # foot-to-foot from the inlet (meaningful over long paths, e.g. carotid-femoral);
+            # a foot found up to half a cycle *before* the inlet's (delay wrapped past T/2)
+            # means the path is too short to resolve the transit time: NaN, not a tiny PWV
+            ok = L > 0 and 0 < delay < 0.5 * T
+            row[f"{pname}:PWV_ff_m_s"] = float(L / delay) if ok else float("nan")
+            # local (Bramwell-Hill) wave speed at the probe's mean area, instantaneous modulus
+            sv = solver.vessels[offsets[k] + ids.index(vid)]
+            i = min(int(s * sv["ncells"]), sv["ncells"] - 1)
+            A_mean = float(np.mean(data[-n_last:, 0, k * npp + j + 1]))
+            c_loc = tubelaw.wave_speed(A_mean, sv["A0"][i], sv["K0"][i], sv["m"], sv["n"], sv["rho"])
+            row[f"{pname}:PWV_m_s"] = float(c_loc)
+        rows.append(row)
+        if waveforms:
+            wf[f"m{k}"] = {"t": tt - tt[0], **{pname: last[:, j + 1] for j, (pname, _, _) in
+                                                enumerate(probes)}}
+    summary = {"members": len(members), "cells": solver.ncells_total, "steps": solver.steps,
+               "dt_s": solver.dt, "wall_s": wall, "setup_s": setup, "cycles": cycles,
+               "member_cycles": float(np.sum(t_end / periods)),
+               "member_cycles_per_s": float(np.sum(t_end / periods)) / wall if wall > 0 else None,
+               "mode": solver.mode, "lanes": lanes}
+    return EnsembleResults(rows, probes, summary, wf or None)

@@ -1,0 +1,152 @@
+"""Results of a network run: the last cardiac cycle at the sample points, in SI units.
+
+Files written by :meth:`Results.save` (all atomically: temp file, then rename):
+
+  waveforms.csv   t [s] then one column per point and quantity, headers such as
+                  ``aorta@0.5:P [Pa]``; quantities P [Pa], Q [m^3/s], A [m^2], u [m/s]
+  results.npz     t [s], P, Q, A, u [npoints, nt], vessel, s, label (per point)
+  snapshots.npz   (when recorded) per vessel: x [m], and A, Q, P [nt, ncells]
+  network.json    the input network
+  summary.json    cycles, periodicity history (mmHg), steps, time step, cells, wall time
+"""
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..files import write_atomic
+from .stats import pressure_stats
+
+QUANTITIES = {"P": ("p", "Pa"), "Q": ("q", "m^3/s"), "A": ("A", "m^2"), "u": ("u", "m/s")}
+_ALIASES = {"p": "P", "pressure": "P", "q": "Q", "flow": "Q", "a": "A", "area": "A",
+            "u": "u", "velocity": "u"}
+
+
+class Results:
+    def __init__(self, *, t, labels, A, q, p, summary, network, snapshots=None, A0=None):
+        self.t = np.asarray(t)
+        self.labels = list(labels)          # (vessel, s, name)
+        self._data = {"A": np.asarray(A), "Q": np.asarray(q), "P": np.asarray(p)}
+        self._data["u"] = self._data["Q"] / self._data["A"]
+        self.summary = summary
+        self.network = network
+        self.snapshots = snapshots
+        self.A0 = A0 or {}
+
+    # ---------------------------------------------------------------- access
+    def _index(self, vessel, s=None, name=None):
+        for k, (v, ss, nm) in enumerate(self.labels):
+            if v == vessel and (s is None or abs(ss - s) < 1e-9) and (name is None or nm == name):
+                return k
+        return None
+
+    def probe(self, vessel, quantity="P", s=0.5):
+        """(t [s], values [SI]) of quantity 'P', 'Q', 'A' or 'u' in `vessel` at s in [0, 1].
+
+        Exact at the recorded points (inlet, mid, outlet, probes); elsewhere interpolated
+        in space from the snapshots when they were recorded."""
+        key = _ALIASES.get(quantity, quantity) if quantity not in QUANTITIES else quantity
+        if key not in QUANTITIES:
+            raise ValueError(f"unknown quantity {quantity!r}; choose from {list(QUANTITIES)}")
+        if not 0.0 <= s <= 1.0:
+            raise ValueError(f"s must lie in [0, 1], got {s!r}")
+        k = self._index(vessel, s)
+        if k is not None:
+            return self.t.copy(), self._data[key][k].copy()
+        vessels = {v for v, _, _ in self.labels}
+        if vessel not in vessels:
+            raise ValueError(f"unknown vessel {vessel!r}")
+        if self.snapshots and vessel in self.snapshots:
+            sn = self.snapshots[vessel]
+            L = sn["x"][-1] + sn["x"][0]
+            field = {"P": sn["p"], "Q": sn["q"], "A": sn["A"], "u": sn["q"] / sn["A"]}[key]
+            vals = np.array([np.interp(s * L, sn["x"], row) for row in field])
+            return self.t.copy(), vals
+        have = sorted(ss for v, ss, _ in self.labels if v == vessel)
+        raise ValueError(f"vessel {vessel!r} was recorded at s = {have}; run with snapshots=True "
+                         f"(or add a probe) for s = {s}")
+
+    def points(self):
+        """[(vessel, s, name)] of the recorded points."""
+        return list(self.labels)
+
+    def stats(self, vessel, s=0.5):
+        """Systolic, diastolic and mean pressure [mmHg] and mean flow [mL/s] at a point."""
+        _, P = self.probe(vessel, "P", s)
+        _, Q = self.probe(vessel, "Q", s)
+        return {**pressure_stats(P), "Q_mean_mLs": float(Q.mean() * 1e6)}     # m^3/s -> mL/s
+
+    def table(self) -> dict:
+        """Columns {header: array} of the waveforms (the CSV content)."""
+        cols = {"t [s]": self.t}
+        for k, (v, s, _) in enumerate(self.labels):
+            for q, (_, unit) in QUANTITIES.items():
+                cols[f"{v}@{s:g}:{q} [{unit}]"] = self._data[q][k]
+        return cols
+
+    def to_dataframe(self):
+        """The waveforms as a pandas DataFrame (pandas is optional)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("to_dataframe needs pandas (pip install pandas); table() gives "
+                              "the same columns as a dict of arrays") from None
+        return pd.DataFrame(self.table())
+
+    # ---------------------------------------------------------------- files
+    def save(self, out_dir) -> Path:
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        cols = self.table()
+        buf = io.StringIO()
+        buf.write(",".join(cols) + "\n")
+        np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", fmt="%.10g")
+        write_atomic(out / "waveforms.csv", buf.getvalue())
+        write_atomic(out / "results.npz", _npz_bytes(
+            t=self.t, P=self._data["P"], Q=self._data["Q"], A=self._data["A"], u=self._data["u"],
+            vessel=np.array([v for v, _, _ in self.labels]),
+            s=np.array([s for _, s, _ in self.labels]),
+            label=np.array([n for _, _, n in self.labels])))
+        if self.snapshots:
+            arrs = {}
+            for v, sn in self.snapshots.items():
+                for key, val in sn.items():
+                    arrs[f"{v}/{key}"] = val
+            write_atomic(out / "snapshots.npz", _npz_bytes(t=self.t, **arrs))
+        write_atomic(out / "network.json", json.dumps(self.network, indent=1))
+        summ = dict(self.summary)
+        summ["points"] = [{"vessel": v, "s": s, "name": n, **self.stats(v, s)}
+                          for v, s, n in self.labels]
+        write_atomic(out / "summary.json", json.dumps(summ, indent=1))
+        return out
+
+    @classmethod
+    def load(cls, out_dir) -> "Results":
+        out = Path(out_dir)
+        f = out / "results.npz"
+        if not f.exists():
+            raise ValueError(f"{out}: no results.npz here (not a vesselnet results folder)")
+        with np.load(f) as z:
+            labels = list(zip(z["vessel"].tolist(), z["s"].tolist(), z["label"].tolist()))
+            t, A, Q, P = z["t"], z["A"], z["Q"], z["P"]
+        summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+        network = json.loads((out / "network.json").read_text()) if (out / "network.json").exists() else {}
+        snap = None
+        if (out / "snapshots.npz").exists():
+            snap = {}
+            with np.load(out / "snapshots.npz") as z:
+                for key in z.files:
+                    if "/" in key:
+                        v, q = key.rsplit("/", 1)
+                        snap.setdefault(v, {})[q] = z[key]
+        return cls(t=t, labels=labels, A=A, q=Q, p=P, summary=summary, network=network,
+                   snapshots=snap)
+
+
+def _npz_bytes(**arrays) -> bytes:
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    return buf.getvalue()

@@ -1,0 +1,132 @@
+"""Time loop over cardiac cycles: run N cycles or until periodic, sample waveforms.
+
+Every cycle the state at the sample points (each vessel's inlet, midpoint and outlet, and
+the probes) is recorded at `sample_rate` samples per second; the largest change of
+pressure between consecutive cycles over all points is the periodicity measure (mmHg).
+The last cycle is returned as a :class:`vesselnet.results.Results`.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..kernels.layout import V_A, V_P, V_Q
+from ..network import Network, load_network
+from .progress import progress_bar
+from .results import Results
+from .stats import cycle_change_mmHg
+
+STANDARD_POINTS = (("inlet", 0.0), ("mid", 0.5), ("outlet", 1.0))
+
+
+def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sample_rate=None,
+             snapshots=False, cfl=None, dx=None, arch=None, mode="auto", progress=False,
+             on_cycle=None, exact_sampling=False) -> Results:
+    """Simulate `network` (a Network or a path to a JSON file) over cardiac cycles.
+
+    cycles : number of cycles (default: the file's simulation.cycles, else 10); with
+        until_periodic=True, the maximum number of cycles.
+    until_periodic : stop as soon as the largest pressure change between two consecutive
+        cycles at every sample point is below tol_mmHg (default 1 mmHg... or the file's
+        simulation.periodic_tol_mmHg).
+    sample_rate : samples per second of the recorded waveforms (default 1000 Hz).
+    snapshots : also record every cell of every vessel (space-time pictures).
+    dx : override the mesh size [m] of every vessel.
+    progress : show a progress bar over cycles (stderr).
+    on_cycle(cycle, change_mmHg) : called after each cycle.
+    exact_sampling : land the time steps on every sample time (dt <= 1/sample_rate) instead
+        of interpolating the samples linearly in time between the scheme's own steps.
+    """
+    if not isinstance(network, Network):
+        network = load_network(network)
+    sim = network.data.get("simulation", {})
+    cycles = int(cycles if cycles is not None else sim.get("cycles", 10))
+    if cycles < 1:
+        raise ValueError(f"cycles must be >= 1, got {cycles}")
+    tol = float(tol_mmHg if tol_mmHg is not None else sim.get("periodic_tol_mmHg", 1.0))
+    fs = float(sample_rate if sample_rate is not None else sim.get("sample_rate", 1000.0))
+    if not fs > 0:
+        raise ValueError(f"sample_rate must be > 0, got {fs}")
+    T = network.period
+    ns = max(2, int(round(T * fs)))
+
+    t_setup = time.perf_counter()
+    solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode)
+    ids = [v["name"] for v in solver.vessels]
+    points, labels = [], []
+    for vi, vid in enumerate(ids):
+        for lab, s in STANDARD_POINTS:
+            points.append((vi, s))
+            labels.append((vid, s, lab))
+    for k, pr in enumerate(network.data.get("probes", [])):
+        vi = ids.index(pr["vessel"])
+        points.append((vi, float(pr["s"])))
+        labels.append((pr["vessel"], float(pr["s"]), pr.get("name", f"probe{k}")))
+    nprobe = len(points)
+    if snapshots:
+        for vi, v in enumerate(solver.vessels):
+            for i in range(v["ncells"]):
+                points.append((vi, (i + 0.5) / v["ncells"]))
+    pts = solver.sample_points(points)
+    out = solver.new_output(ns, len(points))
+    setup_s = time.perf_counter() - t_setup
+
+    history, prev = [], None
+    bar = progress_bar(cycles, progress, network.name)
+    t_run = time.perf_counter()
+    steps0 = solver.steps
+    converged = False
+    done = 0
+    try:
+        for c in range(cycles):
+            times = c * T + (np.arange(ns) + 1) * (T / ns)
+            solver.run_sampled(times, pts, out, exact=exact_sampling)
+            cur = out.to_numpy()
+            change = (cycle_change_mmHg(cur[:, V_P, :nprobe], prev[:, V_P, :nprobe])
+                      if prev is not None else None)
+            history.append(change)
+            prev = cur
+            done = c + 1
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix_str("first cycle" if change is None else f"change {change:.3g} mmHg")
+            if on_cycle is not None:
+                on_cycle(c + 1, change)
+            if change is not None and change < tol:
+                converged = True
+                if until_periodic:
+                    break
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - t_run
+    t_rel = np.arange(1, ns + 1) * (T / ns)
+    summary = {
+        "network": network.name,
+        "cycles": done, "period_s": T, "periodic": converged, "tol_mmHg": tol,
+        "change_mmHg": history,
+        "steps": solver.steps - steps0,
+        "steps_per_cycle": (solver.steps - steps0) / max(done, 1),
+        "dt_s": solver.dt,
+        "cells": int(sum(v["ncells"] for v in solver.vessels)),
+        "vessels": len(solver.vessels),
+        "wall_s": wall, "setup_s": setup_s,
+        "wall_s_per_cycle": wall / max(done, 1),
+        "sample_rate_hz": ns / T,
+        "mode": solver.mode,
+        "workers": solver.workers,
+    }
+    snap = None
+    if snapshots:
+        snap = {}
+        k = nprobe
+        for v in solver.vessels:
+            sl = slice(k, k + v["ncells"])
+            snap[v["name"]] = {"x": v["x"].copy(), "A": prev[:, V_A, sl].copy(),
+                               "q": prev[:, V_Q, sl].copy(), "p": prev[:, V_P, sl].copy()}
+            k += v["ncells"]
+    return Results(t=t_rel, labels=labels, A=prev[:, V_A, :nprobe].T.copy(),
+                   q=prev[:, V_Q, :nprobe].T.copy(), p=prev[:, V_P, :nprobe].T.copy(),
+                   summary=summary, network=network.to_dict(), snapshots=snap,
+                   A0={v["name"]: v["A0"].copy() for v in solver.vessels})

@@ -1,0 +1,95 @@
+"""Ensemble variants: scalings of a network's parameters, and their CSV file."""
+from __future__ import annotations
+
+import copy
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from ..network import Network
+
+SCALINGS = ("stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r")
+
+
+def scaled(network: Network, variant: dict) -> Network:
+    """A copy of the network with the variant's scale factors applied (1 = unchanged)."""
+    bad = set(variant) - set(SCALINGS) - {"name"}
+    if bad:
+        raise ValueError(f"unknown variant field(s) {sorted(bad)}; use {', '.join(SCALINGS)}")
+    f = {k: float(variant.get(k, 1.0)) for k in SCALINGS}
+    for k, val in f.items():
+        if not (np.isfinite(val) and val > 0):
+            raise ValueError(f"variant {variant.get('name', '')!r}: {k} must be > 0, got {val!r}")
+    d = copy.deepcopy(network.data)
+    for v in d["vessels"]:
+        w = v.get("wall")
+        if w:
+            for key in ("E", "E0", "Einf"):
+                if key in w:
+                    w[key] *= f["stiffness"]
+            if "tau_r" in w:
+                w["tau_r"] *= f["tau_r"]
+        st = v.get("stiffness")
+        if st:
+            key = next(iter(st))
+            st[key] *= np.sqrt(f["stiffness"]) if key == "c0" else f["stiffness"]
+        for key in ("radius", "radius_distal"):
+            if key in v:
+                v[key] *= f["radius"]
+        for key in ("area", "area_distal"):
+            if key in v:
+                v[key] *= f["radius"] ** 2
+        v["length"] *= f["length"]
+    for o in d["outlets"]:
+        for key in ("R1", "R2", "R"):
+            if key in o:
+                o[key] *= f["R"]
+        if "C" in o:
+            o["C"] *= f["C"]
+    for inl in d["inlets"]:
+        inl["period"] *= f["period"]
+        wf = inl.get("waveform", {})
+        if "t" in wf:
+            wf["t"] = [t * f["period"] for t in wf["t"]]
+        if "file" in wf or "fourier" in wf:
+            wf["scale"] = wf.get("scale", 1.0) * f["stroke_volume"] / f["period"]
+            if "file" in wf and f["period"] != 1.0:
+                raise ValueError("period scaling of a waveform file is not supported; inline the samples")
+        elif "q" in wf:
+            # same stroke volume spread over a longer period: flow / period factor
+            wf["q"] = [q * f["stroke_volume"] / f["period"] for q in wf["q"]]
+    net = Network.from_dict(d, path=network.path)
+    return net
+
+
+def read_variants(path) -> list:
+    """Variants from a CSV file: a header of scalings (and optionally 'name'), one row per
+    member.  Errors name the file, the row and the column."""
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"{path}: no such file")
+    rows = []
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        if not reader.fieldnames:
+            raise ValueError(f"{path}: empty file (need a header of {', '.join(SCALINGS)})")
+        bad = [c for c in reader.fieldnames if c not in SCALINGS and c != "name"]
+        if bad:
+            raise ValueError(f"{path}: unknown column(s) {bad}; use {', '.join(SCALINGS)} and name")
+        for i, r in enumerate(reader, 2):
+            v = {}
+            for key, val in r.items():
+                if key == "name":
+                    v["name"] = val
+                    continue
+                try:
+                    v[key] = float(val)
+                except (TypeError, ValueError):
+                    raise ValueError(f"{path}: line {i}, column {key}: not a number: {val!r}") from None
+                if not v[key] > 0:
+                    raise ValueError(f"{path}: line {i}, column {key}: must be > 0, got {val}")
+            rows.append(v)
+    if not rows:
+        raise ValueError(f"{path}: no variants")
+    return rows

@@ -1,0 +1,52 @@
+"""What went wrong in a failed step: the node or cell, its member (lane) and the time."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels import layout as L
+from ..kernels import nodes as KN
+from ..kernels.timestep import HUGE
+from .errors import SimulationError
+from .layout import locate
+
+
+def diagnose(dev, vessels: list, nodes: list, ints: np.ndarray) -> SimulationError:
+    """The SimulationError for a failed run (ints: the kernels' integers after it)."""
+    badt = dev.scal.to_numpy()[L.S_BADT]          # per pack (and lane)
+    t = float(np.max(badt))
+    sh = dev.sh
+    if ints[L.I_STATUS] == L.STATUS_NODE or 0 <= ints[L.I_BADNODE] < dev.nnodes:
+        # a failed node is the cause of whatever else went wrong in that step
+        k = int(ints[L.I_BADNODE])
+        node_f = dev.nodes_np(dev.node_f)
+        if sh is not None:                # the first member (lane) of the pack that failed
+            p, j = divmod(k, sh.nn)
+            lanes = [ln for ln in range(sh.L) if node_f[L.NF_FAIL, (p * sh.L + ln) * sh.nn + j]]
+            lane = lanes[0] if lanes else 0
+            k, t = (p * sh.L + lane) * sh.nn + j, float(badt[p, lane])
+        nd = nodes[k]
+        res = float(node_f[L.NF_RES, k])
+        names = [vessels[vi]["name"] for vi, _ in nd.ends]
+        why = (f"relative mass residual {res:.3g} after {KN.MAX_OUTER} Newton iterations"
+               if nd.kind == "junction" else
+               f"no star state found in {KN.MAX_INNER} Newton iterations (the boundary "
+               f"condition has no solution with A > 0 near this state)")
+        return SimulationError(
+            f"{nd.kind} node {nd.name!r} (vessels {', '.join(names)}) did not converge at "
+            f"t = {t:.6g} s: {why}", vessels=names, node=nd.name, t=t)
+    cell = int(ints[L.I_BADCELL])
+    # the new (rejected) state: the step that failed still ended with the parity flip, so
+    # it is the current slot
+    st = dev.cells_np(dev.st)[int(ints[L.I_PAR])]
+    if sh is not None:                    # the first member (lane) of the pack that failed
+        p, c = divmod(cell, sh.nc)
+        cand = [(p * sh.L + ln) * sh.nc + c for ln in range(sh.L)]
+        bad = [x for x in cand if not (st[L.V_A, x] > 0 and np.all(np.abs(st[:, x]) < HUGE))]
+        cell = (bad or cand)[0]
+        t = float(badt[p, cand.index(cell)])
+    v, i = locate(vessels, cell)
+    A, q, p = st[:, cell]
+    return SimulationError(
+        f"non-physical state in vessel {v['name']!r} at cell {i} (x = {v['x'][i]:.6g} m) "
+        f"at t = {t:.6g} s: A = {A:.6g} m^2, q = {q:.6g} m^3/s, p = {p:.6g} Pa "
+        f"(A <= 0 or NaN)", vessels=[v["name"]], t=t)

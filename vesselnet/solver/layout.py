@@ -1,0 +1,141 @@
+"""The flat cell layout: every vessel side by side in one array, two ghost cells per side.
+
+A ghost cell j is an alias of a vessel cell src[j]: its periodic partner, the next cells of
+a joined vessel, or the end cell of a transmissive or node end.  Every kernel loop does a
+ghost's work by doing that of src[j] itself, so no synchronisation refreshes ghosts.
+
+The static per-cell rows par[P_*, cell] (kernels/layout.py) are filled here, including the
+WENO3 values of the wall parameters at faces and Gauss points (reconstructed once, like
+the state, since they are variables of the augmented system with d/dt = 0; section 2.2),
+and the per-cell constants of the time-step rule (section 4.1):
+
+    dt = max( CFL dx / max|u +- c| ,  nu (dx / L)^2 Tbar )
+
+The reconstruction scales make the variables dimensionless as in the paper's appendix:
+A by the mean area of the chain, q by A U and p by rho_bar U^2 with U = L / Tbar.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kernels import layout as L
+from ..model.weno import reconstruct_params
+from ..units import RHO_PAPER
+from .topology import chains
+
+NG = 2             # ghost cells per side (the WENO3 stencil of a face needs two)
+RHO_BAR = RHO_PAPER   # reference density of the dimensionless form [kg/m^3]
+T_BAR = 1.0        # reference time [s]
+CELL_ROWS = ("A0", "K0", "Kinf", "p0", "tau", "A", "q", "p")
+
+
+@dataclass
+class FlatLayout:
+    """The flat arrays of a set of vessels (see the module docstring)."""
+    ncells: int              # cells including ghosts
+    src: np.ndarray          # (ncells,) i32
+    par: np.ndarray          # (NPAR, ncells)
+    st0: np.ndarray          # (NVAR, ncells): initial A, q, p
+
+
+def ghost_sources(vessels: list, joins: list, ncells: int) -> np.ndarray:
+    """src[j] for every cell; vessels carry their "offset" (first cell)."""
+    src = np.arange(ncells)
+    for v in vessels:
+        o, N = v["offset"], v["ncells"]
+        if v["bc"] == "periodic":
+            src[o - NG:o] = np.arange(o + N - NG, o + N)
+            src[o + N:o + N + NG] = np.arange(o, o + NG)
+        else:
+            src[o - NG:o] = o
+            src[o + N:o + N + NG] = o + N - 1
+    # joins: the ghosts beyond a joined end alias the next cells along the chain (through
+    # a 1-cell vessel into the one after it); where the chain ends, its end cell
+    after = {a: b for a, b in joins}
+    before = {b: a for a, b in joins}
+
+    def cells_after(vi):
+        out, cur = [], after.get(vi)
+        while cur is not None and len(out) < NG:
+            v = vessels[cur]
+            out += list(range(v["offset"], v["offset"] + v["ncells"]))
+            cur = after.get(cur)
+        return out
+
+    def cells_before(vi):
+        out, cur = [], before.get(vi)
+        while cur is not None and len(out) < NG:
+            v = vessels[cur]
+            out = list(range(v["offset"], v["offset"] + v["ncells"])) + out
+            cur = before.get(cur)
+        return out
+    for iv, v in enumerate(vessels):
+        o, N = v["offset"], v["ncells"]
+        nxt = cells_after(iv)
+        for k in range(NG):
+            if nxt:
+                src[o + N + k] = nxt[min(k, len(nxt) - 1)]
+        prv = cells_before(iv)
+        for k in range(NG):
+            if prv:
+                src[o - 1 - k] = prv[max(len(prv) - 1 - k, 0)]
+    return src.astype(np.int32)
+
+
+def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps: float,
+                 weno: str) -> FlatLayout:
+    """Lay out built vessels (dicts of Vessel.build); sets each one's "offset" (its first
+    cell in the flat array) and "scales" (its reconstruction scales A, q, p)."""
+    off = 0
+    for v in vessels:
+        v["offset"] = off + NG
+        off += v["ncells"] + 2 * NG
+    n = off
+    src = ghost_sources(vessels, joins, n)
+    # per-cell values on the flat layout; ghosts take their source cell's values
+    flat = {}
+    for key in CELL_ROWS:
+        arr = np.zeros(n)
+        for v in vessels:
+            arr[v["offset"]:v["offset"] + v["ncells"]] = v[key]
+        flat[key] = arr[src]
+    chain = chains(len(vessels), joins)
+    chain_scales = {}
+    for c in set(chain):
+        members = [vessels[i] for i in range(len(vessels)) if chain[i] == c]
+        Abar = float(np.mean(np.concatenate([v["A"] for v in members])))
+        U = sum(v["length"] for v in members) / T_BAR
+        chain_scales[c] = (Abar, Abar * U, RHO_BAR * U * U)
+    par = np.zeros((L.NPAR, n))
+    for iv, v in enumerate(vessels):
+        o, N = v["offset"], v["ncells"]
+        cols = slice(o - NG, o + N + NG)
+        scales = chain_scales[chain[iv]]
+        v["scales"] = scales
+        padded = {k: flat[k][cols] for k in ("A0", "K0", "Kinf", "p0", "tau")}
+        rpar = reconstruct_params(padded, scales, weno_eps, weno)
+        P = np.zeros((L.NPAR, N + 2 * NG))
+        for name, row in (("A0", L.P_A0), ("K0", L.P_K0), ("Kinf", L.P_KI), ("p0", L.P_P0)):
+            for j in (L.AT_LEFT, L.AT_RIGHT, L.AT_GAUSS_M, L.AT_GAUSS_P):
+                P[row + j, 1:-1] = rpar[name][j]   # cells 1..N+2 of the padded array
+        P[L.P_TAU] = padded["tau"]
+        P[L.P_M], P[L.P_N], P[L.P_RHO], P[L.P_INV_DX] = v["m"], v["n"], v["rho"], 1.0 / v["dx"]
+        P[L.P_SA], P[L.P_SQ], P[L.P_SP] = (1.0 / x for x in scales)   # kernels multiply
+        P[L.P_A0C], P[L.P_K0C] = padded["A0"], padded["K0"]
+        P[L.P_DTPAR] = nu * (v["dx"] / v["length"]) ** 2 * T_BAR
+        P[L.P_CFLDX] = cfl * v["dx"]
+        P[L.P_FRIC] = v["fric"]
+        par[:, cols] = P
+    st0 = np.stack([flat["A"], flat["q"], flat["p"]])
+    return FlatLayout(ncells=n, src=src, par=par, st0=st0)
+
+
+def locate(vessels: list, cell: int):
+    """(vessel, cell index within it) of a flat cell; a ghost maps to its vessel's end cell."""
+    for v in vessels:
+        i = cell - v["offset"]
+        if -NG <= i < v["ncells"] + NG:
+            return v, min(max(i, 0), v["ncells"] - 1)
+    raise IndexError(cell)

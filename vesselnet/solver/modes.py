@@ -1,0 +1,80 @@
+"""How a solver runs: the mode (fused, serial, parallel), its workers and their shares."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import taichi as ti
+
+from .. import backend
+from ..kernels import entry as K
+from ..kernels.workers import PART_CELLS, PART_NODES, SYNC_STRIDE
+from .device import MAX_WORKERS
+
+MODES = ("auto", "fused", "serial", "parallel")
+# cells per fused worker: below this a second worker gains little and can lose more
+# waiting for its thread at the start of a launch (measurements: docs/performance.md)
+CELLS_PER_WORKER = 100
+# polls a probed worker waits for the others before it gives up (about a second)
+PROBE_SPINS = 200_000_000
+
+_PROBED = {}
+
+
+def concurrent_workers(n: int) -> int:
+    """n if n fused workers run at the same time on this Taichi (probed once per process,
+    see kernels/workers.py), else 1 with a warning."""
+    if n <= 1:
+        return 1
+    if n not in _PROBED:
+        sync = ti.ndarray(ti.i32, shape=(SYNC_STRIDE * (n + 1),))
+        sync.fill(0)
+        K.probe_workers(sync, n, PROBE_SPINS)
+        flags = sync.to_numpy()[SYNC_STRIDE::SYNC_STRIDE][:n]
+        _PROBED[n] = bool(np.all(flags == 1))
+        if not _PROBED[n]:
+            warnings.warn(f"Taichi did not run {n} fused workers at the same time; the fused "
+                          f"kernels run on one thread (mode 'serial')")
+    return n if _PROBED[n] else 1
+
+
+def choose_mode(mode: str, workers, *, ncells: int, lanes: int):
+    """(mode, workers) for the requested mode and workers (see Solver)."""
+    if mode not in MODES:
+        raise ValueError(f"mode must be 'auto', 'fused', 'serial' or 'parallel', got {mode!r}")
+    on_cpu = backend.current_arch() == "cpu"
+    if mode == "auto":
+        mode = "fused" if on_cpu else "parallel"
+    if mode in ("serial", "parallel") and workers not in (None, 1):
+        raise ValueError(f"workers applies to mode 'fused' (or 'auto' on the CPU), "
+                         f"not {mode!r}; got workers={workers!r}")
+    if mode == "parallel":
+        if lanes:
+            raise ValueError("lanes run in the fused modes ('fused', 'serial', or 'auto' on "
+                             "the CPU), not in mode 'parallel'")
+        return mode, 1
+    # a fused worker must have a thread of its own (see kernels/workers.py)
+    limit = concurrent_workers(min(backend.cpu_threads(), MAX_WORKERS)) if on_cpu else 1
+    if mode == "serial":
+        return mode, 1
+    if workers is None:
+        workers = max(1, min(limit, ncells // CELLS_PER_WORKER))
+    elif not (isinstance(workers, (int, np.integer)) and 1 <= workers <= limit):
+        raise ValueError(f"workers must be an integer from 1 to {limit} (the CPU threads "
+                         f"Taichi runs on), got {workers!r}")
+    return mode, int(workers)
+
+
+def partition(nw: int, ncells: int, node_ends: list) -> np.ndarray:
+    """Each fused worker's cells (row PART_CELLS: first cell of worker w, and the end) and
+    nodes (row PART_NODES).  Cells and nodes are solved in different phases between
+    barriers, so each is shared out on its own: cells by count, nodes by their number of
+    vessel ends (the cost of a node solve grows with its ends).  node_ends: the ends of
+    each node the kernels see."""
+    part = np.zeros((2, MAX_WORKERS + 1), np.int32)
+    part[PART_CELLS, :nw + 1] = [w * ncells // nw for w in range(nw + 1)]
+    ends = np.concatenate([[0], np.cumsum(node_ends)])
+    part[PART_NODES, :nw + 1] = [np.argmin(np.abs(ends - w * ends[-1] / nw))
+                                 for w in range(nw + 1)]
+    part[PART_NODES, nw] = len(node_ends)
+    return part

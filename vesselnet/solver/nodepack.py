@@ -1,0 +1,71 @@
+"""Boundary nodes as the kernels' arrays: node_i / node_f rows per node, the vessel ends
+(cell, side), the boundary faces of the end cells, and the waveform samples."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kernels import layout as L
+
+KIND_CODES = {"junction": L.NODE_JUNCTION, "flow": L.NODE_FLOW, "pressure": L.NODE_PRESSURE,
+              "rcr": L.NODE_RCR, "resistance": L.NODE_RESIST, "reflection": L.NODE_REFLECT}
+
+
+@dataclass
+class NodeArrays:
+    node_i: np.ndarray       # (NNI, max(nnodes, 1)) i32
+    node_f: np.ndarray       # (NNF, max(nnodes, 1))
+    ends: np.ndarray         # (NEND, max(nends, 1)) i32: END_CELL, END_SIDE
+    bf: np.ndarray           # (2, ncells) i32: the end at a cell's left / right face, or -1
+    wave: np.ndarray         # (2, 1 + samples): WAVE_T, WAVE_V; column 0 a dummy
+    end_of: dict             # (vessel index, side) -> end index
+    nnodes: int
+    nends: int
+
+
+def end_cell(v: dict, side: int) -> int:
+    """The flat cell at a vessel's outlet (side +1) or inlet (-1)."""
+    return v["offset"] + (v["ncells"] - 1 if side > 0 else 0)
+
+
+def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray) -> NodeArrays:
+    """The node arrays of checked nodes on laid-out vessels (st0: the initial flat state,
+    whose end-cell pressure starts an RCR's capacitor unless the node gives P_C0)."""
+    nn = len(nodes)
+    ne = sum(len(nd.ends) for nd in nodes)
+    node_i = np.zeros((L.NNI, max(nn, 1)), np.int32)
+    node_f = np.zeros((L.NNF, max(nn, 1)))
+    ends = np.zeros((L.NEND, max(ne, 1)), np.int32)
+    bf = np.full((2, ncells), -1, np.int32)
+    t_list, v_list = [np.zeros(1)], [np.zeros(1)]
+    nw = 1
+    e = 0
+    end_of = {}
+    for k, nd in enumerate(nodes):
+        node_i[L.NI_TYPE, k] = KIND_CODES[nd.kind]
+        node_i[L.NI_NENDS, k] = len(nd.ends)
+        node_i[L.NI_END0, k] = e
+        node_i[L.NI_STATIC, k] = int(nd.static)
+        node_f[L.NF_R1, k], node_f[L.NF_R2, k], node_f[L.NF_C, k] = nd.R1, nd.R2, nd.C
+        node_f[L.NF_POUT, k], node_f[L.NF_RT, k] = nd.p_out, nd.Rt
+        node_f[L.NF_PERIOD, k] = nd.period
+        if nd.kind in ("flow", "pressure"):
+            t = np.asarray(nd.wave_t, float)
+            node_i[L.NI_WAVE0, k], node_i[L.NI_WAVEN, k] = nw, len(t)
+            t_list.append(t)
+            v_list.append(np.asarray(nd.wave_v, float))
+            nw += len(t)
+        for vi, side in nd.ends:
+            cell = end_cell(vessels[vi], side)
+            ends[L.END_CELL, e], ends[L.END_SIDE, e] = cell, side
+            bf[1 if side > 0 else 0, cell] = e
+            end_of[(vi, side)] = e
+            e += 1
+        if nd.kind == "rcr":
+            vi, side = nd.ends[0]
+            cell = end_cell(vessels[vi], side)
+            node_f[L.NF_PC, k] = st0[L.V_P, cell] if nd.P_C0 is None else nd.P_C0
+    wave = np.stack([np.concatenate(t_list), np.concatenate(v_list)])
+    return NodeArrays(node_i=node_i, node_f=node_f, ends=ends, bf=bf, wave=wave, end_of=end_of,
+                      nnodes=nn, nends=ne)

@@ -1,0 +1,326 @@
+"""The Solver: vessels, joins and boundary nodes advanced together by the AP IMEX scheme.
+
+A small facade over the layers below: the vessels are laid out flat (layout.py), the
+nodes packed (nodepack.py), optionally the members of an ensemble packed in SIMD lanes
+(lanes.py), uploaded (device.py), then advanced by the Taichi kernels (kernels/entry.py)
+in the mode chosen by modes.py; a failed step is explained by failure.py.
+
+The time step is global (the smallest over all vessels, or per ensemble member in lanes)
+and follows the paper's rule (section 4.1), see layout.py.  Nothing in it depends on
+tau_r, which is the asymptotic-preserving property: the relaxation is implicit and solved
+in closed form.  The paper uses nu = 0.5; our default is nu = 0 (pure hyperbolic CFL).
+The parabolic branch only matters where it exceeds the E0 CFL limit, and there the DOT
+dissipation, which scales with c ~ sqrt(E0), is explicit: the paper's KV accuracy test
+(E0 = 5e8 Pa) blows up at Nx = 15 with nu = 0.5 (dt = 2.2 ms against a CFL limit of
+0.36 ms).
+"""
+from __future__ import annotations
+
+import time
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+import taichi as ti
+
+from .. import backend
+from ..kernels import entry as K
+from ..kernels import layout as L
+from ..model.nodes import Node
+from ..model.vessel import Vessel
+from . import lanes as LN
+from .device import DeviceArrays
+from .errors import RunInfo
+from .failure import diagnose
+from .layout import build_layout
+from .modes import choose_mode, partition
+from .nodepack import pack_nodes
+from .sampling import sample_arrays
+from .topology import check_topology
+
+WENO_VARIANTS = {"z": L.WENO_Z, "js": L.WENO_JS}
+WENO_EPS_RANGE = (1e-30, 1e30)   # the kernels scale the smoothness indicators by 1/eps
+
+
+class Solver:
+    """Advance vessels, optionally coupled by joins and boundary nodes, with the AP IMEX
+    finite-volume scheme.
+
+    Parameters
+    ----------
+    vessels : a :class:`vesselnet.Vessel` or a list of them
+    joins : list of (a, b) vessel indices: the outlet of a is glued to the inlet of b as
+        an interior face of the scheme (DOT path across any change of properties; the two
+        must share m, n and rho).  Such a chain is one vessel for the scheme.
+    nodes : list of :class:`vesselnet.Node` (junctions, inflow, outlets).  A vessel end
+        that is neither joined nor at a node is transmissive.
+    cfl, nu : stability constants of the time-step rule (paper: 0.9 and 0.5).  nu = 0
+        (default) turns the parabolic branch off; see the module docstring.
+    weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems), 1e-30 to 1e30.
+    weno : 'z' (WENO-Z weights, default) or 'js' (Jiang-Shu).
+    mode : 'fused' (many steps per launch on `workers` CPU threads that meet at in-kernel
+        barriers), 'serial' (fused on one thread), 'parallel' (seven launches per step of
+        parallel loops over cells: for a GPU) or 'auto' (fused on the CPU, parallel on a GPU).
+    arch : Taichi backend, 'cpu' or 'cuda' (see vesselnet.backend.init).
+    workers : threads of the fused mode; default: one per modes.CELLS_PER_WORKER cells, at
+        most Taichi's CPU threads.  The result does not depend on it (bit for bit).
+    members, lanes : the vessels, joins and nodes are `members` copies of one network, in
+        the order of run/ensemble.stack; with lanes = L >= 2 they are advanced L at a time
+        as the lanes of one vector per cell (SIMD; see kernels/lanes.py), which needs
+        members of one topology (the same cells per vessel and the same node types) and a
+        number of members divisible by L.  Each member's numbers equal those it gets
+        alone, bit for bit.  Host views (state, end_states, ...) show the members as
+        without lanes.
+    """
+
+    def __init__(self, vessels, *, joins: Sequence = (), nodes: Sequence[Node] = (),
+                 cfl: float = 0.9, nu: float = 0.0, weno_eps: float = 1e-6, weno: str = "z",
+                 mode: str = "auto", arch: Optional[str] = None, workers: Optional[int] = None,
+                 members: int = 1, lanes: int = 0):
+        if isinstance(vessels, Vessel):
+            vessels = [vessels]
+        if not vessels:
+            raise ValueError("Solver needs at least one vessel")
+        if not (0 < cfl <= 1):
+            raise ValueError(f"cfl must be in (0, 1], got {cfl!r}")
+        if not (nu >= 0):
+            raise ValueError(f"nu must be >= 0, got {nu!r}")
+        if not (WENO_EPS_RANGE[0] <= weno_eps <= WENO_EPS_RANGE[1]):
+            raise ValueError(f"weno_eps must be between {WENO_EPS_RANGE[0]:g} and "
+                             f"{WENO_EPS_RANGE[1]:g}, got {weno_eps!r}")
+        if weno not in WENO_VARIANTS:
+            raise ValueError(f"weno must be 'z' or 'js', got {weno!r}")
+        backend.init(arch)
+        self.cfl, self.nu, self.weno_eps, self.weno = cfl, nu, weno_eps, weno
+        self.lanes = int(lanes) if lanes else 0
+        self.vessels = [v.build() for v in vessels]
+        self._names = [v["name"] for v in self.vessels]
+        self.joins = [tuple(j) for j in joins]
+        self.nodes = [nd.check() for nd in nodes]
+        check_topology(self.vessels, self.joins, self.nodes)
+        flat = build_layout(self.vessels, self.joins, cfl=cfl, nu=nu, weno_eps=weno_eps,
+                            weno=weno)
+        packed = pack_nodes(self.vessels, self.nodes, flat.ncells, flat.st0)
+        self.ncells_total, self.nnodes, self.nends = flat.ncells, packed.nnodes, packed.nends
+        self._end_of = packed.end_of
+        self._src = flat.src
+        sh = None
+        if self.lanes:
+            sh = LN.Shape(members, lanes, flat.ncells, packed.nnodes, packed.nends,
+                          packed.wave.shape[1] - 1, len(self.vessels))
+            LN.check_topology(sh, flat.src, packed.bf, packed.ends, packed.node_i, flat.par)
+        self._variant = L.make_cfg(WENO_VARIANTS[weno], self.lanes)
+        ncells_k = sh.P * sh.nc if sh else flat.ncells
+        self.mode, self.workers = choose_mode(mode, workers, ncells=ncells_k, lanes=self.lanes)
+        self._dev = DeviceArrays(flat, packed, sh, lanes=self.lanes, weno_eps=weno_eps)
+        nn_k = self._dev.nnodes
+        self._dev.part.from_numpy(partition(self.workers, ncells_k,
+                                            [len(nd.ends) for nd in self.nodes[:nn_k]]))
+        self._buf = None
+        self._launch(K.compute_dt, self._dev.st, self._dev.par, self._dev.src, self._dev.scal,
+                     self._dev.ints)
+
+    def _launch(self, kernel, *args):
+        """kernel(*args, variant); lane kernels compile with LLVM vectors (see
+        backend.vector_codegen).  Scalar launches go straight to the kernel: entering the
+        switch costs a few microseconds, a sizeable part of a GPU launch in parallel mode."""
+        if self.lanes:
+            with backend.vector_codegen():
+                kernel(*args, self._variant)
+        else:
+            kernel(*args, self._variant)
+
+    # ------------------------------------------------------------------ running
+    @property
+    def t(self) -> float:
+        """The current time [s] (in lanes: of the member that is behind)."""
+        return float(np.min(self._dev.scal.to_numpy()[L.S_T]))
+
+    @property
+    def steps(self) -> int:
+        """Time steps taken so far."""
+        return int(self._dev.ints.to_numpy()[L.I_STEPS])
+
+    @property
+    def dt(self) -> float:
+        """The time step the next step will take (before clipping to the end time) [s]."""
+        return float(np.min(self._dev.scal.to_numpy()[L.S_DTNEXT]))
+
+    def _set_ints(self, **rows):
+        ints = self._dev.ints.to_numpy()
+        for name, value in rows.items():
+            ints[getattr(L, name)] = value
+        self._dev.ints.from_numpy(ints)
+        return ints
+
+    def _set_end(self, t_end: float):
+        """The end time of every pack and lane, and whether all are there already."""
+        scal = self._dev.scal.to_numpy()
+        scal[L.S_TEND] = float(t_end)
+        self._dev.scal.from_numpy(scal)
+        self._set_ints(I_ALLDONE=int(np.all(scal[L.S_T] >= t_end)))
+
+    def _advance_fused(self, max_steps: int):
+        """Up to max_steps steps towards the end time in one launch (fused modes)."""
+        self._dev.sync.fill(0)          # the barrier counters start at zero in every launch
+        self._launch(K.advance_fused, *self._dev.arrays(), self._dev.sync, self._dev.part,
+                     max_steps, self.workers)
+
+    def _chunk(self, t_end: float, chunk: int):
+        """Up to `chunk` steps towards t_end; returns (ints, t)."""
+        if self.mode != "parallel":
+            self._advance_fused(chunk)
+            return self._dev.ints.to_numpy(), self.t
+        t = self.t
+        for _ in range(chunk):
+            self._launch(K.step_parallel, *self._dev.arrays())
+            sc = self._dev.scal.to_numpy()          # one host read per step: time and status
+            t = float(np.min(sc[L.S_T]))
+            if t >= t_end or np.any(sc[L.S_STATUS] != L.STATUS_OK):
+                break
+        return self._dev.ints.to_numpy(), t
+
+    def run(self, t_end: float, *, chunk: int = 5000, progress: Optional[Callable] = None,
+            land: bool = False) -> RunInfo:
+        """Advance to time t_end [s].  `progress(t)` is called between chunks of steps.
+
+        land=True spreads the remaining time over equal steps so that the last one is
+        not a sliver (used when sampling at fixed times)."""
+        if not np.isfinite(t_end):
+            raise ValueError(f"t_end must be finite, got {t_end!r}")
+        self._set_end(t_end)
+        ints = self._set_ints(I_SPLIT=int(land))
+        start = time.perf_counter()
+        steps0 = int(ints[L.I_STEPS])
+        while True:
+            ints, t = self._chunk(t_end, chunk)
+            if ints[L.I_STATUS] != L.STATUS_OK:
+                raise diagnose(self._dev, self.vessels, self.nodes, ints)
+            if progress is not None:
+                progress(t)
+            if t >= t_end:
+                break
+        return RunInfo(steps=int(ints[L.I_STEPS]) - steps0, t=t,
+                       wall_s=time.perf_counter() - start)
+
+    def step(self, n: int = 1) -> RunInfo:
+        """Take exactly n time steps of the scheme's own size (no end time to land on)."""
+        if not (isinstance(n, (int, np.integer)) and n >= 1):
+            raise ValueError(f"n must be an integer >= 1, got {n!r}")
+        start = time.perf_counter()
+        self._set_end(np.finfo(float).max)
+        ints = self._set_ints(I_SPLIT=0)
+        steps0 = int(ints[L.I_STEPS])
+        if self.mode != "parallel":
+            self._advance_fused(int(n))
+        else:
+            for _ in range(int(n)):
+                self._launch(K.step_parallel, *self._dev.arrays())
+        ints = self._dev.ints.to_numpy()
+        if ints[L.I_STATUS] != L.STATUS_OK:
+            raise diagnose(self._dev, self.vessels, self.nodes, ints)
+        return RunInfo(steps=int(ints[L.I_STEPS]) - steps0, t=self.t,
+                       wall_s=time.perf_counter() - start)
+
+    # ------------------------------------------------------------------ output
+    def state(self, which=0) -> dict:
+        """Current cell averages of one vessel (by index or name): x, A, q, u, p [SI]."""
+        if isinstance(which, str):
+            which = self._names.index(which)
+        v = self.vessels[which]
+        b = int(self._dev.ints.to_numpy()[L.I_PAR])
+        st = self._dev.cells_np(self._dev.st)[b]
+        sl = slice(v["offset"], v["offset"] + v["ncells"])
+        A, q, p = st[L.V_A, sl].copy(), st[L.V_Q, sl].copy(), st[L.V_P, sl].copy()
+        return dict(x=v["x"].copy(), A=A, q=q, u=q / A, p=p)
+
+    def set_state(self, which=0, *, A=None, q=None, p=None) -> None:
+        """Overwrite the current cell averages of one vessel (by index or name): A [m^2],
+        q [m^3/s], p [Pa], each a scalar or one value per cell (None: keep).  The next
+        time step follows the new state."""
+        if isinstance(which, str):
+            which = self._names.index(which)
+        v = self.vessels[which]
+        dev = self._dev
+        b = int(dev.ints.to_numpy()[L.I_PAR])
+        full = dev.cells_np(dev.st)
+        cells = np.arange(v["offset"], v["offset"] + v["ncells"])
+        for var, val in ((L.V_A, A), (L.V_Q, q), (L.V_P, p)):
+            if val is None:
+                continue
+            vals = np.broadcast_to(np.asarray(val, float), (v["ncells"],))
+            if not np.all(np.isfinite(vals)) or (var == L.V_A and np.any(vals <= 0)):
+                raise ValueError(f"set_state: {('A', 'q', 'p')[var]} must be finite"
+                                 f"{' and > 0' if var == L.V_A else ''}")
+            row = full[b, var]
+            row[cells] = vals
+            full[b, var] = row[self._src]    # ghosts repeat their source cell (layout.py)
+        dev.st.from_numpy(full if dev.sh is None else LN.pack(full, dev.sh.nc, dev.sh))
+        self._launch(K.compute_dt, dev.st, dev.par, dev.src, dev.scal, dev.ints)
+
+    def volume(self) -> float:
+        """Total blood volume in the vessels [m^3] (sum of A dx over all cells)."""
+        b = int(self._dev.ints.to_numpy()[L.I_PAR])
+        A = self._dev.cells_np(self._dev.st)[b, L.V_A]
+        return float(sum(np.sum(A[v["offset"]:v["offset"] + v["ncells"]]) * v["dx"]
+                         for v in self.vessels))
+
+    def end_states(self) -> np.ndarray:
+        """Star states (A, q, p) at every node end for the current state, shape (3, nends);
+        columns follow the order of the nodes' ends."""
+        self._launch(K.node_states, *self._dev.arrays())
+        return self._dev.ends_np(self._dev.bs)[:, :self.nends]
+
+    def end_index(self, vessel: int, side: int) -> Optional[int]:
+        """Column of end_states() for a vessel end, or None when that end has no node."""
+        return self._end_of.get((vessel, side))
+
+    def windkessel_pressures(self) -> np.ndarray:
+        """Capacitor pressure P_C [Pa] of every node (0 for non-RCR nodes)."""
+        return self._dev.nodes_np(self._dev.node_f)[L.NF_PC, :self.nnodes].copy()
+
+    # ------------------------------------------------------------------ sampling
+    def sample_points(self, points) -> list:
+        """Kernel arguments for points [(vessel index, s in [0, 1])]: a node end's star
+        state at s = 0 or 1 when that end has a node, else linear interpolation of the
+        cell averages between cell centres (constant beyond the end centres)."""
+        return sample_arrays(self.vessels, self._end_of, points, self._dev.sh)
+
+    def new_output(self, nsamples: int, npoints: int):
+        """A float array out[nsamples, 3, npoints] for run_sampled."""
+        return ti.ndarray(ti.f64, shape=(nsamples, L.NVAR, npoints))
+
+    def run_sampled(self, times, pts, out, exact: bool = False) -> None:
+        """Advance through the increasing sample times [s], recording the points `pts`
+        (from sample_points) into the ti.ndarray out[len(times), 3, npoints].
+
+        exact=False (fused and serial modes): the scheme keeps its own time step and each
+        sample is interpolated linearly in time between the two steps around it.
+        exact=True: the steps land on every sample time (the time step is capped by the
+        sampling interval; one launch per sample).  Parallel mode always lands exactly."""
+        dev = self._dev
+        tarr = ti.ndarray(ti.f64, shape=(len(times),))
+        tarr.from_numpy(np.asarray(times, float))
+        self._set_end(times[-1])
+        ints = dev.ints.to_numpy()
+        ints[L.I_SPLIT] = 1
+        ints[L.I_NSAMP] = 0
+        ints[L.I_LANE_NSAMP:] = 0
+        dev.ints.from_numpy(ints)
+        npts = pts[0].shape[0]
+        kout = out if dev.sh is None else dev.floats((len(times), L.NVAR, npts))
+        if self.mode != "parallel" and not exact:
+            if self._buf is None or self._buf.shape[2] != npts:
+                self._buf = dev.floats((2, L.NVAR, npts))   # point values at the last two steps
+            dev.sync.fill(0)
+            self._launch(K.advance_interp, *dev.arrays(), dev.sync, dev.part, tarr, *pts[:3],
+                         kout, self._buf, self.workers)
+        else:
+            for ks, t in enumerate(times):
+                self.run(t, land=True)
+                self._launch(K.sample_now, *dev.arrays(), *pts[:3], kout, ks)
+        ints = dev.ints.to_numpy()
+        if dev.sh is not None:           # lane l of pack point which[j] is point j
+            which, lane = pts[3]
+            out.from_numpy(np.ascontiguousarray(kout.to_numpy()[:, :, which, lane]))
+        if ints[L.I_STATUS] != L.STATUS_OK:
+            raise diagnose(dev, self.vessels, self.nodes, ints)
