@@ -78,13 +78,13 @@ def test_exponents_out_of_range(m, n, msg):
 def test_sls_eta_tau_relation_and_springs():
     E0, Einf, eta = 1e6, 8e5, 5e5
     law = wall.sls(E0, Einf, eta=eta)
-    assert float(law.tau_r) == pytest.approx((E0 - Einf) * eta / E0**2)   # eq. SLSparameters
+    assert float(law.tau_r) == pytest.approx((E0 - Einf) * eta / E0**2)   # eq. (16)
     assert float(law.eta) == pytest.approx(eta)
     E1 = 3e6
     law = wall.sls_from_springs(E0, E1, eta)
     assert float(law.Einf) == pytest.approx(E0 * E1 / (E0 + E1))
     assert float(law.tau_r) == pytest.approx(eta / (E0 + E1))
-    # the two definitions of tau_r in eq. SLSparameters agree
+    # the two definitions of tau_r in eq. (16) agree
     assert float(law.tau_r) == pytest.approx((E0 - float(law.Einf)) * eta / E0**2)
 
 
@@ -95,7 +95,7 @@ def test_limits_of_the_mappings():
     assert float(mx.Einf) == 0 and float(mx.tau_r) == pytest.approx(2e4 / 1e6)
     kv = wall.kelvin_voigt(8e5, 5e4, ratio=625)
     assert float(kv.E0) == pytest.approx(5e8) and float(kv.Einf) == 8e5
-    assert float(kv.eta) == pytest.approx(5e4)           # eta recovered exactly by eq. SLSparameters
+    assert float(kv.eta) == pytest.approx(5e4)           # eta recovered exactly by eq. (16)
     assert float(kv.tau_r) == pytest.approx(1e-4, rel=2e-3)   # the paper's KV test: tau ~ eta/E0
     so = wall.second_order(1e6, 8e5, 5e5)
     assert float(so.Einf) == 8e5

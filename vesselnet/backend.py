@@ -26,7 +26,7 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
         "cuda" falls back to the CPU with a warning when no CUDA device is present.
     threads : CPU threads; ``None`` reads ``VESSELNET_THREADS`` (default: the CPUs this
         process may use, see :func:`usable_cpus`).  The fused kernels run one worker per
-        thread (see kernels.py), so on a machine whose cores are busy with other work,
+        thread (see kernels/workers.py), so on a machine whose cores are busy with other work,
         fewer threads (or 1) run better.
     """
     if arch is None:
@@ -48,8 +48,8 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
     if _STATE["arch"] is not None:
         return _STATE["arch"]
     # advanced_optimization=False: Taichi's own IR optimisations (LLVM still optimises the
-    # code) cost most of the compile time of the big fused kernels (advance_interp: ~30 s
-    # -> ~5 s; its lane version: ~280 s -> ~50 s) and gained nothing measurable at run time
+    # code) cost most of the compile time of the big fused kernels and gained nothing
+    # measurable at run time (docs/performance.md, "Compile time")
     kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False,
                   advanced_optimization=False, log_level=ti.WARN if quiet else ti.INFO)
     kwargs["cpu_max_num_threads"] = int(threads) if threads else usable_cpus()
@@ -72,9 +72,9 @@ def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = T
 def vector_codegen(enabled: bool = True):
     """Kernels first called inside compile with Taichi's LLVM vectors: a ti.Vector value is
     one LLVM vector (``real_matrix_scalarize=False``) instead of one scalar per element that
-    LLVM must put together again.  The lane kernels need it to run as SIMD code (an 8-lane
-    ensemble ~1.4x faster per member); scalar kernels are faster without it (their small
-    vectors), and Taichi 1.7's vector path has gaps the lane code avoids (lanemath.py).  The
+    LLVM must put together again.  The lane kernels need it to run as SIMD code; scalar kernels
+    are faster without it (their small vectors; docs/performance.md), and Taichi 1.7's
+    vector path has gaps the lane code avoids (kernels/lanemath.py).  The
     switch matters only when a kernel compiles (its first call for a set of template
     arguments): the setting each kernel was compiled with stays with it."""
     cfg = ti.lang.impl.current_cfg()

@@ -9,7 +9,7 @@ measures of Boileau 2015 (section 3), as fractions:
   P_sys = (max P - max Pref)/max Pref   P_dia = (min P - min Pref)/min Pref
   Q_*   the same with the differences divided by max |Qref|
 
-Reference files hold t [s], P [kPa], Q [mL/s], dr [mm] (see notes/data.md); the window is
+Reference files hold t [s], P [kPa], Q [mL/s], dr [mm] (Boileau et al. 2015's data files); the window is
 the file's last full cycle, aligned on the cycle start (the inflow has the same phase).
 B1 has no reference file: its wave speed and peak pressure are compared with linear theory.
 """
@@ -25,7 +25,7 @@ import numpy as np
 from ..network import load_network
 from ..run.simulate import simulate
 from ..run.stats import pressure_stats
-from ..units import MMHG
+from ..units import ML_PER_S, MMHG
 
 ROOT = Path(__file__).resolve().parents[2]      # the checkout: networks/ beside vesselnet/
 NETWORKS = ROOT / "networks"
@@ -53,6 +53,10 @@ SLS_CASES = {"B2-SLS": ("boileau_b2_carotid_sls.json", "boileau_b2_carotid.json"
              "B4-SLS": ("boileau_b4_aortic_bifurcation_sls.json", "boileau_b4_aortic_bifurcation.json"),
              "B6-SLS": ("adan56_sls.json", "adan56.json")}
 
+# every case, in the order of the table
+ALL_CASES = ("B1", "B2", "B3", "B4", "B2-SLS", "B4-SLS", "CoW", "B5", "PWDB", "B6", "B6-SLS")
+assert set(ALL_CASES) == {"B1", *CASES, *NETWORK_CASES, *SLS_CASES}
+
 
 def data_dir(explicit=None):
     """The folder holding data_raw/ (None when absent)."""
@@ -68,10 +72,11 @@ def reference_cycle(path, period):
     d = np.loadtxt(path)
     t = d[:, 0]
     dt = np.median(np.diff(t))
-    ncyc = int(np.floor((t[-1] + dt) / period + 1e-9))
+    slack = 1e-9                  # [s]: sample times of the files are rounded
+    ncyc = int(np.floor((t[-1] + dt) / period + slack))
     t0 = (ncyc - 1) * period
-    sel = (t >= t0 - 1e-9) & (t < t0 + period - 1e-9)
-    return t[sel] - t0, d[sel, 1] * 1e3, d[sel, 2] * 1e-6
+    sel = (t >= t0 - slack) & (t < t0 + period - slack)
+    return t[sel] - t0, d[sel, 1] * 1e3, d[sel, 2] * ML_PER_S     # kPa -> Pa, mL/s -> m^3/s
 
 
 def errors(t, P, Q, tr, Pr, Qr, period):
@@ -259,8 +264,8 @@ def table(results) -> str:
 
 
 def main(cases, *, data=None, as_json=False, out=None, dx=None, progress=True):
-    cases = cases or ["B1", "B2", "B3", "B4", "B2-SLS", "B4-SLS", "CoW", "B5", "PWDB", "B6", "B6-SLS"]
-    known = ["B1", *CASES, *NETWORK_CASES, *SLS_CASES]
+    cases = cases or list(ALL_CASES)
+    known = list(ALL_CASES)
     for c in cases:
         if c not in known:
             raise ValueError(f"unknown case {c!r}; choose from {', '.join(known)}")

@@ -1,4 +1,12 @@
-"""Command line: ``vesselnet run|check|plot|info|riemann``.
+"""Command line: ``vesselnet info|run|check|plot|bench|sweep|riemann``.
+
+  info      versions and backend
+  run       simulate a network over cardiac cycles; results and figures in a folder
+  check     validate a network and print what it holds
+  plot      figures of a results folder
+  bench     validation against Boileau et al. 2015 and the whole-body networks
+  sweep     an ensemble of variants of a network, run together
+  riemann   one of the paper's Riemann problems
 
 Exit codes: 0 success; 1 a run failed (non-physical state, junction failure); 2 bad input
 or usage.  Errors are one line on stderr.
@@ -8,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-
 
 
 def _info(args):
@@ -165,7 +172,14 @@ def _sweep(args):
     return 0
 
 
+def bench_cases() -> list:
+    """The case names of 'vesselnet bench boileau'."""
+    from .bench import ALL_CASES
+    return list(ALL_CASES)
+
+
 def main(argv=None) -> int:
+    """The vesselnet command; returns the exit code (0, 1 a failed run, 2 bad input)."""
     ap = argparse.ArgumentParser(prog="vesselnet", description="1D blood flow with viscoelastic walls")
     ap.add_argument("--arch", choices=["cpu", "cuda"], default=None, help="Taichi backend (default cpu)")
     ap.add_argument("--threads", type=int, default=None,
@@ -195,9 +209,10 @@ def main(argv=None) -> int:
     p.add_argument("--vessel", default=None, help="vessel for a space-time picture (needs --snapshots)")
     p.add_argument("--quantity", default="P", choices=["P", "Q", "A"])
     p.set_defaults(func=_plot)
-    p = sub.add_parser("bench", help="validation: 'bench boileau [B1 B2 B3 B4]'")
-    p.add_argument("suite", help="boileau")
-    p.add_argument("cases", nargs="*", help="B1 B2 B3 B4 (default all)")
+    cases = " ".join(bench_cases())
+    p = sub.add_parser("bench", help=f"validation: 'bench boileau [{cases}]'")
+    p.add_argument("suite", choices=["boileau"], help="boileau")
+    p.add_argument("cases", nargs="*", help=f"{cases} (default all)")
     p.add_argument("--data", default=None, help="folder holding data_raw/ (default ../shared)")
     p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
     p.add_argument("--out", default=None, help="output folder (default results/boileau)")

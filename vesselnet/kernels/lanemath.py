@@ -1,13 +1,13 @@
 """Math on values that are scalars or lane vectors (Taichi functions).
 
-The lane kernels (kernels.py, "lanes") are compiled with Taichi's LLVM vectors
+The lane kernels (see lanes.py) are compiled with Taichi's LLVM vectors
 (``real_matrix_scalarize=False``, see backend.vector_codegen): a lane vector is one LLVM
 vector value, so its arithmetic becomes SIMD instructions directly.  That code path of
-Taichi 1.7 has gaps, worked around here and in kernels.py:
+Taichi 1.7 has gaps, worked around here and in the kernels:
   - no pow, exp, log, abs, sign or unary minus on vectors: use lane_pow / lanewise / vabs /
     vsign, and write -x as -1.0 * x (the same bits);
   - a mask's lanes read one by one (c.all(), c.any(), c[l]) come out wrong: reduce with
-    kernels._all, which turns the mask into integers first;
+    lanes.all_lanes, which turns the mask into integers first;
   - no atomic read-modify-write of a vector element through +=: write a = a + b;
   - a vector may not pass from a kernel's serial part into its parallel loop (compile
     crash): read it inside the loop.

@@ -78,7 +78,7 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
     a run-time value: this code is compiled once per kernel, not once per stage), at the
     stage time with dt = dtf x the pack's time step (dtf = 0: at the current time).
 
-    Every node type is one scalar condition per end, h(A) = 0 (see junctions.py):
+    Every node type is one scalar condition per end, h(A) = 0:
         h = cQ Q(A) + cP p(A) + cK rho u(A)^2 / 2 + cU u(A) + c0,
     with u(A) = u_b - s int_{A_b}^{A} c/a, p(A) = Gamma_3 + psi_E0(A), Q = A u.  A junction
     wraps it in an outer Newton on the common head H (c0 = -H), whose residual is the

@@ -1,7 +1,7 @@
-"""The tube law as Taichi functions (the NumPy twin is vesselnet/tubelaw.py).
+"""The tube law as Taichi functions (the NumPy twin is vesselnet/model/tubelaw.py).
 
-p = p0 + K (alpha^m - alpha^n), alpha = A/A0.  Used by the scheme (kernels.py) and the
-boundary-node solver (kernels._loop_nodes).
+p = p0 + K (alpha^m - alpha^n), alpha = A/A0.  Used by the scheme (residual.py, dot.py,
+timestep.py) and the boundary-node solver (nodes.py).
 """
 import taichi as ti
 
@@ -16,7 +16,7 @@ GL6_W = (0.1713244923791704, 0.3607615730111039, 0.4679139345726910,
 @ti.func
 def powe(a, e):
     """a**e with fast paths for the exponents of arteries (1/2, 0); pow() is slow.  `a` is a
-    scalar or a vector of lanes (kernels.py), e a scalar."""
+    scalar or a vector of lanes (lanes.py), e a scalar."""
     r = a * 0.0 + 1.0
     if e == 0.5:
         r = ti.sqrt(a)

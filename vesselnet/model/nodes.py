@@ -68,7 +68,8 @@ class Node:
     P_C0: Optional[float] = None     # initial capacitor pressure (default: the end's p)
     vessel_names: list = field(default_factory=list)
 
-    def check(self):
+    def check(self) -> "Node":
+        """This node, validated (ValueError naming the node, the field and the value)."""
         nm = f"node {self.name!r}"
         if self.kind not in KINDS:
             raise ValueError(f"{nm}: kind must be one of {sorted(KINDS)}, got {self.kind!r}")

@@ -1,6 +1,6 @@
 """Tube laws of arteries and veins (paper section 2.1) and the quantities built on them.
 
-Elastic law (eq. elastictubelaw):   p = p0 + (E/W) (alpha^m - alpha^n),  alpha = A/A0.
+Elastic law (eq. (5)):   p = p0 + (E/W) (alpha^m - alpha^n),  alpha = A/A0.
 
   artery: W = R0/h0,        m = 1/2, n = 0
   vein:   W = 12 R0^3/h0^3, m = 10,  n = -3/2          (R0 = sqrt(A0/pi))
@@ -26,7 +26,8 @@ def exponents(kind: str):
         raise ValueError(f"vessel kind must be 'artery' or 'vein', got {kind!r}") from None
 
 
-def check_exponents(m, n, where: str = "tube law"):
+def check_exponents(m, n, where: str = "tube law") -> None:
+    """ValueError unless m > 0 and n in [-2, 0] (the laws this solver supports)."""
     m = np.asarray(m, float)
     n = np.asarray(n, float)
     if np.any(~np.isfinite(m)) or np.any(m <= 0):
@@ -54,7 +55,7 @@ def psi(A, A0, K, m, n):
 
 
 def F(A, A0, Kinf, p0, m, n):
-    """Relaxed (asymptotic) tube law F(A) = p0 + Kinf (alpha^m - alpha^n), eq. (source)."""
+    """Relaxed (asymptotic) tube law F(A) = p0 + Kinf (alpha^m - alpha^n), eq. (20)."""
     return p0 + psi(A, A0, Kinf, m, n)
 
 
@@ -65,7 +66,7 @@ def d_coeff(A, A0, K0, m, n):
 
 
 def wave_speed(A, A0, K0, m, n, rho):
-    """c = sqrt(A E0 G(A) / rho), eq. (cel)."""
+    """c = sqrt(A E0 G(A) / rho), eq. (22)."""
     a = np.asarray(A, float) / A0
     return np.sqrt(K0 * (m * a**m - n * a**n) / rho)
 
@@ -113,6 +114,6 @@ def celerity_integral(A, A0, K0, m, n, rho, A_ref=None):
 
 
 def riemann_invariants(A, u, p, A0, K0, m, n, rho):
-    """Gamma_1 = u - I(A), Gamma_2 = u + I(A), Gamma_3 = p - K0 (alpha^m - alpha^n)  (eq. RI)."""
+    """Gamma_1 = u - I(A), Gamma_2 = u + I(A), Gamma_3 = p - K0 (alpha^m - alpha^n)  (eq. (24))."""
     I = celerity_integral(A, A0, K0, m, n, rho)
     return u - I, u + I, p - psi(A, A0, K0, m, n)

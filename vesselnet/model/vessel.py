@@ -15,12 +15,12 @@ import numpy as np
 
 from ..units import GAMMA_PROFILE, MU_BLOOD, RHO_BLOOD
 from . import tubelaw
-from .wall import WallLaw, check_sls
+from .wall import MODULUS_SLACK, WallLaw, check_sls
 
 BOUNDARIES = ("transmissive", "periodic")
 
 
-def cell_average(f, length: float, ncells: int, order: int = 6):
+def cell_average(f, length: float, ncells: int, order: int = 6) -> np.ndarray:
     """Cell averages of f(x) on [0, length] split in ncells cells (Gauss-Legendre)."""
     xg, wg = np.polynomial.legendre.leggauss(order)
     edges = np.linspace(0.0, length, ncells + 1)
@@ -36,7 +36,7 @@ class Vessel:
     Stiffness: either from the wall law moduli and the wall thickness (K = E/W with the
     Barlow factor W of the tube law, paper section 2.1), or given directly as K0, Kinf
     [Pa] (then only wall.tau_r is used).  Initial pressure defaults to the well-prepared
-    value p = F(A) (paper Definition 1 with q_x = 0).
+    value p = F(A) (paper section 4.2, eq. (41), with q_x = 0).
     """
     length: float
     ncells: int
@@ -118,7 +118,7 @@ class Vessel:
             Kinf = self._cells("Einf", Einf) / W
         self._require("K0", K0, lambda v: v > 0, "> 0 [Pa]")
         self._require("Kinf", Kinf, lambda v: v >= 0, ">= 0 [Pa]")
-        over = Kinf > K0 * (1 + 1e-12)
+        over = Kinf > K0 * (1 + MODULUS_SLACK)
         if np.any(over):
             i = int(np.flatnonzero(over)[0])
             raise ValueError(f"vessel {nm!r}: Einf must not exceed E0, got Kinf = {float(Kinf[i])!r} > "

@@ -1,24 +1,24 @@
 """Wall laws, given by their physical parameters, mapped onto the Standard Linear Solid.
 
 One asymptotic-preserving solver integrates every law: it only sees the SLS triple
-(E0, Einf, tau_r) of eq. (constitutiveEq.)
+(E0, Einf, tau_r) of eq. (15)
 
     d sigma/dt = E0 d eps/dt - (sigma - Einf eps) / tau_r.
 
 Mappings (paper section 2.2 and 3):
 
 * ``elastic(E)``            E0 = Einf = E, tau_r = 0.  Exact: with tau_r = 0 the scheme
-  returns p = F(A) at every stage (hyperbolic limit, eq. elastictubelaw1).
+  returns p = F(A) at every stage (hyperbolic limit, eq. (25)).
 * ``sls(E0, Einf, tau_r)``  the SLS itself.  Alternatively give the dash-pot viscosity eta
-  instead of tau_r: tau_r = (E0 - Einf) eta / E0^2   (eq. SLSparameters); or the springs
+  instead of tau_r: tau_r = (E0 - Einf) eta / E0^2   (eq. (16)); or the springs
   ``sls_from_springs(E0, E1, eta)``: Einf = E0 E1/(E0 + E1), tau_r = eta/(E0 + E1).
-* ``maxwell(E0, eta)``      Einf = 0 (E1 = 0), tau_r = eta/E0 (remark after eq. SLS_expansion1_final).
+* ``maxwell(E0, eta)``      Einf = 0 (E1 = 0), tau_r = eta/E0 (remark after eq. (29)).
 * ``kelvin_voigt(E, eta)``  the diffusive limit E0 -> infinity, tau_r -> 0, eta = tau_r E0
-  finite (section 3.2): E0 = ratio * E, Einf = E, tau_r from eq. SLSparameters.  The
+  finite (section 3.2): E0 = ratio * E, Einf = E, tau_r from eq. (16).  The
   mapping is exact only as ratio -> infinity; the relative error of the effective wall
   viscosity is O(1/ratio).  A large ratio raises the wave speed (c ~ sqrt(E0)) and so
   shortens the hyperbolic time step: ratio = 625 is the paper's KV test.
-* ``second_order(E0, Einf, eta)``  the paper's new law (eq. SLS_expansion1_final),
+* ``second_order(E0, Einf, eta)``  the paper's new law (eq. (29)),
   p = F(A) - ((E0 - Einf)/E0)^2 eta G(A) dq/dx: a Kelvin-Voigt law with modulus Einf and
   viscosity ((E0 - Einf)/E0)^2 eta, integrated through the same diffusive-limit mapping.
   It is a second-order (in tau_r) approximation of the SLS, valid for small tau_r and eta.
@@ -31,6 +31,9 @@ import numpy as np
 
 from ..units import KV_RATIO
 
+# Einf may exceed E0 by this relative round-off (moduli converted between units)
+MODULUS_SLACK = 1e-12
+
 
 @dataclass(frozen=True)
 class WallLaw:
@@ -42,7 +45,7 @@ class WallLaw:
 
     @property
     def eta(self):
-        """Dash-pot viscosity [Pa s] from eq. SLSparameters: eta = tau_r E0^2 / (E0 - Einf)."""
+        """Dash-pot viscosity [Pa s] from eq. (16): eta = tau_r E0^2 / (E0 - Einf)."""
         E0, Einf, tau = (np.asarray(v, float) for v in (self.E0, self.Einf, self.tau_r))
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(E0 > Einf, tau * E0**2 / np.where(E0 > Einf, E0 - Einf, 1.0), 0.0)
@@ -67,22 +70,23 @@ def check_sls(E0, Einf, tau_r, law="sls"):
     Einf = _arr("Einf", Einf, law, nonneg=True)
     tau_r = _arr("tau_r", tau_r, law, nonneg=True)
     E0b, Einfb = np.broadcast_arrays(E0, Einf)
-    over = Einfb > E0b * (1 + 1e-12)
+    over = Einfb > E0b * (1 + MODULUS_SLACK)
     if np.any(over):
         raise ValueError(f"{law} wall: Einf must not exceed E0, got Einf = {float(Einfb[over].flat[0])!r} "
                          f"> E0 = {float(E0b[over].flat[0])!r}")
-    tb, Eb, Ib = np.broadcast_arrays(tau_r, E0, Einf)
-    if np.any((tb > 0) & (Eb == Ib)):
-        pass  # relaxation towards the same modulus: harmless, behaves elastically
+    # tau_r > 0 with Einf = E0 relaxes towards the same modulus: allowed, it is elastic
     return E0, Einf, tau_r
 
 
 def elastic(E) -> WallLaw:
+    """Purely elastic wall of Young modulus E [Pa] (tau_r = 0: p = F(A), eq. (25))."""
     E = _arr("E", E, "elastic", positive=True)
     return WallLaw(E, E, np.zeros_like(E), "elastic")
 
 
 def sls(E0, Einf, tau_r=None, *, eta=None) -> WallLaw:
+    """Standard Linear Solid: instantaneous and asymptotic moduli E0, Einf [Pa] and the
+    relaxation time tau_r [s], or instead the dash-pot viscosity eta [Pa s] (eq. (16))."""
     if (tau_r is None) == (eta is None):
         raise ValueError("sls wall: give exactly one of tau_r or eta")
     if tau_r is None:
@@ -93,6 +97,8 @@ def sls(E0, Einf, tau_r=None, *, eta=None) -> WallLaw:
 
 
 def sls_from_springs(E0, E1, eta) -> WallLaw:
+    """SLS from its springs E0, E1 [Pa] and dash-pot eta [Pa s]: Einf = E0 E1/(E0 + E1),
+    tau_r = eta/(E0 + E1)."""
     E0 = _arr("E0", E0, "sls", positive=True)
     E1 = _arr("E1", E1, "sls", positive=True)
     eta = _arr("eta", eta, "sls", nonneg=True)
@@ -100,12 +106,15 @@ def sls_from_springs(E0, E1, eta) -> WallLaw:
 
 
 def maxwell(E0, eta) -> WallLaw:
+    """Maxwell fluid: spring E0 [Pa] in series with dash-pot eta [Pa s] (Einf = 0)."""
     E0 = _arr("E0", E0, "maxwell", positive=True)
     eta = _arr("eta", eta, "maxwell", positive=True)
     return WallLaw(E0, np.zeros_like(E0), eta / E0, "maxwell")
 
 
 def kelvin_voigt(E, eta, ratio: float = KV_RATIO) -> WallLaw:
+    """Kelvin-Voigt solid E [Pa], eta [Pa s], as the diffusive limit of the SLS with
+    E0 = ratio E (section 3.2; exact as ratio -> infinity)."""
     E = _arr("E", E, "kelvin_voigt", positive=True)
     eta = _arr("eta", eta, "kelvin_voigt", nonneg=True)
     if not ratio > 1:
@@ -115,6 +124,8 @@ def kelvin_voigt(E, eta, ratio: float = KV_RATIO) -> WallLaw:
 
 
 def second_order(E0, Einf, eta, ratio: float = KV_RATIO) -> WallLaw:
+    """The paper's second-order law (eq. (29)): Kelvin-Voigt with modulus Einf and
+    viscosity ((E0 - Einf)/E0)^2 eta, through the same diffusive-limit mapping."""
     E0, Einf, _ = check_sls(E0, Einf, 0.0, "second_order")
     eta = _arr("eta", eta, "second_order", nonneg=True)
     eta_eff = ((E0 - Einf) / E0) ** 2 * eta

@@ -20,6 +20,7 @@ import networkx as nx
 
 from ..files import write_atomic
 from ..model.nodes import Node
+from ..solver import Solver
 from ..units import MU_BLOOD, RHO_BLOOD
 from .errors import NetworkError
 from .schema import FORMAT, VERSION
@@ -58,13 +59,19 @@ class Network:
         self._validated = None
         return self
 
-    def add_vessel(self, id, from_node, to_node, *, length, **fields):
+    def add_vessel(self, id: str, from_node, to_node, *, length: float, **fields) -> "Network":
+        """A vessel from node `from_node` to `to_node`, `length` [m]; `fields` as in the
+        file format (radius or area, wall, thickness or stiffness, kind, ...; SI units,
+        docs/network-format.md).  Returns the network, so calls chain."""
         v = {"id": id, "from": from_node, "to": to_node, "length": length}
         v.update({k: val for k, val in fields.items() if val is not None})
         return self._add("vessels", v)
 
-    def add_inlet(self, node, *, period, t=None, q=None, p=None, file=None, fourier=None,
-                  type="flow", **units):
+    def add_inlet(self, node, *, period: float, t=None, q=None, p=None, file=None, fourier=None,
+                  type: str = "flow", **units) -> "Network":
+        """An inlet at `node`: a periodic flow (q [m^3/s] INTO the vessel) or pressure (p [Pa])
+        waveform of `period` [s], as samples t, q|p, a CSV `file` or a `fourier` series;
+        `units` such as t_unit="ms", q_unit="mL/s", p_unit="mmHg", scale=..."""
         wf = {}
         for key, val in (("t", t), ("q", q), ("p", p), ("file", file), ("fourier", fourier)):
             if val is not None:
@@ -72,23 +79,32 @@ class Network:
         wf.update(units)
         return self._add("inlets", {"node": node, "type": type, "period": period, "waveform": wf})
 
-    def add_outlet(self, node, type="rcr", **params):
+    def add_outlet(self, node, type: str = "rcr", **params) -> "Network":
+        """An outlet at `node`: "rcr" (R1, R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa]),
+        "resistance" (R, p_out) or "reflection" (Rt in [-1, 1])."""
         return self._add("outlets", {"node": node, "type": type, **params})
 
-    def add_junction(self, node, *, pressure="total", coupling=None):
+    def add_junction(self, node, *, pressure: str = "total", coupling: str | None = None
+                     ) -> "Network":
+        """Options of the junction at `node` (nodes where vessels meet are junctions anyway):
+        continuity of "total" or "static" pressure; coupling "riemann" (a node) or "face"
+        (a 1-to-1 join as an interior face of the scheme)."""
         j = {"node": node, "pressure": pressure}
         if coupling:
             j["coupling"] = coupling
         return self._add("junctions", j)
 
-    def add_probe(self, vessel, s, name=None):
+    def add_probe(self, vessel: str, s: float, name: str | None = None) -> "Network":
+        """A recorded point at s in [0, 1] along `vessel` (0: its inlet, 1: its outlet)."""
         pr = {"vessel": vessel, "s": s}
         if name:
             pr["name"] = name
         return self._add("probes", pr)
 
     @classmethod
-    def from_dict(cls, data, path=None) -> "Network":
+    def from_dict(cls, data: dict, path=None) -> "Network":
+        """A validated network from a dict of the file format (`path`: the file it came from,
+        named in error messages; relative waveform files are found beside it)."""
         net = cls.__new__(cls)
         net.data = copy.deepcopy(data)
         for key in ("vessels", "inlets", "outlets", "junctions", "probes"):
@@ -114,34 +130,43 @@ class Network:
         return net
 
     def to_dict(self) -> dict:
+        """A copy of the description, in the file format."""
         return copy.deepcopy(self.data)
 
-    def save(self, path):
+    def save(self, path) -> None:
+        """Write the description as a network JSON file (atomically)."""
         write_atomic(path, json.dumps(self.data, indent=1))
 
     # ---------------------------------------------------------------- validation
     def validate(self) -> "Network":
+        """Check the description (raises NetworkError naming the item and field); cached
+        until the network changes."""
         if self._validated is None:
             self._validated = validate(self.data, self.path)
         return self
 
     @property
     def graph(self) -> nx.MultiDiGraph:
+        """The vessels as edges (key: vessel id) between their nodes."""
         return self.validate()._validated["graph"]
 
     @property
-    def vessel_ids(self):
+    def vessel_ids(self) -> list:
+        """Vessel ids in file order."""
         return [v["id"] for v in self.data["vessels"]]
 
     @property
     def period(self) -> float:
+        """The cardiac period [s] (the inlets')."""
         return self.validate()._validated["period"]
 
     @property
     def name(self) -> str:
+        """The network's name."""
         return self.data.get("name", "network")
 
-    def vessel(self, vid) -> dict:
+    def vessel(self, vid: str) -> dict:
+        """The validated entry of vessel `vid` (defaults filled in, ncells set)."""
         return self.validate()._validated["vessels"][self.vessel_ids.index(vid)]
 
     def summary(self) -> dict:
@@ -155,17 +180,18 @@ class Network:
                 "period": val["period"]}
 
     # ---------------------------------------------------------------- solver
-    def build_solver(self, *, cfl=None, dx=None, arch=None, mode="auto", **kw):
-        """The Solver for this network (vessels, joins and boundary nodes) at rest."""
-        from ..solver import Solver
+    def build_solver(self, *, cfl: float | None = None, dx: float | None = None,
+                     arch: str | None = None, mode: str = "auto", **kw) -> Solver:
+        """The Solver for this network (vessels, joins and boundary nodes) at rest; dx [m]
+        overrides every vessel's mesh, `kw` go to Solver."""
         sim = self.data.get("simulation", {})
         cfl = cfl if cfl is not None else sim.get("cfl", 0.9)
         vessels, joins, nodes = self.build_parts(dx=dx)
         return Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, arch=arch, mode=mode, **kw)
 
-    def build_parts(self, *, dx=None, prefix=""):
+    def build_parts(self, *, dx: float | None = None, prefix: str = "") -> tuple:
         """(vessels, joins, nodes) for the solver; vessel and node names get `prefix`
-        (ensemble.stack puts several networks side by side)."""
+        (run/ensemble.stack puts several networks side by side)."""
         val = self.validate()._validated
         vessels = [make_vessel(v, self.data, dx=dx) for v in val["vessels"]]
         if prefix:

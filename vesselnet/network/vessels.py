@@ -84,11 +84,10 @@ def make_vessel(v, data, dx=None) -> Vessel:
             Kinf = np.full(N, float(st["K"]))
         else:                   # c0^2 = K (m - n) / rho at A = A0
             Kinf = np.full(N, rho * st["c0"] ** 2 / (m0 - n0))
-        ratio = float(np.max(np.asarray(law.E0) / np.maximum(np.asarray(law.Einf), 1e-300))) \
-            if np.all(np.asarray(law.Einf) > 0) else None
-        if ratio is None:
+        if not np.all(np.asarray(law.Einf) > 0):
             raise NetworkError(f"vessel {v['id']!r}: a direct stiffness needs a wall law with "
                                f"Einf > 0 (the ratio E0/Einf scales it)")
+        ratio = float(np.max(np.asarray(law.E0) / np.asarray(law.Einf)))
         kw.update(K0=Kinf * ratio, Kinf=Kinf)
     else:
         h0, h1 = v["thickness"], v.get("thickness_distal", v["thickness"])

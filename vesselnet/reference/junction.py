@@ -1,7 +1,7 @@
 """NumPy/SciPy reference of the node solvers (bracketed root finding, no Newton).
 
 An end is a dict with the boundary-extrapolated state Ab, ub, pb, its side s (+1: the
-vessel ends at the node), and A0, K0, m, n, rho.  See vesselnet/junctions.py.
+vessel ends at the node), and A0, K0, m, n, rho.  See vesselnet/kernels/nodes.py.
 """
 from scipy.optimize import brentq
 

@@ -72,7 +72,7 @@ def residual(A, q, p, par, m, n, rho, dx, scales, eps, variant="z"):
 
 
 def imex_step(A, q, p, par, m, n, rho, dx, scales, eps, dt, bc, variant="z"):
-    """One BPR(3,4,3) step of the partitioned scheme (paper eqs. iterIMEX, IMEX_p).
+    """One BPR(3,4,3) step of the partitioned scheme (paper eqs. (34) and (40)).
 
     A, q, p: the N vessel cells; par: per-cell (unpadded) arrays A0, K0, Kinf, tau, p0.
     Stage k (k = 2..5) with j < k:
@@ -80,7 +80,7 @@ def imex_step(A, q, p, par, m, n, rho, dx, scales, eps, dt, bc, variant="z"):
       p^(k) (tau + dt ai_kk) = tau X - dt S + dt ai_kk F(A^(k)),
       X = p^n + dt sum_{j<=k} ai_kj L_pnc^(j) + dt sum_j ae_kj L_pd^(j),
       S = sum_j ai_kj (p^(j) - F(A^(j))),
-    which is eq. IMEX_p solved stage by stage (the implicit matrix is lower triangular).
+    which is eq. (40) solved stage by stage (the implicit matrix is lower triangular).
     Stage 5 reuses L_pnc^(4) and F(A^(4)) since (A, q)^(5) = (A, q)^(4).
     """
     ae, ai = imex.A_EX, imex.A_IM

@@ -32,6 +32,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
+import json
 import time
 from pathlib import Path
 
@@ -47,17 +48,21 @@ from .progress import progress_bar
 from .stats import cycle_change_mmHg, foot_time, pressure_stats
 from .variants import SCALINGS, scaled
 
-LANES = 8          # members per SIMD vector: 2 x 4 doubles of AVX2 (8: 1.75x over 4 lanes' 1.4x)
+LANES = 8          # members per SIMD vector (one AVX-512 vector of doubles; docs/performance.md)
 
 
 class EnsembleResults:
+    """What simulate_ensemble returns: one summary row per member (dicts), the probes
+    [(name, vessel, s)], the run's summary, and the last-cycle waveforms when recorded."""
+
     def __init__(self, rows, probes, summary, waveforms=None):
         self.rows = rows                  # one dict per member
         self.probes = probes              # [(name, vessel, s)]
         self.summary = summary
         self.waveforms = waveforms        # {member: {"t": ..., probe: P}} when recorded
 
-    def save(self, out_dir):
+    def save(self, out_dir) -> Path:
+        """Write summary.csv, run.json (and waveforms.npz) into out_dir (atomically)."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         buf = io.StringIO()
@@ -67,7 +72,6 @@ class EnsembleResults:
         for r in self.rows:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
         write_atomic(out / "summary.csv", buf.getvalue())
-        import json
         write_atomic(out / "run.json", json.dumps(self.summary, indent=1))
         if self.waveforms:
             arrs = {}
@@ -102,9 +106,10 @@ def stack(parts):
     return vessels, joins, nodes, offsets
 
 
-def simulate_ensemble(network, variants, *, cycles=10, sample_rate=1000.0, dx=None,
-                      cfl=None, mode="auto", arch=None, waveforms=False, progress=False,
-                      dt_spread=1.25, lanes="auto"):
+def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate: float = 1000.0,
+                      dx: float | None = None, cfl: float | None = None, mode: str = "auto",
+                      arch: str | None = None, waveforms: bool = False, progress: bool = False,
+                      dt_spread: float | None = 1.25, lanes="auto") -> EnsembleResults:
     """Run the variants of `network` (a Network or a path) together; see the module doc.
 
     variants : list of dicts {scaling: factor, "name": optional label}.
@@ -251,7 +256,7 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
     warm_pts = solver.sample_points(points[:1])
     warm_out = solver.new_output(1, 1)
     c = 0
-    while (c + 1) * Tmax <= t_end - window + 1e-12:
+    while (c + 1) * Tmax <= t_end - window + 1e-12 * Tmax:     # whole cycles, to round-off
         c += 1
         solver.run_sampled([c * Tmax], warm_pts, warm_out)
         if bar:

@@ -20,12 +20,18 @@ import numpy as np
 from ..files import write_atomic
 from .stats import pressure_stats
 
+# positions s in [0, 1] that agree to this are the same recorded point
+S_MATCH = 1e-9
 QUANTITIES = {"P": ("p", "Pa"), "Q": ("q", "m^3/s"), "A": ("A", "m^2"), "u": ("u", "m/s")}
 _ALIASES = {"p": "P", "pressure": "P", "q": "Q", "flow": "Q", "a": "A", "area": "A",
             "u": "u", "velocity": "u"}
 
 
 class Results:
+    """The last cardiac cycle of a run at its recorded points (each vessel's inlet, midpoint
+    and outlet, and the probes), in SI units; `summary` holds the run's figures, `network`
+    its input, `snapshots` every cell when recorded.  See the module docstring for files."""
+
     def __init__(self, *, t, labels, A, q, p, summary, network, snapshots=None, A0=None):
         self.t = np.asarray(t)
         self.labels = list(labels)          # (vessel, s, name)
@@ -39,11 +45,11 @@ class Results:
     # ---------------------------------------------------------------- access
     def _index(self, vessel, s=None, name=None):
         for k, (v, ss, nm) in enumerate(self.labels):
-            if v == vessel and (s is None or abs(ss - s) < 1e-9) and (name is None or nm == name):
+            if v == vessel and (s is None or abs(ss - s) < S_MATCH) and (name is None or nm == name):
                 return k
         return None
 
-    def probe(self, vessel, quantity="P", s=0.5):
+    def probe(self, vessel: str, quantity: str = "P", s: float = 0.5) -> tuple:
         """(t [s], values [SI]) of quantity 'P', 'Q', 'A' or 'u' in `vessel` at s in [0, 1].
 
         Exact at the recorded points (inlet, mid, outlet, probes); elsewhere interpolated
@@ -69,11 +75,11 @@ class Results:
         raise ValueError(f"vessel {vessel!r} was recorded at s = {have}; run with snapshots=True "
                          f"(or add a probe) for s = {s}")
 
-    def points(self):
+    def points(self) -> list:
         """[(vessel, s, name)] of the recorded points."""
         return list(self.labels)
 
-    def stats(self, vessel, s=0.5):
+    def stats(self, vessel: str, s: float = 0.5) -> dict:
         """Systolic, diastolic and mean pressure [mmHg] and mean flow [mL/s] at a point."""
         _, P = self.probe(vessel, "P", s)
         _, Q = self.probe(vessel, "Q", s)
@@ -98,6 +104,7 @@ class Results:
 
     # ---------------------------------------------------------------- files
     def save(self, out_dir) -> Path:
+        """Write the files of the module docstring into out_dir (each atomically)."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         cols = self.table()
@@ -125,6 +132,7 @@ class Results:
 
     @classmethod
     def load(cls, out_dir) -> "Results":
+        """Results from a folder written by save (or by 'vesselnet run')."""
         out = Path(out_dir)
         f = out / "results.npz"
         if not f.exists():

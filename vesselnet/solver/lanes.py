@@ -1,7 +1,7 @@
 """Lane packing: B members of one topology as B / L cell arrays of L-lane vectors.
 
-The solver lays the members of an ensemble side by side (run/ensemble.py, stack): member k owns
-cells [k nc, (k+1) nc), nodes [k nn, (k+1) nn), vessel ends [k ne, (k+1) ne) and waveform
+The solver lays the members of an ensemble side by side (run/ensemble.stack): member k
+owns cells [k nc, (k+1) nc), nodes [k nn, (k+1) nn), vessel ends [k ne, (k+1) ne) and waveform
 samples [1 + k nw, 1 + (k+1) nw) of the flat arrays.  In lane mode (see kernels/lanes.py)
 member k = p L + l becomes lane l of pack p: the kernels see the cells, nodes and
 ends of P = B / L members (the index arrays of members 0..P-1, which are those of any P
