@@ -1,6 +1,5 @@
 """Boileau et al. 2015 benchmark: parameter conversions, B1 against linear theory, and
 B2/B4 against the published 1-D finite-volume reference (skipped when ../shared is absent)."""
-import json
 from pathlib import Path
 
 import numpy as np

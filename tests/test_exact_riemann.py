@@ -2,7 +2,6 @@
 import numpy as np
 import pytest
 
-from vesselnet import tubelaw
 from vesselnet.reference import exact_riemann as er, paper
 
 RHO = 1050.0

@@ -1,6 +1,5 @@
 """Network files: loading, validation errors (one line naming the culprit), the CLI, the
 Python builder, and the paper's stented thoracic aorta."""
-import copy
 import json
 from pathlib import Path
 
@@ -51,12 +50,22 @@ def check(tmp_path, data, capsys):
 def test_small_network_checks_and_runs(tmp_path, capsys):
     rc, err = check(tmp_path, small_net(), capsys)
     assert rc == 0, err
-    res = vn.simulate(vn.load_network(write(tmp_path, small_net())), cycles=2, sample_rate=500)
+    res = vn.simulate(vn.load_network(write(tmp_path, small_net())), cycles=2, sample_rate=2000,
+                      snapshots=True)
     t, P = res.probe("left", "P", 0.3)
-    assert len(t) == 400 and np.all(np.isfinite(P))
-    # mass balance over the last cycle: mean inflow = mean outflows (+ storage change)
+    assert len(t) == 1600 and np.all(np.isfinite(P))
     _, Qin = res.probe("parent", "Q", 0.0)
-    assert np.mean(Qin) * 1e6 == pytest.approx(5.0 * 0.3 / 2 / 0.8, rel=0.02)  # trapezoid mean
+    # the inflow is the file's waveform: a triangle of 5 mL/s peak over 0.3 s of 0.8 s
+    assert np.mean(Qin) * 1e6 == pytest.approx(5.0 * 0.3 / 2 / 0.8, rel=0.02)
+    # mass balance over the last cycle (not yet periodic): what came in through the inlet
+    # less what left through the two outlets is the change of the volume in the vessels
+    _, Q1 = res.probe("left", "Q", 1.0)
+    _, Q2 = res.probe("right", "Q", 1.0)
+    V = sum(sn["A"].sum(axis=1) * (sn["x"][1] - sn["x"][0]) for sn in res.snapshots.values())
+    inflow = np.trapezoid(Qin, t)
+    stored = V[-1] - V[0]
+    assert abs(stored) > 0.1 * inflow                # storage matters in this cycle
+    assert stored == pytest.approx(np.trapezoid(Qin - Q1 - Q2, t), abs=1e-4 * inflow)
     out = res.save(tmp_path / "out")
     head = (out / "waveforms.csv").read_text().splitlines()[0]
     assert head.startswith("t [s],parent@0:P [Pa]")
@@ -64,6 +73,7 @@ def test_small_network_checks_and_runs(tmp_path, capsys):
     assert np.array_equal(again.probe("left", "P", 0.3)[1], P)
     summ = json.loads((out / "summary.json").read_text())
     assert summ["cycles"] == 2 and summ["cells"] == 30
+    assert (out / "snapshots.npz").exists()
 
 
 @pytest.mark.parametrize("mutate, culprit", [
@@ -74,7 +84,7 @@ def test_small_network_checks_and_runs(tmp_path, capsys):
     (lambda d: d["vessels"].append({"id": "lost", "from": "x1", "to": "x2", "length": 0.1,
                                     "radius": 0.01, "stiffness": {"K": 1e5}}),
      r"node 'x1'|vessel 'lost'"),
-    (lambda d: d.__setitem__("inlets", []), r"inlets"),
+    (lambda d: d.__setitem__("inlets", []), r"inlets: \[\] should be non-empty"),
     (lambda d: d["vessels"][2].__setitem__("id", "left"), r"duplicated id 'left'"),
     (lambda d: d["inlets"][0].__setitem__("waveform", {"file": "missing.csv"}),
      r"waveform file '.*missing\.csv' does not exist"),

@@ -133,6 +133,111 @@ def test_inlet_and_rcr_star_states_match_reference():
     assert (es[0, 1], es[1, 1], es[2, 1]) == pytest.approx((A, q, p), rel=1e-11)
 
 
+def _end(b, side, m, n):
+    """The reference's end dict of a uniform built vessel b (boundary state = cell state)."""
+    return dict(Ab=b["A"][0], ub=b["q"][0] / b["A"][0], pb=b["p"][0], s=side, A0=b["A0"][0],
+                K0=b["K0"][0], m=m, n=n, rho=RHO)
+
+
+def _vein(name, q=0.0, A_ratio=1.0, **kw):
+    """A vein (m = 10, n = -3/2, the paper's venous law) at a given distension."""
+    A0 = np.pi * 0.006 ** 2
+    return Vessel(length=0.2, ncells=40, A0=A0, A=A_ratio * A0, q=q, wall=wall.elastic(6e4),
+                  h0=5e-4, kind="vein", name=name, rho=RHO, **kw)
+
+
+# The venous celerity integral has no closed form: the kernels take 6-point Gauss in ln(a)
+# over [A_b, A*], the reference 24 points; at a 1.7x area change the flow differs by 5e-8.
+Q_TOL = {"artery": 1e-8, "vein": 1e-6}
+
+
+@pytest.mark.parametrize("kind", ["artery", "vein"])
+def test_pressure_resistance_and_reflection_star_states_match_reference(kind):
+    """Every single-end node kind against the bracketed reference, for both tube laws and
+    for flow going in and out; the vein is partly collapsed (A < A0) at the outlet side."""
+    m, n = tubelaw.exponents(kind)
+    if kind == "artery":
+        make = [lambda nm: ves(nm, q=1e-5, A=3.2e-4), lambda nm: ves(nm, q=-4e-6, A=3.0e-4)]
+        p_in, p_back, p_out = 1500.0, -300.0, 200.0
+    else:                                 # a soft vein: pressures of a few mmHg at most
+        make = [lambda nm: _vein(nm, q=5e-6, A_ratio=1.3), lambda nm: _vein(nm, q=-2e-6, A_ratio=0.8)]
+        p_in, p_back, p_out = 60.0, -3.0, 5.0
+    for mk in make:
+        s = vn.Solver([mk("a"), mk("b"), mk("c")], nodes=[
+            Node("pin", "pressure", [(0, -1)], wave_t=np.array([0.0]), wave_v=np.array([p_in]),
+                 period=1.0),
+            Node("pout", "pressure", [(0, 1)], wave_t=np.array([0.0]), wave_v=np.array([p_back]),
+                 period=1.0),
+            Node("res", "resistance", [(1, 1)], R1=3e7, p_out=p_out),
+            Node("r+", "reflection", [(1, -1)], Rt=0.6),
+            Node("r-", "reflection", [(2, 1)], Rt=-0.4),
+            Node("r0", "reflection", [(2, -1)], Rt=0.0)])
+        es = s.end_states()
+        b = s.vessels
+        want = [refj.pressure_inlet(p_in, _end(b[0], -1, m, n)),
+                refj.pressure_inlet(p_back, _end(b[0], 1, m, n)),
+                refj.resistance_outlet(3e7, p_out, _end(b[1], 1, m, n)),
+                refj.reflection(0.6, _end(b[1], -1, m, n)),
+                refj.reflection(-0.4, _end(b[2], 1, m, n)),
+                refj.reflection(0.0, _end(b[2], -1, m, n))]
+        for k, (A, q, p) in enumerate(want):
+            assert es[0, k] == pytest.approx(A, rel=1e-11), k
+            assert es[1, k] == pytest.approx(q, rel=Q_TOL[kind], abs=1e-13), k
+            assert es[2, k] == pytest.approx(p, rel=1e-9, abs=1e-6), k
+
+
+def test_vein_junction_and_boundaries_match_reference():
+    vs = [_vein("p", q=4e-6, A_ratio=1.2), _vein("d1", q=2e-6, A_ratio=0.9),
+          _vein("d2", q=-1e-6, A_ratio=1.05)]
+    s = vn.Solver(vs, nodes=[Node("j", "junction", [(0, 1), (1, -1), (2, -1)]),
+                             Node("in", "flow", [(0, -1)], wave_t=np.array([0.0]),
+                                  wave_v=np.array([3e-6]), period=1.0),
+                             Node("o", "rcr", [(1, 1)], R1=5e6, R2=5e7, C=1e-8, P_C0=100.0)])
+    es = s.end_states()
+    m, n = tubelaw.VEIN
+    b = s.vessels
+    ref = refj.junction([_end(b[0], 1, m, n), _end(b[1], -1, m, n), _end(b[2], -1, m, n)])
+    ref += [refj.flow_inlet(3e-6, _end(b[0], -1, m, n)), refj.rcr_outlet(100.0, 5e6, _end(b[1], 1, m, n))]
+    for k, (A, q, p) in enumerate(ref):
+        assert es[0, k] == pytest.approx(A, rel=1e-11), k
+        assert es[1, k] == pytest.approx(q, rel=Q_TOL["vein"], abs=1e-13), k
+        assert es[2, k] == pytest.approx(p, rel=1e-9, abs=1e-6), k
+
+
+@pytest.mark.parametrize("Rt", [0.5, -0.5])
+def test_reflection_outlet_reflects_a_small_pulse_by_Rt(Rt):
+    """Linear acoustics: a small pressure pulse comes back from the outlet scaled by Rt."""
+    L = 1.0
+    v = ves("tube", L=L, N=200, r=0.01, E=4e5)
+    t, q = pulse(None, Q=1e-7, t0=0.08, w=0.02)
+    s = vn.Solver([v], nodes=[Node("in", "flow", [(0, -1)], wave_t=t[:-1], wave_v=q[:-1], period=10.0),
+                              Node("out", "reflection", [(0, 1)], Rt=Rt)])
+    b = s.vessels[0]
+    c0 = tubelaw.wave_speed(b["A0"][0], b["A0"][0], b["K0"][0], 0.5, 0.0, RHO)
+    times = np.arange(1, 601) * 1e-3
+    out = s.new_output(len(times), 1)
+    s.run_sampled(times, s.sample_points([(0, 0.5)]), out)
+    P = out.to_numpy()[:, 2, 0]
+    t_split = 0.08 + L / c0              # the incident pulse has passed, the reflection not yet back
+    inc = P[times < t_split].max()
+    refl = P[times > t_split].max() if Rt > 0 else P[times > t_split].min()
+    assert refl / inc == pytest.approx(Rt, abs=0.02)
+
+
+def test_resistance_outlet_and_pressure_inlet_steady_states():
+    """Steady flow through a uniform inviscid tube: Q = (p_in - p_out) / R."""
+    R, p_in, p_out = 2e8, 3000.0, 500.0
+    s = vn.Solver([ves("v", L=0.1, N=20)], nodes=[
+        Node("in", "pressure", [(0, -1)], wave_t=np.array([0.0]), wave_v=np.array([p_in]), period=1.0),
+        Node("out", "resistance", [(0, 1)], R1=R, p_out=p_out)])
+    s.run(10.0)                  # the waves between the two ends die out slowly
+    es = s.end_states()
+    Q = (p_in - p_out) / R
+    assert es[1, 0] == pytest.approx(Q, rel=1e-6) and es[1, 1] == pytest.approx(Q, rel=1e-6)
+    assert es[2, 0] == pytest.approx(p_in, rel=1e-12)
+    assert es[2, 1] == pytest.approx(p_out + Q * R, rel=1e-6)
+
+
 def test_bifurcation_reflection_matches_linear_theory():
     # long vessels, small Gaussian flow pulse, non-reflecting outlets
     Lp, Ld = 1.0, 1.0

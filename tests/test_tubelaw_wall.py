@@ -75,31 +75,77 @@ def test_exponents_out_of_range(m, n, msg):
         tubelaw.check_exponents(m, n)
 
 
-def test_sls_eta_tau_relation_and_springs():
-    E0, Einf, eta = 1e6, 8e5, 5e5
-    law = wall.sls(E0, Einf, eta=eta)
-    assert float(law.tau_r) == pytest.approx((E0 - Einf) * eta / E0**2)   # eq. (16)
-    assert float(law.eta) == pytest.approx(eta)
-    E1 = 3e6
+def _relaxation(law, t):
+    """Stress after a unit step of strain at t = 0 of the SLS ODE (eq. (15)):
+    d sigma/dt = E0 d eps/dt - (sigma - Einf eps)/tau_r, integrated numerically."""
+    E0, Einf, tau = float(law.E0), float(law.Einf), float(law.tau_r)
+    sol = integrate.solve_ivp(lambda _t, s: [-(s[0] - Einf) / tau], (0.0, t[-1]), [E0],
+                              t_eval=t, rtol=1e-11, atol=1e-6)
+    return sol.y[0]
+
+
+def _kelvin_model_step(E0, E1, eta, t):
+    """Unit-step stress of the mechanical model itself: a spring E0 in series with a
+    spring E1 parallel to a dash-pot eta (sigma = E0 eps_a = E1 eps_b + eta eps_b')."""
+    sol = integrate.solve_ivp(lambda _t, eb: [(E0 * (1.0 - eb[0]) - E1 * eb[0]) / eta],
+                              (0.0, t[-1]), [0.0], t_eval=t, rtol=1e-11, atol=1e-14)
+    return E0 * (1.0 - sol.y[0])
+
+
+def test_sls_from_springs_and_from_eta_relax_as_the_spring_dashpot_model():
+    E0, E1, eta = 1e6, 3e6, 5e5
+    t = np.linspace(0.0, 0.5, 11)
+    model = _kelvin_model_step(E0, E1, eta, t)
     law = wall.sls_from_springs(E0, E1, eta)
-    assert float(law.Einf) == pytest.approx(E0 * E1 / (E0 + E1))
-    assert float(law.tau_r) == pytest.approx(eta / (E0 + E1))
-    # the two definitions of tau_r in eq. (16) agree
-    assert float(law.tau_r) == pytest.approx((E0 - float(law.Einf)) * eta / E0**2)
+    np.testing.assert_allclose(_relaxation(law, t), model, rtol=1e-7)
+    # the same material given by its moduli and the dash-pot viscosity (eq. (16))
+    Einf = E0 * E1 / (E0 + E1)
+    law2 = wall.sls(E0, Einf, eta=eta)
+    np.testing.assert_allclose(_relaxation(law2, t), model, rtol=1e-7)
+    assert float(law2.eta) == pytest.approx(eta, rel=1e-12)
 
 
-def test_limits_of_the_mappings():
-    el = wall.elastic(7e5)
-    assert float(el.E0) == float(el.Einf) == 7e5 and float(el.tau_r) == 0
-    mx = wall.maxwell(1e6, 2e4)
-    assert float(mx.Einf) == 0 and float(mx.tau_r) == pytest.approx(2e4 / 1e6)
-    kv = wall.kelvin_voigt(8e5, 5e4, ratio=625)
-    assert float(kv.E0) == pytest.approx(5e8) and float(kv.Einf) == 8e5
-    assert float(kv.eta) == pytest.approx(5e4)           # eta recovered exactly by eq. (16)
-    assert float(kv.tau_r) == pytest.approx(1e-4, rel=2e-3)   # the paper's KV test: tau ~ eta/E0
-    so = wall.second_order(1e6, 8e5, 5e5)
-    assert float(so.Einf) == 8e5
-    assert float(so.eta) == pytest.approx(((1e6 - 8e5) / 1e6) ** 2 * 5e5)
+def test_maxwell_relaxes_as_a_spring_in_series_with_a_dashpot():
+    E0, eta = 1e6, 2e4
+    t = np.linspace(0.0, 0.1, 9)
+    # spring and dash-pot in series carry the same stress: sigma' = -sigma E0/eta
+    model = integrate.solve_ivp(lambda _t, s: [-s[0] * E0 / eta], (0.0, t[-1]), [E0],
+                                t_eval=t, rtol=1e-11, atol=1e-6).y[0]
+    law = wall.maxwell(E0, eta)
+    assert float(law.Einf) == 0.0
+    np.testing.assert_allclose(_relaxation(law, t), model, rtol=1e-7)
+
+
+def _complex_modulus(law, w):
+    """sigma/eps of the SLS (eq. (15)) in steady oscillation at angular frequency w."""
+    E0, Einf, tau = (float(v) for v in (law.E0, law.Einf, law.tau_r))
+    return (Einf + 1j * w * tau * E0) / (1.0 + 1j * w * tau)
+
+
+def test_kelvin_voigt_is_the_limit_of_the_mapped_sls():
+    E, eta = 8e5, 5e4
+    w = 2 * np.pi * np.array([0.5, 2.0, 10.0])            # heart-rate harmonics [rad/s]
+    kv = E + 1j * w * eta                                 # sigma = E eps + eta eps'
+    err = [np.max(np.abs(_complex_modulus(wall.kelvin_voigt(E, eta, ratio=r), w) - kv) / np.abs(kv))
+           for r in (625.0, 6250.0)]
+    assert err[0] < 1e-2 and err[1] < 1e-3
+    assert err[0] / err[1] == pytest.approx(10.0, rel=0.05)    # O(1/ratio)
+    # the elastic law has no viscous part: sigma = E eps at every frequency
+    np.testing.assert_allclose(_complex_modulus(wall.elastic(7e5), w), 7e5, rtol=1e-15)
+
+
+def test_second_order_law_matches_the_sls_to_first_order_in_omega_tau():
+    E0, Einf, eta = 1e6, 8e5, 5e5
+    sls = wall.sls(E0, Einf, eta=eta)
+    so = wall.second_order(E0, Einf, eta, ratio=1e6)
+    tau = float(sls.tau_r)
+    errs = []
+    for wt in (1e-2, 2e-2):          # omega tau << 1: the regime the law is derived for
+        w = wt / tau
+        ref = _complex_modulus(sls, w)
+        errs.append(abs(_complex_modulus(so, w) - ref) / abs(ref))
+    assert errs[0] < 1e-3
+    assert errs[1] / errs[0] == pytest.approx(4.0, rel=0.1)   # the error is O((omega tau)^2)
 
 
 @pytest.mark.parametrize("call,msg", [
