@@ -1,4 +1,4 @@
-"""Benchmark of the single-vessel core (issue: single-vessel core, item 7).
+"""Benchmark of the scheme on single vessels and batches of independent vessels.
 
 Times the BPR(3,4,3) scheme on one long vessel (~10k cells) and on a batch of 64
 independent vessels (64 x 160 cells) in the three kernel modes (serial: many steps per
@@ -19,7 +19,8 @@ import numpy as np
 import taichi as ti
 
 import vesselnet as vn
-from vesselnet import backend, paper
+from vesselnet import backend
+from vesselnet.reference import paper
 
 # serial: fused kernel on one thread; fused: on every thread (workers); parallel: 7 launches/step
 MODES = ("serial", "fused", "parallel")

@@ -38,9 +38,8 @@ def test_scalings_change_pressure_and_wave_speed_as_expected():
 def test_scaled_network_keeps_stroke_volume_when_period_changes():
     net = vn.load_network(NET)
     longer = scaled(net, {"period": 1.25})
-    t0, q0 = net._validated["nodes"]["in"]["inlet"]["t"], net._validated["nodes"]["in"]["inlet"]["v"]
-    longer.validate()
-    t1, q1 = longer._validated["nodes"]["in"]["inlet"]["t"], longer._validated["nodes"]["in"]["inlet"]["v"]
+    t0, q0, _ = net.inlet_waveform("in")
+    t1, q1, _ = longer.inlet_waveform("in")
     assert longer.period == pytest.approx(1.25 * net.period)
     sv0 = np.trapezoid(np.append(q0, q0[0]), np.append(t0, net.period))
     sv1 = np.trapezoid(np.append(q1, q1[0]), np.append(t1, longer.period))

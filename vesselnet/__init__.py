@@ -18,6 +18,7 @@ import os as _os
 # keep stdout for results (--json prints one JSON object): no Taichi banner on import
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 
+from . import units  # noqa: E402
 from .model import tubelaw, wall  # noqa: E402
 from .model.nodes import Node  # noqa: E402
 from .model.vessel import Vessel, cell_average  # noqa: E402
@@ -29,4 +30,4 @@ from .solver import RunInfo, SimulationError, Solver  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["Network", "NetworkError", "load_network", "simulate", "simulate_ensemble", "Results", "Node",
-           "Solver", "Vessel", "SimulationError", "RunInfo", "cell_average", "tubelaw", "wall"]
+           "Solver", "Vessel", "SimulationError", "RunInfo", "cell_average", "tubelaw", "units", "wall"]

@@ -4,7 +4,6 @@ The one place for conversion factors and default material constants; every other
 imports them from here.
 """
 MMHG = 133.322387415            # 1 mmHg [Pa] (conventional millimetre of mercury)
-ML = 1e-6                       # 1 mL [m^3]
 ML_PER_S = 1e-6                 # 1 mL/s [m^3/s]
 L_PER_MIN = 1e-3 / 60.0         # 1 L/min [m^3/s]
 MS = 1e-3                       # 1 ms [s]

@@ -24,7 +24,8 @@ import time
 import numpy as np
 
 import vesselnet as vn
-from vesselnet import paper, tubelaw
+from vesselnet import tubelaw
+from vesselnet.reference import paper
 
 EPS = 1e-14
 

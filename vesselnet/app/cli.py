@@ -70,12 +70,11 @@ def _check(args):
     from ..network import load_network
     net = load_network(args.network)
     solver = net.build_solver(dx=args.dx)
-    val = net._validated
     print(f"{args.network}: network {net.name!r} is valid")
     print(f"  vessels   {len(solver.vessels)}  ({sum(v['ncells'] for v in solver.vessels)} cells)")
     roles = {}
-    for name, nd in val["nodes"].items():
-        roles.setdefault(nd["role"], []).append(str(name))
+    for name, role in net.node_roles().items():
+        roles.setdefault(role, []).append(str(name))
     for role in ("inlet", "junction", "join", "outlet"):
         names = roles.get(role, [])
         print(f"  {role + 's':<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))

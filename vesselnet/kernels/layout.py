@@ -94,7 +94,7 @@ EB_A, EB_U, EB_G3, EB_A0, EB_K0, EB_AIT, EB_UIT = range(7)
 NEB = 7
 
 # ----------------------------------------------------------------------- nodes
-NODE_NONE, NODE_JUNCTION, NODE_FLOW, NODE_PRESSURE, NODE_RCR, NODE_RESIST, NODE_REFLECT = range(7)
+NODE_JUNCTION, NODE_FLOW, NODE_PRESSURE, NODE_RCR, NODE_RESIST, NODE_REFLECT = range(1, 7)
 # node_i rows: kind, number of ends, first end, first waveform sample and their count,
 # 1 for a junction of static pressure
 NI_TYPE, NI_NENDS, NI_END0, NI_WAVE0, NI_WAVEN, NI_STATIC = range(6)

@@ -12,7 +12,7 @@ import taichi as ti
 from .dot import dot_parts
 from .lanes import pack6, row, uniform, zero
 from .layout import (AT_GAUSS_M, AT_LEFT, AT_RIGHT, P_A0, P_FRIC, P_INV_DX, P_K0, P_KI, P_M, P_N,
-                     P_P0, P_RHO, P_SA, P_SP, P_SQ, NVAR, V_A, V_P, V_Q)
+                     P_P0, P_RHO, P_SA, P_SP, P_SQ, V_A, V_P, V_Q)
 from .tubelaw import alpha_inv_area, law_terms
 from .weno import weno_cell, weno_left, weno_right
 
@@ -38,13 +38,34 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     m = uniform(par[P_M, i], cfg)
     n = uniform(par[P_N, i], cfg)
     inv_dx = par[P_INV_DX, i]
+    sA = par[P_SA, i]
+    sq = par[P_SQ, i]
+    Am2 = st[slot, V_A, i - 2]
+    Am1 = st[slot, V_A, i - 1]
     A00 = st[slot, V_A, i]
+    Ap1 = st[slot, V_A, i + 1]
+    Ap2 = st[slot, V_A, i + 2]
+    qm2 = st[slot, V_Q, i - 2]
+    qm1 = st[slot, V_Q, i - 1]
     q00 = st[slot, V_Q, i]
-    # faces: right edge of i-1, both edges of i, left edge of i+1; interior Gauss points
-    A_rm, A_li, A_ri, A_lp, Ag0, Ag1, _sA0, _sA1 = _var_faces(st, slot, V_A, i, par[P_SA, i], ie,
-                                                             cf, use, cfg)
-    q_rm, q_li, q_ri, q_lp, _qg0, _qg1, qs0, qs1 = _var_faces(st, slot, V_Q, i, par[P_SQ, i], ie,
-                                                             cf, use, cfg)
+    qp1 = st[slot, V_Q, i + 1]
+    qp2 = st[slot, V_Q, i + 2]
+    # faces: right edge of i-1, both edges of i, left edge of i+1
+    A_rm = row(cf, 0, cfg)
+    A_li = row(cf, 3, cfg)
+    q_rm = row(cf, 1, cfg)
+    q_li = row(cf, 4, cfg)
+    wA = weno_cell(Am1, A00, Ap1, sA, ie, cfg)
+    wq = weno_cell(qm1, q00, qp1, sq, ie, cfg)
+    if use == 0:
+        A_rm = weno_right(Am2, Am1, A00, sA, ie, cfg)
+        A_li = wA[0]
+        q_rm = weno_right(qm2, qm1, q00, sq, ie, cfg)
+        q_li = wq[0]
+    A_ri = wA[1]
+    A_lp = weno_left(A00, Ap1, Ap2, sA, ie, cfg)
+    q_ri = wq[1]
+    q_lp = weno_left(q00, qp1, qp2, sq, ie, cfg)
     p_rm, p_li, p_ri, p_lp, sp0, sp1 = _p_faces(st, par, slot, i, cf, use, ie, full, cfg)
     eL = bf[0, i]
     eR = bf[1, i]
@@ -79,8 +100,8 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
     Ip = zero(cfg)
     Fbar = zero(cfg)
     for g in ti.static(range(2)):
-        Ag = (Ag0, Ag1)[g]
-        qs = (qs0, qs1)[g]
+        Ag = wA[2 + g]
+        qs = wq[4 + g]
         A0g = par[P_A0 + AT_GAUSS_M + g, i]
         K0g = par[P_K0 + AT_GAUSS_M + g, i]
         Kig = par[P_KI + AT_GAUSS_M + g, i]
@@ -111,35 +132,24 @@ def residual(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
 
 
 @ti.func
-def _var_faces(st: ti.template(), slot, var: ti.template(), i, sc, ie, cf, use,
-               cfg: ti.template()):
-    """WENO3 reconstructions of variable `var` (V_A, V_Q, V_P) around cell i, with sc the
-    inverse of its reconstruction scale: the right face of i-1, the left and right faces
-    of i, the left face of i+1, then the values and the slopes at the interior Gauss points
-    -XI, +XI.  With use = 1 the first two come from the previous cell (cf, see residual)."""
-    vm2 = st[slot, var, i - 2]
-    vm1 = st[slot, var, i - 1]
-    v00 = st[slot, var, i]
-    vp1 = st[slot, var, i + 1]
-    vp2 = st[slot, var, i + 2]
-    rm = row(cf, var, cfg)                # cf = pack6(right face of i-1, left face of i)
-    li = row(cf, NVAR + var, cfg)
-    w = weno_cell(vm1, v00, vp1, sc, ie, cfg)
-    if use == 0:
-        rm = weno_right(vm2, vm1, v00, sc, ie, cfg)
-        li = w[0]
-    return rm, li, w[1], weno_left(v00, vp1, vp2, sc, ie, cfg), w[2], w[3], w[4], w[5]
-
-
-@ti.func
 def _p_faces(st: ti.template(), par: ti.template(), slot, i, cf, use, ie, full: ti.template(),
              cfg: ti.template()):
     """p at the four faces around cell i (as residual's A and q) and its slopes at the
     interior Gauss points; zeros when only the A, q part is wanted (full = False)."""
     if ti.static(full):
-        p_rm, p_li, p_ri, p_lp, _g0, _g1, sp0, sp1 = _var_faces(st, slot, V_P, i, par[P_SP, i],
-                                                                ie, cf, use, cfg)
-        return p_rm, p_li, p_ri, p_lp, sp0, sp1
+        sp = par[P_SP, i]
+        pm2 = st[slot, V_P, i - 2]
+        pm1 = st[slot, V_P, i - 1]
+        p00 = st[slot, V_P, i]
+        pp1 = st[slot, V_P, i + 1]
+        pp2 = st[slot, V_P, i + 2]
+        p_rm = row(cf, 2, cfg)
+        p_li = row(cf, 5, cfg)
+        wp = weno_cell(pm1, p00, pp1, sp, ie, cfg)
+        if use == 0:
+            p_rm = weno_right(pm2, pm1, p00, sp, ie, cfg)
+            p_li = wp[0]
+        return p_rm, p_li, wp[1], weno_left(p00, pp1, pp2, sp, ie, cfg), wp[4], wp[5]
     else:
         z = zero(cfg)
         return z, z, z, z, z, z

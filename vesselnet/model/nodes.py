@@ -19,7 +19,7 @@ The Taichi side is vesselnet/kernels/nodes.py; solver/nodepack.py lays the nodes
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
@@ -66,7 +66,6 @@ class Node:
     wave_v: Optional[np.ndarray] = None
     static: bool = False
     P_C0: Optional[float] = None     # initial capacitor pressure (default: the end's p)
-    vessel_names: list = field(default_factory=list)
 
     def check(self) -> "Node":
         """This node, validated (ValueError naming the node, the field and the value)."""

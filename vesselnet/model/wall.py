@@ -133,5 +133,6 @@ def second_order(E0, Einf, eta, ratio: float = KV_RATIO) -> WallLaw:
     return WallLaw(law.E0, law.Einf, law.tau_r, "second_order")
 
 
+# the wall laws by the names the network format gives them (wall.law)
 LAWS = {"elastic": elastic, "sls": sls, "maxwell": maxwell,
         "kelvin_voigt": kelvin_voigt, "second_order": second_order}

@@ -169,6 +169,23 @@ class Network:
         """The validated entry of vessel `vid` (defaults filled in, ncells set)."""
         return self.validate()._validated["vessels"][self.vessel_ids.index(vid)]
 
+    def node_roles(self) -> dict:
+        """{node name: its role}: "inlet", "outlet", "junction" or "join"."""
+        return {name: nd["role"] for name, nd in self.validate()._validated["nodes"].items()}
+
+    def inlet_waveform(self, node=None) -> tuple:
+        """(t [s] within one period, value [SI], period [s]) of an inlet's waveform as the
+        solver takes it (units converted, a closing sample at t = period dropped); the
+        value is a flow rate INTO the vessel [m^3/s] or a pressure [Pa].  node: the
+        inlet's node (default: the first inlet)."""
+        nodes = self.validate()._validated["nodes"]
+        if node is None:
+            node = self.data["inlets"][0]["node"]
+        if node not in nodes or nodes[node]["role"] != "inlet":
+            raise ValueError(f"network {self.name!r}: no inlet at node {node!r}")
+        inl = nodes[node]["inlet"]
+        return inl["t"].copy(), inl["v"].copy(), inl["period"]
+
     def summary(self) -> dict:
         """Counts of vessels, nodes by role, cells (after meshing)."""
         val = self.validate()._validated
