@@ -55,6 +55,8 @@ def main():
     out = {"cells": [], "batch": []}
     saved = ROOT / "benchmarks" / "output" / "growth.json"
     if args.only:
+        if not saved.exists():
+            raise SystemExit(f"--only keeps the other curve from {saved}: run without --only first")
         out.update({k: v for k, v in json.loads(saved.read_text()).items() if k != args.only})
         cells = cells if args.only == "cells" else []
         batches = batches if args.only == "batch" else []

@@ -181,12 +181,40 @@ def one_ensemble(fname, members, dx, measure, mode="auto", lanes=0):
             "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
-def _sub(args):
+def _sub(args, threads=None):
     env = dict(os.environ)
+    if threads is not None:
+        env["VESSELNET_THREADS"] = str(threads)
     r = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True, env=env)
     if r.returncode != 0:
         raise RuntimeError(f"{' '.join(args)} failed:\n{r.stderr[-2000:]}")
     return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+BUSY_LOOP = "while True: pass"        # a CPU-bound process: what a busy machine looks like
+
+
+def busy_machine(case="adan56_openbf_mesh", rounds=3):
+    """s per cycle of `case` with the default threads and with one thread, alone and with
+    one CPU-bound process beside it; alternating rounds, ranges and medians."""
+    runs = {"alone_default": [], "alone_1_thread": [], "busy_default": [], "busy_1_thread": []}
+    for r in range(rounds):
+        for busy in (False, True):
+            hog = subprocess.Popen([sys.executable, "-c", BUSY_LOOP]) if busy else None
+            try:
+                order = (None, 1) if r % 2 == 0 else (1, None)
+                for threads in order:
+                    c = _sub(["--one", case, "elastic"], threads=threads)
+                    key = f"{'busy' if busy else 'alone'}_{'default' if threads is None else '1_thread'}"
+                    runs[key].append(c["wall_s_per_cycle"])
+            finally:
+                if hog is not None:
+                    hog.kill()
+                    hog.wait()
+    med = {k: sorted(v)[len(v) // 2] for k, v in runs.items()}
+    return {"case": case, "s_per_cycle": runs, "median": med,
+            "busy_speed_vs_1_thread": med["busy_1_thread"] / med["busy_default"],
+            "alone_speed_vs_1_thread": med["alone_1_thread"] / med["alone_default"]}
 
 
 def cold_compile_s():
@@ -203,6 +231,9 @@ def main():
     ap.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}; small ensemble")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "output" / "run.json"))
     ap.add_argument("--one", nargs=2, metavar=("CASE", "WALL"), help=argparse.SUPPRESS)
+    ap.add_argument("--busy", action="store_true",
+                    help="only the busy-machine case: ADAN56 at openBF's mesh, default threads "
+                         "and one thread, alone and beside a CPU-bound process")
     ap.add_argument("--ensemble", nargs=6, metavar=("FILE", "B", "DX", "T", "MODE", "LANES"),
                     help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -214,6 +245,14 @@ def main():
         print(json.dumps(one_ensemble(f, int(b), float(dx), float(t), mode, int(lanes))))
         return
     import vesselnet  # noqa: F401  (fail early if not installed)
+    if args.busy:
+        b = busy_machine()
+        print(json.dumps(b) if args.json else
+              "\n".join([f"{k:16s} {' '.join(f'{x:.2f}' for x in v)} s/cycle"
+                          for k, v in b["s_per_cycle"].items()]
+                         + [f"busy: default at {b['busy_speed_vs_1_thread']:.2f}x one thread; "
+                            f"alone: {b['alone_speed_vs_1_thread']:.2f}x"]))
+        return
     names = QUICK if args.quick else tuple(CASES)
     result = {"machine": machine(), "cases": {}, "ensembles": {}}
     for name in names:
@@ -247,6 +286,8 @@ def main():
         "single_workers": single["workers"], "peak_mem_mb": batch["peak_mem_mb"],
         "flat_peak_mem_mb": flat["peak_mem_mb"]}
     result["cold_compile_s"] = cold_compile_s()
+    if not args.quick:
+        result["busy_machine"] = busy_machine()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(result, indent=1))
     if args.json:

@@ -8,7 +8,7 @@ import vesselnet as vn
 
 PKG = Path(vn.__file__).parent
 # bottom to top; a module may import its own layer and the ones before it
-LAYERS = ["units", "files", "backend", "model", "reference", "kernels", "solver", "network",
+LAYERS = ["units", "files", "limits", "bundled", "backend", "model", "reference", "kernels", "solver", "network",
           "run", "app"]
 MAX_LINES = 500
 

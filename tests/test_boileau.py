@@ -49,9 +49,9 @@ def test_b1_wave_speed_and_peak_pressure_match_linear_theory():
 needs_data = pytest.mark.skipif(bench.data_dir() is None, reason="../shared/data_raw not present")
 
 
-@needs_data
 @pytest.mark.parametrize("case", ["B2", "B4"])
 def test_against_boileau_finite_volume_reference(case, tmp_path):
+    """Against the reference cycles that ship with vesselnet (networks/reference/)."""
     res = bench.run_case(case, figures=tmp_path)
     for site, r in res.items():
         assert "skipped" not in r, r
@@ -60,6 +60,20 @@ def test_against_boileau_finite_volume_reference(case, tmp_path):
         assert r["Q_rms"] <= 0.01, (site, r)
         assert r["cycles"] <= 30
     assert len(list(tmp_path.glob("*.png"))) == len(res)
+
+
+@needs_data
+@pytest.mark.parametrize("case", ["B2", "B4"])
+def test_bundled_references_are_the_published_cycles(case):
+    """networks/reference/*.csv hold the published files' last cycle in SI units."""
+    root = bench.data_dir()
+    for site, (_vessel, _s, name, raw) in bench.CASES[case]["sites"].items():
+        t, P, Q = bench.bundled_reference(name)
+        tr, Pr, Qr = bench.reference_cycle(root / raw, 1.1)
+        assert len(t) == len(tr) == 1100
+        np.testing.assert_allclose(t, tr, atol=1e-9)
+        np.testing.assert_allclose(P, Pr, rtol=1e-7)
+        np.testing.assert_allclose(Q, Qr, rtol=1e-7, atol=1e-7 * np.max(np.abs(Qr)))
 
 
 OPENBF = {"adan56.json": "boileau2015/adan56/adan56.yaml",

@@ -58,7 +58,9 @@ def main():
           "probes": [{"name": "x=2.5m", "vessel": "vessel", "s": 0.25},
                      {"name": "x=5m", "vessel": "vessel", "s": 0.5},
                      {"name": "x=7.5m", "vessel": "vessel", "s": 0.75}],
-          "simulation": {"cycles": 1, "sample_rate": 1000.0}}, "boileau_b1_pulse")
+          # an idealised 10 m tube, not a vessel of the body: no unit-slip warnings
+          "simulation": {"cycles": 1, "sample_rate": 1000.0, "plausibility_warnings": False}},
+         "boileau_b1_pulse")
 
     tc, qc = inflow(shared, "cca")
     write_network({**common, "name": "boileau_b2_carotid",

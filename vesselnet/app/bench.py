@@ -22,23 +22,29 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import bundled
 from ..network import load_network
 from ..run.simulate import simulate
 from ..run.stats import pressure_stats
 from ..units import ML_PER_S, MMHG
 
-ROOT = Path(__file__).resolve().parents[2]      # the checkout: networks/ beside vesselnet/
-NETWORKS = ROOT / "networks"
+ROOT = Path(__file__).resolve().parents[2]      # a checkout: ../shared may lie beside it
 FV = "data_raw/INSIGNEO_openBF/validation"
+# site: (vessel, s, bundled reference (networks/reference/NAME.csv), the published file)
 CASES = {
     "B2": {"network": "boileau_b2_carotid.json",
-           "sites": {"midpoint": ("common_carotid", 0.5, f"{FV}/cca/cca_ref/FV_carotid.dat")}},
+           "sites": {"midpoint": ("common_carotid", 0.5, "boileau2015_B2_midpoint",
+                                  f"{FV}/cca/cca_ref/FV_carotid.dat")}},
     "B3": {"network": "boileau_b3_thoracic_aorta.json",
-           "sites": {"midpoint": ("thoracic_aorta", 0.5, f"{FV}/uta/uta_ref/FV_aorta.dat")}},
+           "sites": {"midpoint": ("thoracic_aorta", 0.5, "boileau2015_B3_midpoint",
+                                  f"{FV}/uta/uta_ref/FV_aorta.dat")}},
     "B4": {"network": "boileau_b4_aortic_bifurcation.json",
-           "sites": {"aorta_mid": ("aorta", 0.5, f"{FV}/ibif/ibif_ref/FV_aorta-bif.dat"),
-                     "junction": ("aorta", 1.0, f"{FV}/ibif/ibif_ref/FV_aorta_bif-bif.dat"),
-                     "iliac_mid": ("iliac_1", 0.5, f"{FV}/ibif/ibif_ref/FV_iliac-bif.dat")}},
+           "sites": {"aorta_mid": ("aorta", 0.5, "boileau2015_B4_aorta_mid",
+                                   f"{FV}/ibif/ibif_ref/FV_aorta-bif.dat"),
+                     "junction": ("aorta", 1.0, "boileau2015_B4_junction",
+                                  f"{FV}/ibif/ibif_ref/FV_aorta_bif-bif.dat"),
+                     "iliac_mid": ("iliac_1", 0.5, "boileau2015_B4_iliac_mid",
+                                   f"{FV}/ibif/ibif_ref/FV_iliac-bif.dat")}},
 }
 
 
@@ -59,7 +65,8 @@ assert set(ALL_CASES) == {"B1", *CASES, *NETWORK_CASES, *SLS_CASES}
 
 
 def data_dir(explicit=None):
-    """The folder holding data_raw/ (None when absent)."""
+    """The folder holding the published data_raw/ (None when absent): --data, then
+    VESSELNET_DATA, then ../shared beside a checkout or the working directory."""
     for cand in (explicit, os.environ.get("VESSELNET_DATA"), ROOT.parent / "shared",
                  Path.cwd().parent / "shared"):
         if cand and (Path(cand) / "data_raw").is_dir():
@@ -67,8 +74,17 @@ def data_dir(explicit=None):
     return None
 
 
+def bundled_reference(name):
+    """(t in [0, T), P [Pa], Q [m^3/s]) of a bundled reference cycle, or None."""
+    path = bundled.reference_path(name)
+    if not path.exists():
+        return None
+    d = np.loadtxt(path, delimiter=",")
+    return d[:, 0], d[:, 1], d[:, 2]
+
+
 def reference_cycle(path, period):
-    """(t in [0, T), P [Pa], Q [m^3/s]) of the last full cycle of a reference file."""
+    """(t in [0, T), P [Pa], Q [m^3/s]) of the last full cycle of a published file."""
     d = np.loadtxt(path)
     t = d[:, 0]
     dt = np.median(np.diff(t))
@@ -108,23 +124,25 @@ def run_case(name, *, data=None, cycles=None, dx=None, tol_mmHg=0.01, progress=F
         return run_sls(*SLS_CASES[name], dx=dx or (WHOLE_BODY_DX if name == "B6-SLS" else None),
                        progress=progress)
     case = CASES[name]
-    net = load_network(NETWORKS / case["network"])
+    net = load_network(bundled.networks_dir() / case["network"])
     t0 = time.perf_counter()
     res = simulate(net, cycles=cycles or 30, until_periodic=True, tol_mmHg=tol_mmHg, dx=dx,
                    progress=progress)
     wall = time.perf_counter() - t0
     T = net.period
     out = {}
-    root = data_dir(data)
-    for site, (vessel, s, ref) in case["sites"].items():
+    # the published files only when asked for (--data or VESSELNET_DATA), else ours
+    root = data_dir(data) if data or os.environ.get("VESSELNET_DATA") else None
+    for site, (vessel, s, name, raw) in case["sites"].items():
         t, P = res.probe(vessel, "P", s)
         _, Q = res.probe(vessel, "Q", s)
         row = {"cycles": res.summary["cycles"], "wall_s": wall, **pressure_stats(P)}
-        path = root / ref if root else None
-        if path is None or not path.exists():
-            row["skipped"] = f"no reference file {ref} (set --data or VESSELNET_DATA)"
+        ref = (reference_cycle(root / raw, T) if root and (root / raw).exists()
+               else bundled_reference(name))
+        if ref is None:
+            row["skipped"] = f"no reference waveform {name} (published data: --data DIR)"
         else:
-            tr, Pr, Qr = reference_cycle(path, T)
+            tr, Pr, Qr = ref
             row.update(errors(t, P, Q, tr, Pr, Qr, T))
             if figures:
                 _figure(Path(figures) / f"{name}_{site}.png", f"{name} {site}", t, P, Q, tr, Pr, Qr)
@@ -135,7 +153,7 @@ def run_case(name, *, data=None, cycles=None, dx=None, tol_mmHg=0.01, progress=F
 def run_network(fname, *, dx=None, cycles=15, tol_mmHg=1.0, progress=False):
     """Run to a periodic state (change below tol_mmHg, at most `cycles`); per probe the
     systolic, diastolic and mean pressure."""
-    net = load_network(NETWORKS / fname)
+    net = load_network(bundled.networks_dir() / fname)
     t0 = time.perf_counter()
     res = simulate(net, cycles=cycles, until_periodic=True, tol_mmHg=tol_mmHg, dx=dx,
                    progress=progress)
@@ -163,7 +181,7 @@ def run_sls(fname, elastic, *, dx=None, cycles=15, progress=False):
     out = {}
     runs = {}
     for key, f in (("sls", fname), ("elastic", elastic)):
-        net = load_network(NETWORKS / f)
+        net = load_network(bundled.networks_dir() / f)
         t0 = time.perf_counter()
         runs[key] = (simulate(net, cycles=cycles, until_periodic=True, tol_mmHg=0.1, dx=dx,
                               progress=progress), time.perf_counter() - t0)
@@ -186,7 +204,7 @@ def run_sls(fname, elastic, *, dx=None, cycles=15, progress=False):
 def run_b1(dx=None, t_end=1.5, xs=(2.5, 5.0, 7.5)):
     """B1 inviscid: wave speed from the arrival times of the pulse peak at the points xs
     [m], against c0 = sqrt(K m / rho) at A0; peak pressure against rho c0 Q / A0."""
-    net = load_network(NETWORKS / "boileau_b1_pulse.json")
+    net = load_network(bundled.networks_dir() / "boileau_b1_pulse.json")
     t0 = time.perf_counter()
     solver = net.build_solver(dx=dx)
     import taichi as ti

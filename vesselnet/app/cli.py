@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 
 
 def _info(args):
@@ -27,6 +28,8 @@ def _info(args):
     threads = f", {n} CPU thread{'s' if n > 1 else ''}" if arch == "cpu" else ""
     print(f"vesselnet {__version__}  (taichi {'.'.join(map(str, ti.__version__))}, arch {arch}, f64"
           f"{threads})")
+    from ..bundled import network_names, networks_dir
+    print(f"bundled networks ({networks_dir()}): {', '.join(network_names())}")
     return 0
 
 
@@ -95,12 +98,30 @@ def _run(args):
     from ..network import load_network
     from ..run.simulate import simulate
     from .plot import waveforms
-    net = load_network(args.network)
-    out = Path(args.out) if args.out else Path("results") / net.name
+    opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
+                sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx)
+    if args.resume:
+        if args.network:
+            raise ValueError("--resume DIR continues the network recorded in DIR's checkpoint; "
+                             "give no network")
+        out = Path(args.out) if args.out else Path(args.resume)
+        net, opts, every = resume_options(Path(args.resume) / CHECKPOINT, args)
+    else:
+        if not args.network:
+            raise ValueError("run needs a network file (or a bundled network's name), or --resume DIR")
+        net = load_network(args.network)
+        out = Path(args.out) if args.out else Path("results") / net.name
+        every = args.checkpoint_every
     t0 = time.perf_counter()
-    res = simulate(net, cycles=args.cycles, until_periodic=args.until_periodic,
-                   tol_mmHg=args.tol, sample_rate=args.sample_rate, snapshots=args.snapshots,
-                   dx=args.dx, arch=args.arch, progress=not args.quiet)
+    ck = out / CHECKPOINT if every else None
+    try:
+        res = simulate(net, arch=args.arch, progress=not args.quiet, checkpoint=ck,
+                       checkpoint_every=every or 1, resume=bool(args.resume), **opts)
+    except KeyboardInterrupt:
+        where = (f"; the last checkpoint is in {out}/ (vesselnet run --resume {out})"
+                 if ck is not None and ck.exists() else "")
+        print(f"vesselnet: interrupted{where}", file=sys.stderr)
+        return 130
     res.save(out)
     waveforms(res, out / "waveforms.png")
     s = res.summary
@@ -108,8 +129,13 @@ def _run(args):
           f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
           f"({s['wall_s_per_cycle']:.3g} s per cycle)")
     last = s["change_mmHg"][-1]
-    print(f"  periodicity: last change {last if last is None else round(last, 4)} mmHg "
-          f"({'below' if s['periodic'] else 'above'} {s['tol_mmHg']} mmHg)")
+    if last is None:
+        print("  periodicity: one cycle only, nothing to compare it with (run 2 or more)")
+    else:
+        print(f"  periodicity: last change {last:.4g} mmHg "
+              f"({'below' if s['periodic'] else 'above'} {s['tol_mmHg']} mmHg)")
+    for msg in s.get("warnings", []):
+        print(f"  warning: {msg}")
     for v, ss, n in res.labels:
         if n not in ("inlet", "mid", "outlet"):
             st = res.stats(v, ss)
@@ -117,6 +143,31 @@ def _run(args):
                   f"(mean {st['P_mean_mmHg']:.1f}), mean Q {st['Q_mean_mLs']:.2f} mL/s")
     print(f"  results in {out}/")
     return 0
+
+
+CHECKPOINT = "checkpoint.npz"
+
+
+def resume_options(path, args):
+    """(network, simulate options, checkpoint_every) recorded in a checkpoint; --cycles,
+    --until-periodic and --tol may change, the options that shape the run may not."""
+    from ..network import Network
+    from ..run.checkpoint import read_checkpoint
+    if not path.exists():
+        raise ValueError(f"{path}: no checkpoint here (run with --checkpoint-every N first)")
+    m = read_checkpoint(path)["meta"]
+    for flag, value in (("--sample-rate", args.sample_rate), ("--dx", args.dx),
+                        ("--snapshots", args.snapshots or None), ("--checkpoint-every",
+                                                                   args.checkpoint_every)):
+        if value is not None and flag != "--checkpoint-every":
+            raise ValueError(f"{flag} cannot change on --resume (the checkpoint fixes it)")
+    o = m["options"]
+    net = Network.from_dict(m["network"])
+    opts = dict(cycles=args.cycles if args.cycles is not None else m["cycles_asked"],
+                until_periodic=args.until_periodic or m["until_periodic"],
+                tol_mmHg=args.tol if args.tol is not None else m["tol_mmHg"],
+                sample_rate=o["sample_rate"], snapshots=o["snapshots"], dx=o["dx"])
+    return net, opts, args.checkpoint_every or m["checkpoint_every"]
 
 
 def _plot(args):
@@ -171,6 +222,11 @@ def _sweep(args):
     return 0
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings as one line on stderr, like the errors."""
+    print(f"vesselnet: warning: {message}", file=sys.stderr)
+
+
 def bench_cases() -> list:
     """The case names of 'vesselnet bench boileau'."""
     from .bench import ALL_CASES
@@ -187,7 +243,9 @@ def main(argv=None) -> int:
     p = sub.add_parser("info", help="versions and backend")
     p.set_defaults(func=_info)
     p = sub.add_parser("run", help="simulate a network over cardiac cycles")
-    p.add_argument("network", help="network JSON file")
+    p.add_argument("network", nargs="?", default=None,
+                   help="network JSON file, or the name of a bundled network (vesselnet info "
+                        "lists them); not with --resume")
     p.add_argument("--cycles", type=int, default=None, help="cycles (default: the file's, else 10)")
     p.add_argument("--until-periodic", action="store_true",
                    help="stop when the change between cycles is below --tol")
@@ -197,6 +255,10 @@ def main(argv=None) -> int:
     p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
     p.add_argument("--out", default=None, help="output folder (default results/NAME)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                   help="write the whole state to OUT/checkpoint.npz every N cycles")
+    p.add_argument("--resume", default=None, metavar="DIR",
+                   help="continue the run whose checkpoint is in DIR (to its --cycles, or more)")
     p.set_defaults(func=_run)
     p = sub.add_parser("check", help="validate a network and print what it holds")
     p.add_argument("network")
@@ -238,6 +300,7 @@ def main(argv=None) -> int:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_riemann)
     args = ap.parse_args(argv)
+    warnings.showwarning = _show_warning
     try:
         if args.threads is not None or args.arch is not None:
             from .. import backend

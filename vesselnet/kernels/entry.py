@@ -112,19 +112,25 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
 def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
                    node_i: iarr2, node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr,
                    ints: iarr1, sync: iarr1, part: iarr2, times: arr1, pc0: iarr1, pc1: iarr1,
-                   pw: arr1, out: arr3, buf: arr3, nw: ti.i32, cfg: ti.template()):
-    """Advance to the last sample time with the scheme's own time step and record the
+                   pw: arr1, out: arr3, buf: arr3, first0: ti.i32, max_steps: ti.i32, nw: ti.i32,
+                   cfg: ti.template()):
+    """Advance towards the last sample time with the scheme's own time step and record the
     sample points at every sample time by linear interpolation in time between the two
-    steps around it (one launch, nw workers as in advance_fused; worker 0 samples).  The
-    point values at each step come from the step's own stage-1 node solve, so sampling
-    costs no extra node solve.  ints[I_NSAMP]: samples written so far (the loop condition
-    every worker reads).  buf[0] / buf[1]: the point values at the previous / current step."""
+    steps around it (nw workers as in advance_fused; worker 0 samples), for at most
+    max_steps steps: the host launches again until every sample is written, with first0 =
+    1 only for the first launch of a sampling window, so that the samples equal those of
+    one long launch bit for bit.  The point values at each step come from the step's own
+    stage-1 node solve, so sampling costs no extra node solve.  ints[I_NSAMP]: samples
+    written so far (the loop condition every worker reads).  buf[0] / buf[1]: the point
+    values at the previous / current step."""
     for wi in range(nw * CPU_CHUNK):
         if wi % CPU_CHUNK == 0:
             wr = worker_range(part, wi // CPU_CHUNK, nw)
             nsamp = times.shape[0]
-            first = 1
-            while ints[I_NSAMP] < nsamp and ints[I_STATUS] == STATUS_OK:
+            first = first0
+            nstep = 0
+            while ints[I_NSAMP] < nsamp and ints[I_STATUS] == STATUS_OK and nstep < max_steps:
+                nstep += 1
                 fin = 0
                 if ints[I_ALLDONE] == 1:       # the host set t_end = times[-1] (every pack)
                     fin = 1

@@ -8,3 +8,7 @@ class NetworkError(ValueError):
 def where(path) -> str:
     """'PATH: ' for a message about a file, '' for a network built in Python."""
     return f"{path}: " if path else ""
+
+
+class NetworkWarning(UserWarning):
+    """A value that is valid but far outside the physiological range (a likely unit slip)."""

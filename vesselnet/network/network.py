@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import copy
 import json
-from pathlib import Path
 
 import networkx as nx
 
+from ..bundled import resolve_network
 from ..files import write_atomic
 from ..model.nodes import Node
 from ..solver import Solver
@@ -238,8 +238,9 @@ class Network:
 
 
 def load_network(path) -> Network:
-    """Read and validate a network file; raises NetworkError naming the file and field."""
-    path = Path(path)
+    """Read and validate a network file, or a bundled network by name ("adan56"); raises
+    NetworkError naming the file and field."""
+    path = resolve_network(path)
     if not path.exists():
         raise NetworkError(f"{path}: no such file")
     try:

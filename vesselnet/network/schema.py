@@ -2,6 +2,8 @@
 the structural rules read as data.  docs/network-format.md documents it field by field."""
 from __future__ import annotations
 
+import math
+
 from .errors import NetworkError, where
 
 FORMAT = "vesselnet-network"
@@ -140,7 +142,8 @@ SCHEMA = {
             "properties": {"cycles": {"type": "integer", "minimum": 1},
                            "sample_rate": _pos, "cfl": {"type": "number", "exclusiveMinimum": 0,
                                                         "maximum": 1},
-                           "periodic_tol_mmHg": _pos, "dx": _pos},
+                           "periodic_tol_mmHg": _pos, "dx": _pos,
+                           "plausibility_warnings": {"type": "boolean"}},
             "additionalProperties": False,
         },
     },
@@ -150,9 +153,14 @@ SCHEMA = {
 
 def schema_path(data, err) -> str:
     """'vessels[3] (aorta).length' for a jsonschema error."""
+    return item_path(data, err.absolute_path)
+
+
+def item_path(data, keys) -> str:
+    """'vessels[3] (aorta).length' for the keys leading to an item of the description."""
     parts = []
     node = data
-    for p in err.absolute_path:
+    for p in keys:
         if isinstance(p, int):
             label = f"[{p}]"
             try:
@@ -171,11 +179,33 @@ def schema_path(data, err) -> str:
     return "".join(parts) or "top level"
 
 
+def non_finite(data, keys=()):
+    """The keys of the first NaN or infinite number in the description (Python's json reads
+    NaN and Infinity, which JSON itself does not have), or None."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return list(keys)
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list) else ()
+    for k, v in items:
+        found = non_finite(v, (*keys, k))
+        if found is not None:
+            return found
+    return None
+
+
 def schema_check(data, path):
+    """NetworkError for the most specific schema violation (or a NaN / infinite number),
+    naming the item and field."""
     import jsonschema
     if not isinstance(data, dict):
         raise NetworkError(f"{where(path)}a network file must hold a JSON object, got "
                            f"{type(data).__name__}")
+    bad = non_finite(data)
+    if bad is not None:
+        value = data
+        for k in bad:
+            value = value[k]
+        raise NetworkError(f"{where(path)}{item_path(data, bad)}: {value!r} is not a number "
+                           f"(NaN and infinity are not allowed)")
     validator = jsonschema.Draft202012Validator(SCHEMA)
     errors = sorted(validator.iter_errors(data), key=lambda e: list(map(str, e.absolute_path)))
     if errors:

@@ -6,9 +6,11 @@ from pathlib import Path
 
 import networkx as nx
 
+from ..limits import check_cells
 from ..units import GAMMA_PROFILE
 
 from .errors import NetworkError, where
+from .plausibility import warn_implausible
 from .schema import SCHEMA, schema_check
 from .vessels import DEFAULT_DX, cells_for, law_exponents, wall_law
 from .waveforms import waveform
@@ -141,5 +143,15 @@ def validate(data, path) -> dict:
         if "ncells" not in v:
             dx = v.get("dx", sim_dx)
             v["ncells"] = cells_for(v["length"], dx if dx else DEFAULT_DX)
+    try:
+        for v in vessels:
+            check_cells(v["ncells"], f"vessel {v['id']!r}")
+        check_cells(sum(v["ncells"] for v in vessels), "the network")
+    except ValueError as exc:
+        raise NetworkError(f"{W}{exc}") from None
+    inflows = {n: (nd["inlet"]["t"], nd["inlet"]["v"]) for n, nd in nodes.items()
+               if nd["role"] == "inlet" and nd["inlet"]["type"] == "flow"}
+    if data.get("simulation", {}).get("plausibility_warnings", True):
+        warn_implausible(vessels, data, inflows, W)
     return {"vessels": vessels, "graph": G, "nodes": nodes,
             "period": periods[0] if periods else None}

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..limits import check_cells
 from ..model import tubelaw
 from ..model import wall as walls
 from ..model.vessel import Vessel, cell_average
@@ -17,7 +18,12 @@ MESH_SLACK = 1e-9
 
 def cells_for(length: float, dx: float) -> int:
     """Cells of a vessel of `length` [m] meshed by `dx` [m]."""
-    return max(MIN_CELLS, int(np.ceil(length / dx - MESH_SLACK)))
+    if not (np.isfinite(dx) and dx > 0):
+        raise NetworkError(f"dx must be > 0 [m], got {dx!r}")
+    n = length / dx - MESH_SLACK
+    if not n < 2 ** 62:
+        raise NetworkError(f"a vessel of {length:g} m meshed by dx = {dx:g} m has too many cells")
+    return max(MIN_CELLS, int(np.ceil(n)))
 
 
 def law_exponents(v):
@@ -63,6 +69,10 @@ def make_vessel(v, data, dx=None) -> Vessel:
     mu = float(blood.get("mu", MU_BLOOD))
     L = float(v["length"])
     N = int(v["ncells"]) if dx is None else cells_for(L, dx)
+    try:
+        check_cells(N, f"vessel {v['id']!r}")
+    except ValueError as exc:
+        raise NetworkError(str(exc)) from None
     if "radius" in v:
         r0, r1 = v["radius"], v.get("radius_distal", v["radius"])
         A0 = cell_average(lambda x: np.pi * (r0 + (r1 - r0) * x / L) ** 2, L, N)

@@ -8,22 +8,33 @@ The last cycle is returned as a :class:`vesselnet.results.Results`.
 from __future__ import annotations
 
 import time
+import warnings
+from pathlib import Path
 
 import numpy as np
 
 from ..kernels.layout import V_A, V_P, V_Q
 from ..network import Network, load_network
+from .checkpoint import check_resumable, read_checkpoint, write_checkpoint
 from .progress import progress_bar
 from .results import Results
-from .stats import cycle_change_mmHg
+from .stats import cycle_change_mmHg, pressure_band_warnings
+
+
+class RunWarning(UserWarning):
+    """A run that finished with something to look at (pressures out of physiology)."""
 
 STANDARD_POINTS = (("inlet", 0.0), ("mid", 0.5), ("outlet", 1.0))
 
 
-def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sample_rate=None,
-             snapshots=False, cfl=None, dx=None, arch=None, mode="auto", progress=False,
-             on_cycle=None, exact_sampling=False) -> Results:
-    """Simulate `network` (a Network or a path to a JSON file) over cardiac cycles.
+def simulate(network, *, cycles: int | None = None, until_periodic: bool = False,
+             tol_mmHg: float | None = None, sample_rate: float | None = None,
+             snapshots: bool = False, cfl: float | None = None, dx: float | None = None,
+             arch: str | None = None, mode: str = "auto", progress: bool = False,
+             on_cycle=None, exact_sampling: bool = False, checkpoint=None,
+             checkpoint_every: int = 1, resume: bool = False) -> Results:
+    """Simulate `network` (a Network, a path to a JSON file, or a bundled network's name)
+    over cardiac cycles.
 
     cycles : number of cycles (default: the file's simulation.cycles, else 10); with
         until_periodic=True, the maximum number of cycles.
@@ -37,6 +48,9 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
     on_cycle(cycle, change_mmHg) : called after each cycle.
     exact_sampling : land the time steps on every sample time (dt <= 1/sample_rate) instead
         of interpolating the samples linearly in time between the scheme's own steps.
+    checkpoint : a file (checkpoint.npz) that gets the whole state of the run every
+        `checkpoint_every` cycles, atomically (see run/checkpoint.py); with resume=True a
+        run whose checkpoint exists continues from it, bit for bit as if never stopped.
     """
     if not isinstance(network, Network):
         network = load_network(network)
@@ -44,12 +58,16 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
     cycles = int(cycles if cycles is not None else sim.get("cycles", 10))
     if cycles < 1:
         raise ValueError(f"cycles must be >= 1, got {cycles}")
+    if not (isinstance(checkpoint_every, (int, np.integer)) and checkpoint_every >= 1):
+        raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
     tol = float(tol_mmHg if tol_mmHg is not None else sim.get("periodic_tol_mmHg", 1.0))
     fs = float(sample_rate if sample_rate is not None else sim.get("sample_rate", 1000.0))
     if not fs > 0:
         raise ValueError(f"sample_rate must be > 0, got {fs}")
     T = network.period
     ns = max(2, int(round(T * fs)))
+    options = {"sample_rate": fs, "snapshots": bool(snapshots), "cfl": cfl, "dx": dx,
+               "mode": mode, "exact_sampling": bool(exact_sampling)}
 
     t_setup = time.perf_counter()
     solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode)
@@ -72,14 +90,24 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
     out = solver.new_output(ns, len(points))
     setup_s = time.perf_counter() - t_setup
 
-    history, prev = [], None
+    history, prev, converged, done = [], None, False, 0
+    steps0, wall0 = solver.steps, 0.0
+    if resume and checkpoint is not None and Path(checkpoint).exists():
+        ck = read_checkpoint(checkpoint)
+        check_resumable(ck, network, options, Path(checkpoint))
+        solver.load_state(ck["state"])
+        m = ck["meta"]
+        history, converged, done = list(m["history"]), bool(m["converged"]), int(m["cycles_done"])
+        steps0, wall0 = solver.steps - int(m["steps"]), float(m["wall_s"])
+        prev = ck["prev"]
     bar = progress_bar(cycles, progress, network.name)
+    if bar is not None and done:
+        bar.update(done)
     t_run = time.perf_counter()
-    steps0 = solver.steps
-    converged = False
-    done = 0
     try:
-        for c in range(cycles):
+        for c in range(done, cycles):
+            if converged and until_periodic:
+                break
             times = c * T + (np.arange(ns) + 1) * (T / ns)
             solver.run_sampled(times, pts, out, exact=exact_sampling)
             cur = out.to_numpy()
@@ -88,19 +116,24 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
             history.append(change)
             prev = cur
             done = c + 1
+            if change is not None and change < tol:
+                converged = True
+            if checkpoint is not None and (done % checkpoint_every == 0 or done == cycles):
+                write_checkpoint(checkpoint, solver.save_state(), prev, {
+                    "network": network.to_dict(), "options": options, "cycles_done": done,
+                    "cycles_asked": cycles, "until_periodic": bool(until_periodic),
+                    "tol_mmHg": tol, "checkpoint_every": int(checkpoint_every),
+                    "history": history, "converged": converged, "steps": solver.steps - steps0,
+                    "wall_s": wall0 + time.perf_counter() - t_run, "period_s": T})
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix_str("first cycle" if change is None else f"change {change:.3g} mmHg")
             if on_cycle is not None:
                 on_cycle(c + 1, change)
-            if change is not None and change < tol:
-                converged = True
-                if until_periodic:
-                    break
     finally:
         if bar is not None:
             bar.close()
-    wall = time.perf_counter() - t_run
+    wall = wall0 + time.perf_counter() - t_run
     t_rel = np.arange(1, ns + 1) * (T / ns)
     summary = {
         "network": network.name,
@@ -117,6 +150,9 @@ def simulate(network, *, cycles=None, until_periodic=False, tol_mmHg=None, sampl
         "mode": solver.mode,
         "workers": solver.workers,
     }
+    summary["warnings"] = pressure_band_warnings(prev[:, V_P, :nprobe].T, labels)
+    for msg in summary["warnings"]:
+        warnings.warn(msg, RunWarning, stacklevel=2)
     snap = None
     if snapshots:
         snap = {}

@@ -13,6 +13,24 @@ def pressure_stats(P) -> dict:
             "P_mean_mmHg": float(P.mean() / MMHG)}
 
 
+# pressures outside this band [mmHg] are not physiological: the run finishes, with a warning
+PHYSIOLOGICAL_MMHG = (-50.0, 400.0)
+
+
+def pressure_band_warnings(P, labels) -> list:
+    """Messages for recorded points whose pressure P [Pa] (points x samples) leaves the
+    physiological band; labels: (vessel, s, name) per point."""
+    lo, hi = PHYSIOLOGICAL_MMHG
+    out = []
+    for k, (vessel, s, name) in enumerate(labels):
+        pmin, pmax = float(np.min(P[k]) / MMHG), float(np.max(P[k]) / MMHG)
+        if pmax > hi or pmin < lo:
+            out.append(f"pressure at {vessel}@{s:g} ({name}) spans {pmin:.1f} to {pmax:.1f} mmHg, "
+                       f"outside the physiological {lo:g} to {hi:g} mmHg: check the units of the "
+                       f"inflow, resistances and stiffness")
+    return out
+
+
 def cycle_change_mmHg(P, P_prev) -> float:
     """The periodicity measure: the largest pressure change [mmHg] between two consecutive
     cycles sampled at the same times and points."""

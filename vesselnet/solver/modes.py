@@ -78,3 +78,63 @@ def partition(nw: int, ncells: int, node_ends: list) -> np.ndarray:
                                  for w in range(nw + 1)]
     part[PART_NODES, nw] = len(node_ends)
     return part
+
+
+class WorkerControl:
+    """Picks the fused workers of every launch from the speed measured while running.
+
+    Spinning workers wait for each other at every barrier, so when another process takes
+    a core the partner is descheduled and two workers run slower than one.  The results
+    do not depend on the workers (bit for bit), so the solver splits its runs into launches
+    of about `target_s` seconds and this controller chooses each launch's workers: the
+    count with the lowest recent cost per step, with short trial launches of the other
+    count, rarer while they keep confirming the choice (1 in 2 up to 1 in MAX_INTERVAL
+    launches), and at once when the current cost jumps (the machine became busy).
+    """
+    FIRST_STEPS = 32         # steps of a launch whose cost is not known yet
+    TRIAL = 0.25             # a trial launch is this fraction of target_s
+    MAX_INTERVAL = 64        # launches between trials at most
+    JUMP = 1.3               # a cost this much above its average triggers a trial
+
+    def __init__(self, counts, target_s: float = 0.05):
+        self.counts = list(dict.fromkeys(counts))
+        self.current = self.counts[0]
+        self.cost = {n: None for n in self.counts}
+        self.target_s = target_s
+        self.interval = 2
+        self.wait = 1            # launches until the next trial
+        self.trials = 0
+        self.launches = {n: 0 for n in self.counts}
+
+    def plan(self, cap: int):
+        """(workers, max_steps, trial) of the next launch; cap: the most steps wanted."""
+        others = [n for n in self.counts if n != self.current]
+        trial = bool(others) and self.cost[self.current] is not None and self.wait <= 0
+        nw = others[0] if trial else self.current
+        est = self.cost[nw] if self.cost[nw] is not None else self.cost[self.current]
+        if est is None:
+            steps = self.FIRST_STEPS
+        else:
+            steps = int(self.target_s * (self.TRIAL if trial else 1.0) / max(est, 1e-9))
+        return nw, max(1, min(steps, cap)), trial
+
+    def record(self, nw: int, steps: int, seconds: float, trial: bool) -> None:
+        """The measured wall time of a launch of `steps` steps on nw workers."""
+        self.launches[nw] += 1
+        if steps < 1:
+            return
+        per = seconds / steps
+        old = self.cost[nw]
+        self.cost[nw] = per if old is None else 0.5 * (old + per)
+        if trial:
+            self.trials += 1
+            best = min((n for n in self.counts if self.cost[n] is not None), key=self.cost.get)
+            if best != self.current:
+                self.current, self.interval = best, 2
+            else:
+                self.interval = min(2 * self.interval, self.MAX_INTERVAL)
+            self.wait = self.interval
+        else:
+            self.wait -= 1
+            if old is not None and per > self.JUMP * old:
+                self.wait = 0

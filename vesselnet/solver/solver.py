@@ -23,6 +23,7 @@ import numpy as np
 import taichi as ti
 
 from .. import backend
+from ..limits import check_cells
 from ..kernels import entry as K
 from ..kernels import layout as L
 from ..model.nodes import Node
@@ -32,13 +33,14 @@ from .device import DeviceArrays
 from .errors import RunInfo
 from .failure import diagnose
 from .layout import build_layout
-from .modes import choose_mode, partition
+from .modes import WorkerControl, choose_mode, partition
 from .nodepack import pack_nodes
 from .sampling import sample_arrays
 from .topology import check_topology
 
 WENO_VARIANTS = {"z": L.WENO_Z, "js": L.WENO_JS}
 WENO_EPS_RANGE = (1e-30, 1e30)   # the kernels scale the smoothness indicators by 1/eps
+INTERP_CAP = 1 << 30             # steps per sampling launch when the workers are fixed
 
 
 class Solver:
@@ -89,6 +91,12 @@ class Solver:
                              f"{WENO_EPS_RANGE[1]:g}, got {weno_eps!r}")
         if weno not in WENO_VARIANTS:
             raise ValueError(f"weno must be 'z' or 'js', got {weno!r}")
+        try:
+            ncells = sum(int(v.ncells) for v in vessels)
+        except (TypeError, ValueError, OverflowError):
+            ncells = None              # Vessel.build names the vessel with a bad ncells
+        if ncells is not None:
+            check_cells(ncells, f"the solver's {len(vessels)} vessel(s)")
         backend.init(arch)
         self.cfl, self.nu, self.weno_eps, self.weno = cfl, nu, weno_eps, weno
         self.lanes = int(lanes) if lanes else 0
@@ -112,9 +120,15 @@ class Solver:
         ncells_k = sh.P * sh.nc if sh else flat.ncells
         self.mode, self.workers = choose_mode(mode, workers, ncells=ncells_k, lanes=self.lanes)
         self._dev = DeviceArrays(flat, packed, sh, lanes=self.lanes, weno_eps=weno_eps)
-        nn_k = self._dev.nnodes
-        self._dev.part.from_numpy(partition(self.workers, ncells_k,
-                                            [len(nd.ends) for nd in self.nodes[:nn_k]]))
+        # the default workers adapt to the machine while running (modes.WorkerControl);
+        # workers given explicitly stay as they are
+        counts = [self.workers, 1] if workers is None and self.workers > 1 else [self.workers]
+        self._control = WorkerControl(counts) if len(counts) > 1 else None
+        ends_k = [len(nd.ends) for nd in self.nodes[:self._dev.nnodes]]
+        self._parts = {nw: partition(nw, ncells_k, ends_k) for nw in counts}
+        self._part_nw = None
+        self._use_workers(self.workers)
+        self._warm = set()           # fused kernels launched once (compiled) already
         self._buf = None
         self._launch(K.compute_dt, self._dev.st, self._dev.par, self._dev.src, self._dev.scal,
                      self._dev.ints)
@@ -159,17 +173,41 @@ class Solver:
         self._dev.scal.from_numpy(scal)
         self._set_ints(I_ALLDONE=int(np.all(scal[L.S_T] >= t_end)))
 
+    def _use_workers(self, nw: int) -> None:
+        """Launch the fused kernels on nw workers from now on (their share of the work)."""
+        if nw != self._part_nw:
+            self._dev.part.from_numpy(self._parts[nw])
+            self._part_nw = nw
+        self.workers = nw
+
+    def _fused_launch(self, kernel, args_before, args_after, cap: int):
+        """One launch of a fused kernel(..., max_steps, nw): up to `cap` steps, on the
+        workers the controller picks (it learns from the launch's wall time).  Returns the
+        kernels' integers after it."""
+        ctl = self._control
+        nw, steps, trial = ctl.plan(cap) if ctl else (self.workers, cap, False)
+        self._use_workers(nw)
+        dev = self._dev
+        steps0 = int(dev.ints.to_numpy()[L.I_STEPS]) if ctl else 0
+        dev.sync.fill(0)             # the barrier counters start at zero in every launch
+        t0 = time.perf_counter()
+        self._launch(kernel, *args_before, dev.sync, dev.part, *args_after, steps, nw)
+        ints = dev.ints.to_numpy()
+        if ctl:
+            if kernel in self._warm:  # a first launch includes the kernel's compilation
+                ctl.record(nw, int(ints[L.I_STEPS]) - steps0, time.perf_counter() - t0, trial)
+            self._warm.add(kernel)
+        return ints
+
     def _advance_fused(self, max_steps: int):
         """Up to max_steps steps towards the end time in one launch (fused modes)."""
-        self._dev.sync.fill(0)          # the barrier counters start at zero in every launch
-        self._launch(K.advance_fused, *self._dev.arrays(), self._dev.sync, self._dev.part,
-                     max_steps, self.workers)
+        return self._fused_launch(K.advance_fused, self._dev.arrays(), (), max_steps)
 
     def _chunk(self, t_end: float, chunk: int):
         """Up to `chunk` steps towards t_end; returns (ints, t)."""
         if self.mode != "parallel":
-            self._advance_fused(chunk)
-            return self._dev.ints.to_numpy(), self.t
+            ints = self._advance_fused(chunk)
+            return ints, self.t
         t = self.t
         for _ in range(chunk):
             self._launch(K.step_parallel, *self._dev.arrays())
@@ -211,7 +249,9 @@ class Solver:
         ints = self._set_ints(I_SPLIT=0)
         steps0 = int(ints[L.I_STEPS])
         if self.mode != "parallel":
-            self._advance_fused(int(n))
+            ints = self._dev.ints.to_numpy()
+            while int(ints[L.I_STEPS]) - steps0 < n and ints[L.I_STATUS] == L.STATUS_OK:
+                ints = self._advance_fused(n - (int(ints[L.I_STEPS]) - steps0))
         else:
             for _ in range(int(n)):
                 self._launch(K.step_parallel, *self._dev.arrays())
@@ -220,6 +260,26 @@ class Solver:
             raise diagnose(self._dev, self.vessels, self.nodes, ints)
         return RunInfo(steps=int(ints[L.I_STEPS]) - steps0, t=self.t,
                        wall_s=time.perf_counter() - start)
+
+    # ------------------------------------------------------------------ checkpoints
+    STATE_ARRAYS = ("st", "res", "bs", "eb", "node_f", "scal", "ints")
+
+    def save_state(self) -> dict:
+        """Everything that evolves (cells, residuals, node and Windkessel states, times,
+        counters) as numpy arrays in the kernels' layout: load_state on a solver built
+        the same way continues bit for bit as if never stopped."""
+        return {name: getattr(self._dev, name).to_numpy() for name in self.STATE_ARRAYS}
+
+    def load_state(self, state: dict) -> None:
+        """Restore a save_state() of a solver built from the same vessels, nodes and options."""
+        for name in self.STATE_ARRAYS:
+            arr = getattr(self._dev, name)
+            a = np.asarray(state[name])
+            want = tuple(arr.shape) + ((self.lanes,) if self.lanes and name != "ints" else ())
+            if a.shape != want:
+                raise ValueError(f"state {name!r} has shape {a.shape}, this solver needs {want}: "
+                                 f"the checkpoint is of another network, mesh or option")
+            arr.from_numpy(a)
 
     # ------------------------------------------------------------------ output
     def state(self, which=0) -> dict:
@@ -311,9 +371,13 @@ class Solver:
         if self.mode != "parallel" and not exact:
             if self._buf is None or self._buf.shape[2] != npts:
                 self._buf = dev.floats((2, L.NVAR, npts))   # point values at the last two steps
-            dev.sync.fill(0)
-            self._launch(K.advance_interp, *dev.arrays(), dev.sync, dev.part, tarr, *pts[:3],
-                         kout, self._buf, self.workers)
+            first = 1
+            while True:
+                ints = self._fused_launch(K.advance_interp, dev.arrays(),
+                                          (tarr, *pts[:3], kout, self._buf, first), INTERP_CAP)
+                first = 0
+                if ints[L.I_NSAMP] >= len(times) or ints[L.I_STATUS] != L.STATUS_OK:
+                    break
         else:
             for ks, t in enumerate(times):
                 self.run(t, land=True)
