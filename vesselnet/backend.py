@@ -17,6 +17,31 @@ import taichi as ti
 _STATE = {"arch": None}
 
 
+def _short_source_positions() -> None:
+    """Taichi 1.7 turns every Python AST node of a kernel into a source-position message
+    for its debug info, laying out the line and a ^^^ marker with textwrap: that is most
+    of the Python-side cost of preparing the big fused kernels on every start (about a
+    second per process, measured in docs/performance.md, "Start-up"), even when the
+    compiled code comes from the offline cache.  The message keeps its file, line,
+    function and source line, without the marker."""
+    try:
+        from taichi.lang.ast.ast_transformer_utils import ASTTransformerContext as Ctx
+    except ImportError:                  # another Taichi: leave it as it is
+        return
+    if not hasattr(Ctx, "get_pos_info") or getattr(Ctx, "_vesselnet_short", False):
+        return
+
+    def get_pos_info(self, node):
+        line = self.src[node.lineno - 1] if 0 < node.lineno <= len(self.src) else ""
+        return (f'File "{self.file}", line {node.lineno + self.lineno_offset}, in '
+                f"{self.func.func.__name__}:\n{line}\n")
+    Ctx.get_pos_info = get_pos_info
+    Ctx._vesselnet_short = True
+
+
+_short_source_positions()
+
+
 def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = True) -> str:
     """Initialise Taichi once per process and return the architecture in use.
 

@@ -15,8 +15,6 @@ from __future__ import annotations
 import copy
 import json
 
-import networkx as nx
-
 from ..bundled import resolve_network
 from ..files import write_atomic
 from ..model.nodes import Node
@@ -146,9 +144,14 @@ class Network:
         return self
 
     @property
-    def graph(self) -> nx.MultiDiGraph:
-        """The vessels as edges (key: vessel id) between their nodes."""
-        return self.validate()._validated["graph"]
+    def graph(self):
+        """The vessels as edges (key: vessel id) between their nodes (a networkx
+        MultiDiGraph)."""
+        import networkx as nx          # only here: its import costs a tenth of a second
+        G = nx.MultiDiGraph()
+        for v in self.validate()._validated["vessels"]:
+            G.add_edge(v["from"], v["to"], key=v["id"], id=v["id"])
+        return G
 
     @property
     def vessel_ids(self) -> list:

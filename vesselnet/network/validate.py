@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import networkx as nx
-
 from ..limits import check_cells
 from ..units import GAMMA_PROFILE
 
@@ -19,7 +17,28 @@ RCR_FIELDS = ("R1", "R2", "C")
 VESSEL_DEFAULTS = {"kind": "artery", "p0": 0.0, "gamma": GAMMA_PROFILE, "wall": None}
 
 
+def _pieces(vessels):
+    """The connected pieces of the network: [(its nodes, its vessel ids)] (union-find)."""
+    parent = {}
+
+    def root(n):
+        while parent.setdefault(n, n) != n:
+            parent[n] = parent[parent[n]]
+            n = parent[n]
+        return n
+    for v in vessels:
+        parent[root(v["from"])] = root(v["to"])
+    pieces = {}
+    for v in vessels:
+        nodes, ids = pieces.setdefault(root(v["from"]), (set(), []))
+        nodes.update((v["from"], v["to"]))
+        ids.append(v["id"])
+    return list(pieces.values())
+
+
 def validate(data, path) -> dict:
+    """The validated pieces of a description: vessels (defaults filled in, meshed), nodes
+    with their roles and ends, and the period; NetworkError naming the first problem."""
     schema_check(data, path)
     W = where(path)
     defaults = data.get("defaults", {})
@@ -57,10 +76,10 @@ def validate(data, path) -> dict:
             raise NetworkError(f"{pre}: wall: {exc}") from None
         vessels.append(v)
 
-    G = nx.MultiDiGraph()
+    nodes = {}                  # in the order a graph of the vessels as edges has them
     for v in vessels:
-        G.add_edge(v["from"], v["to"], key=v["id"], id=v["id"])
-    nodes = {n: {"ends": [], "role": None} for n in G.nodes}
+        for n in (v["from"], v["to"]):
+            nodes.setdefault(n, {"ends": [], "role": None})
     for v in vessels:
         nodes[v["to"]]["ends"].append((v["id"], +1))
         nodes[v["from"]]["ends"].append((v["id"], -1))
@@ -127,9 +146,9 @@ def validate(data, path) -> dict:
     # connectivity: every connected piece needs an inlet
     if not data["inlets"]:
         raise NetworkError(f"{W}inlets: the network has no inlet")
-    for comp in nx.weakly_connected_components(G):
+    for comp, ids in _pieces(vessels):
         if not any(nodes[n]["role"] == "inlet" for n in comp):
-            ids = sorted({e[2] for e in G.subgraph(comp).edges(keys=True)})
+            ids = sorted(ids)
             raise NetworkError(f"{W}vessel {ids[0]!r} is disconnected from every inlet "
                                f"(its part of the network: {', '.join(map(repr, ids[:5]))}"
                                f"{' ...' if len(ids) > 5 else ''})")
@@ -153,5 +172,5 @@ def validate(data, path) -> dict:
                if nd["role"] == "inlet" and nd["inlet"]["type"] == "flow"}
     if data.get("simulation", {}).get("plausibility_warnings", True):
         warn_implausible(vessels, data, inflows, W)
-    return {"vessels": vessels, "graph": G, "nodes": nodes,
+    return {"vessels": vessels, "nodes": nodes,
             "period": periods[0] if periods else None}

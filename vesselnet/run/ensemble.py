@@ -36,7 +36,6 @@ import json
 import time
 from pathlib import Path
 
-import networkx as nx
 import numpy as np
 
 from ..files import write_atomic
@@ -86,6 +85,7 @@ class EnsembleResults:
 
 def _path_lengths(network: Network):
     """Distance [m] along the vessels from the inlet node to every node."""
+    import networkx as nx          # only here: its import costs a tenth of a second
     G = nx.Graph()
     for v in network.data["vessels"]:
         G.add_edge(v["from"], v["to"], weight=float(v["length"]))

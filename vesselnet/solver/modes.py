@@ -53,16 +53,17 @@ def choose_mode(mode: str, workers, *, ncells: int, lanes: int):
             raise ValueError("lanes run in the fused modes ('fused', 'serial', or 'auto' on "
                              "the CPU), not in mode 'parallel'")
         return mode, 1
-    # a fused worker must have a thread of its own (see kernels/workers.py)
-    limit = concurrent_workers(min(backend.cpu_threads(), MAX_WORKERS)) if on_cpu else 1
     if mode == "serial":
         return mode, 1
+    # a fused worker must have a thread of its own (see kernels/workers.py); the probe
+    # (a kernel) runs only when more than one worker is wanted
+    limit = min(backend.cpu_threads(), MAX_WORKERS) if on_cpu else 1
     if workers is None:
         workers = max(1, min(limit, ncells // CELLS_PER_WORKER))
     elif not (isinstance(workers, (int, np.integer)) and 1 <= workers <= limit):
         raise ValueError(f"workers must be an integer from 1 to {limit} (the CPU threads "
                          f"Taichi runs on), got {workers!r}")
-    return mode, int(workers)
+    return mode, concurrent_workers(int(workers)) if workers > 1 else 1
 
 
 def partition(nw: int, ncells: int, node_ends: list) -> np.ndarray:
