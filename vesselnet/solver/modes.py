@@ -87,7 +87,9 @@ class WorkerControl:
     Spinning workers wait for each other at every barrier, so when another process takes
     a core the partner is descheduled and two workers run slower than one.  The results
     do not depend on the workers (bit for bit), so the solver splits its runs into launches
-    of about `target_s` seconds and this controller chooses each launch's workers: the
+    of about `target_s` seconds (long next to the up to ~15 ms a launch may wait for its
+    threads to start: launches of 50 ms made ADAN56 30% slower) and this controller
+    chooses each launch's workers: the
     count with the lowest recent cost per step, with short trial launches of the other
     count, rarer while they keep confirming the choice (1 in 2 up to 1 in MAX_INTERVAL
     launches), and at once when the current cost jumps (the machine became busy).
@@ -97,7 +99,7 @@ class WorkerControl:
     MAX_INTERVAL = 64        # launches between trials at most
     JUMP = 1.3               # a cost this much above its average triggers a trial
 
-    def __init__(self, counts, target_s: float = 0.05):
+    def __init__(self, counts, target_s: float = 1.0):
         self.counts = list(dict.fromkeys(counts))
         self.current = self.counts[0]
         self.cost = {n: None for n in self.counts}
