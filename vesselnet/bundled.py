@@ -26,11 +26,11 @@ def network_names() -> list:
 
 
 def resolve_network(name_or_path) -> Path:
-    """A network file: an existing path as it is, else a bundled network by name (with or
+    """A network file: an existing file as it is, else a bundled network by name (with or
     without .json).  A name that is neither gives the path back unchanged, so that the
     loader reports it as missing."""
     p = Path(name_or_path)
-    if p.exists():
+    if p.is_file():                  # a folder of that name (its results, say) is not it
         return p
     if len(p.parts) == 1:
         try:

@@ -2,5 +2,6 @@
 
   cli     the vesselnet command (run, check, plot, bench, sweep, riemann, info)
   plot    waveform and space-time figures
+  netplot the network as a picture, each vessel coloured by a quantity
   bench   validation against Boileau et al. 2015 and the whole-body networks
 """

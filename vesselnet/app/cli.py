@@ -97,6 +97,7 @@ def _run(args):
 
     from ..network import load_network
     from ..run.simulate import simulate
+    from .netplot import network_picture
     from .plot import waveforms
     opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
                 sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx)
@@ -124,6 +125,7 @@ def _run(args):
         return 130
     res.save(out)
     waveforms(res, out / "waveforms.png")
+    network_picture(res, out / "network.png")
     s = res.summary
     print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s), "
           f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
@@ -174,10 +176,15 @@ def _plot(args):
     from pathlib import Path
 
     from ..run.results import Results
+    from .netplot import network_picture
     from .plot import spacetime, waveforms
     res = Results.load(args.results)
     out = Path(args.results)
     print(waveforms(res, out / "waveforms.png"))
+    if args.network:
+        path = out / ("network.png" if args.color == "pulse_pressure" else f"network_{args.color}.png")
+        network_picture(res, path, args.color)
+        print(path)
     if args.vessel:
         print(spacetime(res, args.vessel, out / f"spacetime_{args.vessel}_{args.quantity}.png",
                         args.quantity))
@@ -269,6 +276,11 @@ def main(argv=None) -> int:
     p.add_argument("results", help="folder written by 'vesselnet run'")
     p.add_argument("--vessel", default=None, help="vessel for a space-time picture (needs --snapshots)")
     p.add_argument("--quantity", default="P", choices=["P", "Q", "A"])
+    p.add_argument("--network", action="store_true",
+                   help="the network as a picture, each vessel coloured by --color")
+    p.add_argument("--color", default="pulse_pressure",
+                   choices=["pulse_pressure", "mean_pressure", "mean_flow"],
+                   help="quantity of the network picture (at each vessel's midpoint)")
     p.set_defaults(func=_plot)
     cases = " ".join(bench_cases())
     p = sub.add_parser("bench", help=f"validation: 'bench boileau [{cases}]'")

@@ -27,12 +27,16 @@ def waveforms(res: Results, path, points=None):
     for v, s, n in points:
         t, P = res.probe(v, "P", s)
         _, Q = res.probe(v, "Q", s)
-        lab = n if n not in ("inlet", "mid", "outlet") else f"{v} @ {s:g}"
+        where = f"{v} at s = {s:g}"
+        lab = where if n in ("inlet", "mid", "outlet") else f"{n}: {where}"
         ax[0].plot(t, P / MMHG, label=lab)
         ax[1].plot(t, Q * 1e6, label=lab)
-    ax[0].set(xlabel="t in last cycle [s]", ylabel="P [mmHg]")
-    ax[1].set(xlabel="t in last cycle [s]", ylabel="Q [mL/s]")
-    ax[0].legend(fontsize=7)
+    ax[0].set(xlabel="t in the last cycle [s]", ylabel="pressure P [mmHg]", title="pressure")
+    ax[1].set(xlabel="t in the last cycle [s]", ylabel="flow rate Q [mL/s]", title="flow rate")
+    ax[0].legend(fontsize=7, title="probe: vessel at s (0 inlet, 1 outlet)", title_fontsize=7)
+    name = res.network.get("name", "") if isinstance(res.network, dict) else ""
+    fig.suptitle(f"{name}: waveforms of the last cardiac cycle" if name else
+                 "waveforms of the last cardiac cycle")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

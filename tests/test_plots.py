@@ -1,0 +1,52 @@
+"""Figures: the network picture's layout and numbers, and the files the CLI writes."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vesselnet as vn
+from vesselnet.app.cli import main
+from vesselnet.app.netplot import layout, network_picture, vessel_values
+
+ROOT = Path(__file__).resolve().parents[1]
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def b4():
+    return vn.simulate("boileau_b4_aortic_bifurcation", until_periodic=True, cycles=30,
+                       tol_mmHg=0.01)
+
+
+def test_tree_layout_puts_each_vessel_its_length_below_its_start():
+    net = json.loads((ROOT / "networks" / "adan56.json").read_text())
+    pos = layout(net)
+    for v in net["vessels"]:
+        assert pos[v["from"]][1] - pos[v["to"]][1] == pytest.approx(float(v["length"]), abs=1e-12)
+    xs = [p[0] for p in pos.values()]
+    assert len(set(np.round(xs, 12))) > 20            # the branches are spread out
+
+
+def test_picture_values_are_the_midpoint_statistics_and_conserve_flow(b4, tmp_path):
+    pp = network_picture(b4, tmp_path / "pp.png", "pulse_pressure")
+    for vid, value in pp.items():
+        _, P = b4.probe(vid, "P", 0.5)
+        assert value == pytest.approx((P.max() - P.min()) / vn.units.MMHG, rel=1e-12)
+    q = vessel_values(b4, "mean_flow")
+    # periodic state: the mean flow into the bifurcation leaves through the two iliacs
+    assert q["aorta"] == pytest.approx(q["iliac_1"] + q["iliac_2"], rel=1e-3)
+    assert (tmp_path / "pp.png").read_bytes()[:8] == PNG
+    with pytest.raises(ValueError, match="unknown quantity"):
+        vessel_values(b4, "PWV_at_the_moon")
+
+
+def test_run_writes_the_network_picture_and_plot_draws_other_quantities(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["run", "boileau_b4_aortic_bifurcation", "--cycles", "2", "--quiet",
+                 "--out", str(out)]) == 0
+    for name in ("network.png", "waveforms.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == PNG and len(data) > 10_000
+    assert main(["plot", str(out), "--network", "--color", "mean_flow"]) == 0
+    assert (out / "network_mean_flow.png").read_bytes()[:8] == PNG

@@ -1,0 +1,122 @@
+"""The network as a picture: every vessel a line, coloured by a quantity of the last cycle.
+
+Layout (networks carry no coordinates yet): a tidy tree grown from the first inlet, each
+node at its path length from the inlet downwards (so a pulse travels down the page) and
+the leaves spread evenly across; a vessel that closes a loop (circle of Willis) is drawn
+between the places its two nodes already have.  Line width follows the vessel's radius.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..run.results import Results
+from ..units import MMHG
+
+# name: (label, unit, value of one vessel's midpoint waveforms P [Pa], Q [m^3/s])
+QUANTITIES = {
+    "pulse_pressure": ("pulse pressure", "mmHg", lambda P, Q: float(np.ptp(P) / MMHG)),
+    "mean_pressure": ("mean pressure", "mmHg", lambda P, Q: float(np.mean(P) / MMHG)),
+    "mean_flow": ("mean flow", "mL/s", lambda P, Q: float(np.mean(Q) * 1e6)),
+}
+LABELS = 12                      # vessels labelled on the picture: the widest
+
+
+def _radius(v: dict) -> float:
+    if "radius" in v:
+        return float(v["radius"])
+    return float(np.sqrt(float(v.get("area", 1e-6)) / np.pi))
+
+
+def layout(network: dict) -> dict:
+    """{node: (x, y)}: y = -(path length from the first inlet) [m], x spreads the leaves
+    of a spanning tree evenly (a tidy tree); nodes out of the inlet's reach go last."""
+    vessels = network["vessels"]
+    out_edges = {}
+    for v in vessels:
+        out_edges.setdefault(v["from"], []).append(v)
+        out_edges.setdefault(v["to"], [])
+    root = network["inlets"][0]["node"] if network.get("inlets") else vessels[0]["from"]
+    depth, children, order = {root: 0.0}, {}, [root]
+    for n in order:                           # breadth first along the vessels' direction
+        for v in out_edges.get(n, []):
+            if v["to"] not in depth:
+                depth[v["to"]] = depth[n] + float(v["length"])
+                children.setdefault(n, []).append(v["to"])
+                order.append(v["to"])
+    for n in out_edges:                       # not reached downstream: place them anyway
+        if n not in depth:
+            depth[n] = max(depth.values()) + 0.05
+            children.setdefault(root, []).append(n)
+            order.append(n)
+    x, leaf = {}, [0]
+
+    def place(n):
+        kids = children.get(n, [])
+        if not kids:
+            x[n] = float(leaf[0])
+            leaf[0] += 1
+            return
+        for k in kids:
+            place(k)
+        x[n] = float(np.mean([x[k] for k in kids]))
+    place(root)
+    width = max(leaf[0] - 1, 1)
+    scale = max(max(depth.values()), 1e-3) / width     # keep the picture about square
+    return {n: (x.get(n, 0.0) * scale, -depth[n]) for n in depth}
+
+
+def vessel_values(res: Results, quantity: str) -> dict:
+    """{vessel id: value} of a quantity (QUANTITIES) at each vessel's midpoint."""
+    if quantity not in QUANTITIES:
+        raise ValueError(f"unknown quantity {quantity!r}; choose from {', '.join(QUANTITIES)}")
+    f = QUANTITIES[quantity][2]
+    out = {}
+    for v in res.network["vessels"]:
+        _, P = res.probe(v["id"], "P", 0.5)
+        _, Q = res.probe(v["id"], "Q", 0.5)
+        out[v["id"]] = f(P, Q)
+    return out
+
+
+def network_picture(res: Results, path, quantity: str = "pulse_pressure") -> dict:
+    """Draw the network coloured by `quantity` into `path` (PNG); returns the values."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+
+    net = res.network
+    pos = layout(net)
+    values = vessel_values(res, quantity)
+    label, unit, _ = QUANTITIES[quantity]
+    segs = [[pos[v["from"]], pos[v["to"]]] for v in net["vessels"]]
+    vals = np.array([values[v["id"]] for v in net["vessels"]])
+    radii = np.array([_radius(v) for v in net["vessels"]])
+    widths = 1.0 + 5.0 * radii / max(radii.max(), 1e-12)
+    fig, ax = plt.subplots(figsize=(8, 9))
+    lc = LineCollection(segs, array=vals, cmap="viridis", linewidths=widths, capstyle="round")
+    ax.add_collection(lc)
+    fig.colorbar(lc, ax=ax, label=f"{label} [{unit}]", shrink=0.7)
+    mids = np.array([[(a[0] + b[0]) / 2, (a[1] + b[1]) / 2] for a, b in segs])
+    span = np.ptp(mids, axis=0) + 1e-12
+    placed = []
+    for k in np.argsort(-radii * np.array([float(v["length"]) for v in net["vessels"]])):
+        if len(placed) == LABELS:
+            break
+        if any(np.all(np.abs((mids[k] - mids[j]) / span) < (0.25, 0.04)) for j in placed):
+            continue                           # too close to a label already there
+        placed.append(k)
+        ax.annotate(net["vessels"][k]["id"], tuple(mids[k]), fontsize=7, xytext=(4, 0),
+                    textcoords="offset points", va="center")
+    ax.autoscale()
+    ax.margins(0.08)
+    ax.set_xticks([])
+    ax.set_ylabel("path length from the inlet [m]")
+    ax.set_yticks(ax.get_yticks())
+    ax.set_yticklabels([f"{abs(y):g}" for y in ax.get_yticks()])
+    ax.set_title(f"{net.get('name', 'network')}: {label} over the last cycle "
+                 f"({len(net['vessels'])} vessels)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return values
