@@ -2,7 +2,6 @@
 sizes are checked before anything is allocated, non-numbers and unit slips are named,
 pressures out of physiology are reported, and the workers adapt to a busy machine."""
 import json
-import os
 import signal
 import subprocess
 import sys

@@ -1,9 +1,10 @@
-"""Command line: ``vesselnet info|run|check|plot|bench|sweep|riemann``.
+"""Command line: ``vesselnet info|run|check|plot|export|bench|sweep|riemann``.
 
   info      versions and backend
   run       simulate a network over cardiac cycles; results and figures in a folder
   check     validate a network and print what it holds
   plot      figures of a results folder
+  export    ParaView files of a results folder
   bench     validation against Boileau et al. 2015 and the whole-body networks
   sweep     an ensemble of variants of a network, run together
   riemann   one of the paper's Riemann problems
@@ -191,6 +192,20 @@ def _plot(args):
     return 0
 
 
+def _export(args):
+    from pathlib import Path
+
+    from ..run.results import Results
+    from .export import export_vtk
+    if not args.vtk:
+        raise ValueError("export needs a format: --vtk (ParaView .vtp files and a .pvd)")
+    res = Results.load(args.results)
+    out = Path(args.out) if args.out else Path(args.results) / "vtk"
+    files = export_vtk(res, out, every=args.every)
+    print(f"{len(files)} frames in {out}/ (open {out / 'results.pvd'} in ParaView)")
+    return 0
+
+
 def _bench(args):
     from . import bench
     if args.suite != "boileau":
@@ -282,6 +297,13 @@ def main(argv=None) -> int:
                    choices=["pulse_pressure", "mean_pressure", "mean_flow"],
                    help="quantity of the network picture (at each vessel's midpoint)")
     p.set_defaults(func=_plot)
+    p = sub.add_parser("export", help="ParaView files of a results folder")
+    p.add_argument("results", help="folder written by 'vesselnet run'")
+    p.add_argument("--vtk", action="store_true", help="one .vtp per saved time and a .pvd")
+    p.add_argument("--every", type=int, default=None,
+                   help="every N-th sample of the cycle (default: about 50 frames)")
+    p.add_argument("--out", default=None, help="output folder (default RESULTS/vtk)")
+    p.set_defaults(func=_export)
     cases = " ".join(bench_cases())
     p = sub.add_parser("bench", help=f"validation: 'bench boileau [{cases}]'")
     p.add_argument("suite", choices=["boileau"], help="boileau")
