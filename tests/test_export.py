@@ -1,5 +1,4 @@
 """ParaView export: the .vtp files read back with VTK hold the run's own numbers."""
-from pathlib import Path
 
 import numpy as np
 import pytest

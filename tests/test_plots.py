@@ -50,3 +50,18 @@ def test_run_writes_the_network_picture_and_plot_draws_other_quantities(tmp_path
         assert data[:8] == PNG and len(data) > 10_000
     assert main(["plot", str(out), "--network", "--color", "mean_flow"]) == 0
     assert (out / "network_mean_flow.png").read_bytes()[:8] == PNG
+
+
+def test_sweep_folder_figures(tmp_path):
+    var = tmp_path / "v.csv"
+    var.write_text("name,stiffness,R\na,1,1\nb,1.2,1\nc,1,1.2\nd,0.8,0.9\n")
+    out = tmp_path / "sweep"
+    assert main(["sweep", "boileau_b4_aortic_bifurcation", str(var), "--out", str(out),
+                 "--cycles", "2", "--quiet"]) == 0
+    from vesselnet.app.ensplot import read_sweep
+    sw = read_sweep(out)
+    assert sw["params"] == ["stiffness", "R"] and len(sw["rows"]) == 4
+    assert "P_sys_mmHg" in sw["outputs"] and sw["probes"]
+    assert main(["plot", str(out)]) == 0
+    for name in ("sweep_outputs.png", "sweep_scatter.png"):
+        assert (out / name).read_bytes()[:8] == PNG

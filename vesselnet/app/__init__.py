@@ -3,5 +3,7 @@
   cli     the vesselnet command (run, check, plot, bench, sweep, riemann, info)
   plot    waveform and space-time figures
   netplot the network as a picture, each vessel coloured by a quantity
+  ensplot figures of a sweep: outputs per probe, outputs against parameters
+  export  ParaView files (.vtp per saved time, .pvd)
   bench   validation against Boileau et al. 2015 and the whole-body networks
 """

@@ -179,6 +179,12 @@ def _plot(args):
     from ..run.results import Results
     from .netplot import network_picture
     from .plot import spacetime, waveforms
+    folder = Path(args.results)
+    if (folder / "summary.csv").exists() and not (folder / "results.npz").exists():
+        from .ensplot import sweep_figures          # a sweep folder
+        for f in sweep_figures(folder):
+            print(f)
+        return 0
     res = Results.load(args.results)
     out = Path(args.results)
     print(waveforms(res, out / "waveforms.png"))
@@ -288,7 +294,9 @@ def main(argv=None) -> int:
     p.add_argument("-v", "--verbose", action="store_true", help="one line per vessel")
     p.set_defaults(func=_check)
     p = sub.add_parser("plot", help="figures of a results folder")
-    p.add_argument("results", help="folder written by 'vesselnet run'")
+    p.add_argument("results", help="folder written by 'vesselnet run' (or by 'vesselnet sweep': "
+                                    "box plots of the outputs per probe, outputs against the "
+                                    "varied parameters)")
     p.add_argument("--vessel", default=None, help="vessel for a space-time picture (needs --snapshots)")
     p.add_argument("--quantity", default="P", choices=["P", "Q", "A"])
     p.add_argument("--network", action="store_true",
