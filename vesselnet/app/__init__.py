@@ -5,5 +5,6 @@
   netplot the network as a picture, each vessel coloured by a quantity
   ensplot figures of a sweep: outputs per probe, outputs against parameters
   export  ParaView files (.vtp per saved time, .pvd)
+  page    the self-contained results page (index.html)
   bench   validation against Boileau et al. 2015 and the whole-body networks
 """

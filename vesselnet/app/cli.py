@@ -1,9 +1,10 @@
-"""Command line: ``vesselnet info|run|check|plot|export|bench|sweep|riemann``.
+"""Command line: ``vesselnet info|run|check|plot|view|export|bench|sweep|riemann``.
 
   info      versions and backend
   run       simulate a network over cardiac cycles; results and figures in a folder
   check     validate a network and print what it holds
   plot      figures of a results folder
+  view      a self-contained results page (index.html) of a results folder
   export    ParaView files of a results folder
   bench     validation against Boileau et al. 2015 and the whole-body networks
   sweep     an ensemble of variants of a network, run together
@@ -198,6 +199,18 @@ def _plot(args):
     return 0
 
 
+def _view(args):
+    from pathlib import Path
+
+    from ..run.results import Results
+    from .page import write_page
+    res = Results.load(args.results)
+    path = write_page(res, Path(args.results) / "index.html")
+    kb = path.stat().st_size / 1024
+    print(f"{path} ({kb:.0f} kB; open it in a browser: no server, no internet needed)")
+    return 0
+
+
 def _export(args):
     from pathlib import Path
 
@@ -305,6 +318,9 @@ def main(argv=None) -> int:
                    choices=["pulse_pressure", "mean_pressure", "mean_flow"],
                    help="quantity of the network picture (at each vessel's midpoint)")
     p.set_defaults(func=_plot)
+    p = sub.add_parser("view", help="a self-contained results page RESULTS/index.html")
+    p.add_argument("results", help="folder written by 'vesselnet run' (with --snapshots: every cell)")
+    p.set_defaults(func=_view)
     p = sub.add_parser("export", help="ParaView files of a results folder")
     p.add_argument("results", help="folder written by 'vesselnet run'")
     p.add_argument("--vtk", action="store_true", help="one .vtp per saved time and a .pvd")

@@ -30,7 +30,7 @@ def _vtk():
     return vtk, numpy_to_vtk
 
 
-def _tracks(res: Results):
+def vessel_tracks(res: Results):
     """Per vessel: (s values in [0, 1], {quantity: array [nt, npoints]})."""
     out = {}
     for v in res.network["vessels"]:
@@ -64,7 +64,7 @@ def export_vtk(res: Results, out_dir, every: int | None = None) -> list:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     pos = layout(res.network)
-    tracks = _tracks(res)
+    tracks = vessel_tracks(res)
     coords, lines, first = [], [], 0
     for v in res.network["vessels"]:
         s, _ = tracks[v["id"]]

@@ -1,0 +1,204 @@
+"""The results page: RESULTS_DIR/index.html, one self-contained file (no server, no internet).
+
+It draws the network as the network picture does (netplot.layout), each vessel an SVG
+polyline through its cells (with --snapshots) or its recorded points, coloured by P, Q or
+A at the frame the time slider (or the play button) shows; clicking a vessel draws its
+P, Q and A waveforms at its midpoint over the last cycle.  The run's summary is on top.
+Frames are at most MAX_FRAMES samples of the last cycle and values are written with 4
+significant digits, so that ADAN56 at dx = 1 cm with snapshots stays near 2 MB.
+
+Opening the page with "#selftest" in its address makes it drive itself (move the slider,
+click a vessel) and write what it saw into <pre id="selftest">, which the tests read from
+a real headless browser.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..files import write_atomic
+from ..run.results import Results
+from ..units import MMHG
+from .export import vessel_tracks
+from .netplot import layout
+
+MAX_FRAMES = 100                 # frames of the animation (samples of the last cycle)
+MAX_WAVE = 400                   # samples of a clicked vessel's waveforms
+UNITS = {"P": (1 / MMHG, "mmHg"), "Q": (1e6, "mL/s"), "A": (1e6, "mm^2")}
+
+
+def _round(a, digits=4):
+    """Values as short floats (4 significant digits): the page's size."""
+    return [float(f"{x:.{digits}g}") for x in np.asarray(a, float).ravel()]
+
+
+def page_data(res: Results) -> dict:
+    """Everything the page draws, in display units."""
+    nt = len(res.t)
+    frames = np.unique(np.linspace(0, nt - 1, min(nt, MAX_FRAMES)).round().astype(int))
+    waves = np.unique(np.linspace(0, nt - 1, min(nt, MAX_WAVE)).round().astype(int))
+    pos = layout(res.network)
+    tracks = vessel_tracks(res)
+    vessels = []
+    for v in res.network["vessels"]:
+        s, data = tracks[v["id"]]
+        # from node to node: the end values reach the ends (a 1-cell vessel is a line too)
+        lo, hi = int(s[0] > 0.0), int(s[-1] < 1.0)
+        s = np.concatenate([[0.0] * lo, s, [1.0] * hi])
+        data = {q: np.concatenate([d[:, :1]] * lo + [d] + [d[:, -1:]] * hi, axis=1)
+                for q, d in data.items()}
+        a, b = np.array(pos[v["from"]]), np.array(pos[v["to"]])
+        xy = a[None, :] + s[:, None] * (b - a)[None, :]
+        wave = {}
+        for q in ("P", "Q", "A"):
+            _, w = res.probe(v["id"], q, 0.5)
+            wave[q] = _round(w[waves] * UNITS[q][0])
+        vessels.append({
+            "id": v["id"], "xy": _round(xy, 6),
+            "frames": {q: [_round(data[q][k] * UNITS[q][0]) for k in frames] for q in ("P", "Q", "A")},
+            "wave": wave})
+    summ = res.summary or {}
+    change = (summ.get("change_mmHg") or [None])[-1]
+    return {"name": res.network.get("name", "network"), "t": _round(res.t[frames]),
+            "wave_t": _round(res.t[waves]), "units": {q: u for q, (_, u) in UNITS.items()},
+            "vessels": vessels, "snapshots": bool(res.snapshots),
+            "summary": {"cycles": summ.get("cycles"), "periodic": summ.get("periodic"),
+                        "last change [mmHg]": None if change is None else float(f"{change:.3g}"),
+                        "cells": summ.get("cells"), "vessels": len(vessels),
+                        "wall time [s]": None if summ.get("wall_s") is None
+                        else round(float(summ["wall_s"]), 2)}}
+
+
+def write_page(res: Results, path) -> Path:
+    """Write the self-contained results page to `path`."""
+    html = TEMPLATE.replace("/*DATA*/null", json.dumps(page_data(res), separators=(",", ":")))
+    write_atomic(path, html)
+    return Path(path)
+
+
+TEMPLATE = r"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>vesselnet results</title>
+<style>
+body{font-family:sans-serif;margin:12px;color:#222}
+#summary span{margin-right:18px} #net{border:1px solid #ccc;background:#fafafa}
+#controls{margin:6px 0} #wave{border:1px solid #ccc} .vessel{cursor:pointer}
+#legend{font-size:12px} #selftest{display:none}
+</style></head><body>
+<h2 id="title"></h2>
+<div id="summary"></div>
+<div id="controls">
+ <button id="play">play</button>
+ <input id="slider" type="range" min="0" value="0" style="width:360px">
+ <span id="time"></span>
+ quantity <select id="quantity"><option>P</option><option>Q</option><option>A</option></select>
+ <span id="legend"></span>
+</div>
+<svg id="net" width="640" height="640" viewBox="0 0 640 640"></svg>
+<svg id="wave" width="640" height="260" viewBox="0 0 640 260"></svg>
+<pre id="selftest"></pre>
+<script>
+const D = /*DATA*/null;
+const NS = "http://www.w3.org/2000/svg";
+const net = document.getElementById("net"), wave = document.getElementById("wave");
+const slider = document.getElementById("slider"), qsel = document.getElementById("quantity");
+document.getElementById("title").textContent = D.name + ": the last cardiac cycle" +
+  (D.snapshots ? "" : " (recorded points only: run with --snapshots for every cell)");
+document.getElementById("summary").innerHTML = Object.entries(D.summary)
+  .map(([k, v]) => "<span><b>" + k + "</b> " + v + "</span>").join("");
+slider.max = D.t.length - 1;
+// viridis at five stops
+const STOPS = [[68,1,84],[59,82,139],[33,145,140],[94,201,98],[253,231,37]];
+function colour(f) {
+  f = Math.min(1, Math.max(0, f)) * (STOPS.length - 1);
+  const i = Math.min(STOPS.length - 2, Math.floor(f)), w = f - i;
+  const c = STOPS[i].map((a, j) => Math.round(a + w * (STOPS[i + 1][j] - a)));
+  return "rgb(" + c.join(",") + ")";
+}
+// the layout into the picture
+let xs = [], ys = [];
+D.vessels.forEach(v => { for (let i = 0; i < v.xy.length; i += 2) { xs.push(v.xy[i]); ys.push(v.xy[i + 1]); } });
+const x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
+const sc = 600 / Math.max(x1 - x0, y1 - y0, 1e-9);
+const X = x => 20 + (x - x0) * sc, Y = y => 20 + (y1 - y) * sc;
+const segs = [];
+D.vessels.forEach((v, iv) => {
+  const g = document.createElementNS(NS, "g");
+  g.setAttribute("class", "vessel"); g.setAttribute("data-id", v.id);
+  const n = v.xy.length / 2;
+  for (let i = 0; i < Math.max(n - 1, 1); i++) {
+    const a = Math.min(i, n - 1), b = Math.min(i + 1, n - 1);
+    const l = document.createElementNS(NS, "line");
+    l.setAttribute("x1", X(v.xy[2 * a])); l.setAttribute("y1", Y(v.xy[2 * a + 1]));
+    l.setAttribute("x2", X(v.xy[2 * b])); l.setAttribute("y2", Y(v.xy[2 * b + 1]));
+    l.setAttribute("stroke-width", 4); l.setAttribute("stroke-linecap", "round");
+    g.appendChild(l); segs.push([l, iv, a, b]);
+  }
+  const title = document.createElementNS(NS, "title"); title.textContent = v.id; g.appendChild(title);
+  g.addEventListener("click", () => showWave(iv));
+  net.appendChild(g);
+});
+function range(q) {
+  let lo = Infinity, hi = -Infinity;
+  D.vessels.forEach(v => v.frames[q].forEach(f => f.forEach(x => { lo = Math.min(lo, x); hi = Math.max(hi, x); })));
+  return [lo, hi];
+}
+let R = {};
+["P", "Q", "A"].forEach(q => R[q] = range(q));
+function draw() {
+  const k = +slider.value, q = qsel.value, [lo, hi] = R[q];
+  segs.forEach(([l, iv, a, b]) => {
+    const f = D.vessels[iv].frames[q][k];
+    l.setAttribute("stroke", colour(((f[a] + f[b]) / 2 - lo) / Math.max(hi - lo, 1e-12)));
+  });
+  document.getElementById("time").textContent = "t = " + D.t[k].toFixed(3) + " s";
+  document.getElementById("legend").textContent = q + ": " + lo.toPrecision(4) + " (purple) to " +
+    hi.toPrecision(4) + " (yellow) " + D.units[q];
+}
+function showWave(iv) {
+  const v = D.vessels[iv];
+  while (wave.firstChild) wave.removeChild(wave.firstChild);
+  const t = D.wave_t, t0 = t[0], t1 = t[t.length - 1];
+  ["P", "Q", "A"].forEach((q, j) => {
+    const w = v.wave[q], lo = Math.min(...w), hi = Math.max(...w);
+    const top = 20 + j * 80, pts = w.map((x, i) =>
+      (60 + (t[i] - t0) / Math.max(t1 - t0, 1e-12) * 560).toFixed(1) + "," +
+      (top + 60 - (x - lo) / Math.max(hi - lo, 1e-12) * 60).toFixed(1)).join(" ");
+    const pl = document.createElementNS(NS, "polyline");
+    pl.setAttribute("points", pts); pl.setAttribute("fill", "none");
+    pl.setAttribute("stroke", ["#c0392b", "#2471a3", "#1e8449"][j]); pl.setAttribute("class", "wave-" + q);
+    wave.appendChild(pl);
+    const tx = document.createElementNS(NS, "text");
+    tx.setAttribute("x", 4); tx.setAttribute("y", top + 12); tx.setAttribute("font-size", 11);
+    tx.textContent = q + " [" + D.units[q] + "] " + lo.toPrecision(4) + " to " + hi.toPrecision(4);
+    wave.appendChild(tx);
+  });
+  const h = document.createElementNS(NS, "text");
+  h.setAttribute("x", 300); h.setAttribute("y", 12); h.setAttribute("font-size", 12);
+  h.setAttribute("id", "wave-title"); h.textContent = v.id + " at its midpoint";
+  wave.appendChild(h);
+}
+let timer = null;
+document.getElementById("play").addEventListener("click", () => {
+  if (timer) { clearInterval(timer); timer = null; return; }
+  timer = setInterval(() => { slider.value = (+slider.value + 1) % D.t.length; draw(); }, 60);
+});
+slider.addEventListener("input", draw); qsel.addEventListener("change", draw);
+draw();
+if (location.hash === "#selftest") {
+  const colours = () => segs.map(s => s[0].getAttribute("stroke")).join(";");
+  const before = colours();
+  slider.value = Math.floor(D.t.length / 3); slider.dispatchEvent(new Event("input"));
+  const after = colours();
+  const g = net.querySelectorAll("g.vessel");
+  g[0].dispatchEvent(new MouseEvent("click", {bubbles: true}));
+  const pl = wave.querySelector("polyline.wave-P");
+  document.getElementById("selftest").textContent = JSON.stringify({
+    vessels: g.length, lines: net.querySelectorAll("line").length,
+    slider_changes_colours: before !== after,
+    wave_title: (wave.querySelector("#wave-title") || {}).textContent || "",
+    wave_points: pl ? pl.getAttribute("points").split(" ").length : 0});
+}
+</script></body></html>
+"""
