@@ -65,3 +65,12 @@ def test_sweep_folder_figures(tmp_path):
     assert main(["plot", str(out)]) == 0
     for name in ("sweep_outputs.png", "sweep_scatter.png"):
         assert (out / name).read_bytes()[:8] == PNG
+
+
+def test_local_pwv_agrees_with_the_ensemble_summary(b4):
+    pwv = vessel_values(b4, "pwv")
+    ens = vn.simulate_ensemble("boileau_b4_aortic_bifurcation", [{"name": "base"}], cycles=12)
+    row = ens.rows[0]
+    assert pwv["aorta"] == pytest.approx(row["aorta_mid:PWV_m_s"], rel=0.01)
+    assert pwv["iliac_1"] == pytest.approx(row["iliac_mid:PWV_m_s"], rel=0.01)
+    assert all(3.0 < c < 15.0 for c in pwv.values())

@@ -315,7 +315,7 @@ def main(argv=None) -> int:
     p.add_argument("--network", action="store_true",
                    help="the network as a picture, each vessel coloured by --color")
     p.add_argument("--color", default="pulse_pressure",
-                   choices=["pulse_pressure", "mean_pressure", "mean_flow"],
+                   choices=["pulse_pressure", "mean_pressure", "mean_flow", "pwv"],
                    help="quantity of the network picture (at each vessel's midpoint)")
     p.set_defaults(func=_plot)
     p = sub.add_parser("view", help="a self-contained results page RESULTS/index.html")

@@ -17,6 +17,7 @@ QUANTITIES = {
     "pulse_pressure": ("pulse pressure", "mmHg", lambda P, Q: float(np.ptp(P) / MMHG)),
     "mean_pressure": ("mean pressure", "mmHg", lambda P, Q: float(np.mean(P) / MMHG)),
     "mean_flow": ("mean flow", "mL/s", lambda P, Q: float(np.mean(Q) * 1e6)),
+    "pwv": ("local pulse wave velocity", "m/s", None),
 }
 LABELS = 12                      # vessels labelled on the picture: the widest
 
@@ -70,11 +71,33 @@ def vessel_values(res: Results, quantity: str) -> dict:
     if quantity not in QUANTITIES:
         raise ValueError(f"unknown quantity {quantity!r}; choose from {', '.join(QUANTITIES)}")
     f = QUANTITIES[quantity][2]
+    if f is None:
+        return local_pwv(res)
     out = {}
     for v in res.network["vessels"]:
         _, P = res.probe(v["id"], "P", 0.5)
         _, Q = res.probe(v["id"], "Q", 0.5)
         out[v["id"]] = f(P, Q)
+    return out
+
+
+def local_pwv(res: Results) -> dict:
+    """{vessel id: the wave speed of its tube law at its midpoint's mean area [m/s]}, with the
+    instantaneous modulus (Bramwell-Hill; the vessel rebuilt on the run's own mesh)."""
+    from ..model import tubelaw
+    from ..network import Network
+    from ..network.validate import validate
+    from ..network.vessels import make_vessel
+    data = res.network
+    val = validate(Network.from_dict(data).to_dict(), None)
+    out = {}
+    for v in val["vessels"]:
+        n = len(res.A0.get(v["id"], [])) or int(v["ncells"])
+        b = make_vessel(v, data, dx=float(v["length"]) / n).build()
+        i = min(b["ncells"] // 2, b["ncells"] - 1)
+        _, A = res.probe(v["id"], "A", 0.5)
+        out[v["id"]] = float(tubelaw.wave_speed(float(np.mean(A)), b["A0"][i], b["K0"][i],
+                                                b["m"], b["n"], b["rho"]))
     return out
 
 
