@@ -19,11 +19,16 @@ def b4():
                        tol_mmHg=0.01)
 
 
-def test_tree_layout_puts_each_vessel_its_length_below_its_start():
+def test_tree_layout_puts_each_vessel_its_length_from_its_start_head_up_legs_down():
     net = json.loads((ROOT / "networks" / "adan56.json").read_text())
     pos = layout(net)
     for v in net["vessels"]:
-        assert pos[v["from"]][1] - pos[v["to"]][1] == pytest.approx(float(v["length"]), abs=1e-12)
+        assert abs(pos[v["from"]][1] - pos[v["to"]][1]) == pytest.approx(float(v["length"]), abs=1e-12)
+    end = {v["id"]: pos[v["to"]] for v in net["vessels"]}
+    assert end["internal_carotid_R"][1] > 0 and end["radial_L"][1] > 0          # head, arms up
+    assert end["femoral_R_I"][1] < 0 and end["thoracic_aorta_V"][1] < 0         # trunk, legs down
+    assert end["radial_R"][0] < end["radial_L"][0]         # the body's right on the left
+    assert end["femoral_R_I"][0] < end["femoral_L_I"][0]
     xs = [p[0] for p in pos.values()]
     assert len(set(np.round(xs, 12))) > 20            # the branches are spread out
 

@@ -1,11 +1,16 @@
 """The network as a picture: every vessel a line, coloured by a quantity of the last cycle.
 
 Layout (networks carry no coordinates yet): a tidy tree grown from the first inlet, each
-node at its path length from the inlet downwards (so a pulse travels down the page) and
-the leaves spread evenly across; a vessel that closes a loop (circle of Willis) is drawn
-between the places its two nodes already have.  Line width follows the vessel's radius.
+vessel its length away from its start, the leaves spread evenly across; a vessel that
+closes a loop (circle of Willis) is drawn between the places its two nodes already have.
+So that a whole-body network reads as a body, seen from the front: vessels of the head,
+neck and arms (by their names: carotid, vertebral, subclavian, brachial, cerebral, ...)
+and all that branches from them go up, the rest down, and at every branching the body's
+right side is drawn left of the left side.  Line width follows the vessel's radius.
 """
 from __future__ import annotations
+
+import re
 
 import numpy as np
 
@@ -28,31 +33,52 @@ def _radius(v: dict) -> float:
     return float(np.sqrt(float(v.get("area", 1e-6)) / np.pi))
 
 
+UPPER = re.compile(r"carotid|vertebral|subclavian|brachi|axillary|radial|ulnar|interosseous|"
+                   r"temporal|cerebr|basilar|ophthalm|facial|thyroid|lingual|occipital|"
+                   r"maxillary|MCA|ACA|PCA|PCoA|ACoA|communicating", re.I)
+RIGHT = re.compile(r"(^|[_\s-])R([_\s-]|$)|right", re.I)
+LEFT = re.compile(r"(^|[_\s-])L([_\s-]|$)|left", re.I)
+
+
+def _side(name: str) -> int:
+    """-1 for the body's right side (drawn left), 1 for its left, 0 for the midline."""
+    return -1 if RIGHT.search(name) else 1 if LEFT.search(name) else 0
+
+
 def layout(network: dict) -> dict:
-    """{node: (x, y)}: y = -(path length from the first inlet) [m], x spreads the leaves
-    of a spanning tree evenly (a tidy tree); nodes out of the inlet's reach go last."""
+    """{node: (x, y)}: each vessel its length [m] above (head, neck, arms) or below (the
+    rest) its start, x spreading the leaves of a spanning tree evenly (a tidy tree, the
+    body's right side first); nodes out of the inlet's reach go last."""
     vessels = network["vessels"]
     out_edges = {}
     for v in vessels:
         out_edges.setdefault(v["from"], []).append(v)
         out_edges.setdefault(v["to"], [])
     root = network["inlets"][0]["node"] if network.get("inlets") else vessels[0]["from"]
-    depth, children, order = {root: 0.0}, {}, [root]
+    depth, children, order, up, side = {root: 0.0}, {}, [root], {root: False}, {root: 0}
     for n in order:                           # breadth first along the vessels' direction
         for v in out_edges.get(n, []):
             if v["to"] not in depth:
-                depth[v["to"]] = depth[n] + float(v["length"])
+                side[v["to"]] = _side(str(v["id"]))
+                up[v["to"]] = up[n] or bool(UPPER.search(str(v["id"])))
+                depth[v["to"]] = depth[n] + (1.0 if up[v["to"]] else -1.0) * float(v["length"])
                 children.setdefault(n, []).append(v["to"])
                 order.append(v["to"])
     for n in out_edges:                       # not reached downstream: place them anyway
         if n not in depth:
-            depth[n] = max(depth.values()) + 0.05
+            depth[n] = min(depth.values()) - 0.05
             children.setdefault(root, []).append(n)
             order.append(n)
+    score = {}
+
+    def lean(n):                              # which side of the body a subtree is on
+        score[n] = side.get(n, 0) + sum(lean(k) for k in children.get(n, []))
+        return score[n]
+    lean(root)
     x, leaf = {}, [0]
 
     def place(n):
-        kids = children.get(n, [])
+        kids = sorted(children.get(n, []), key=lambda k: np.sign(score[k]))
         if not kids:
             x[n] = float(leaf[0])
             leaf[0] += 1
@@ -62,8 +88,9 @@ def layout(network: dict) -> dict:
         x[n] = float(np.mean([x[k] for k in kids]))
     place(root)
     width = max(leaf[0] - 1, 1)
-    scale = max(max(depth.values()), 1e-3) / width     # keep the picture about square
-    return {n: (x.get(n, 0.0) * scale, -depth[n]) for n in depth}
+    height = max(depth.values()) - min(depth.values())
+    scale = max(height, 1e-3) / width                  # keep the picture about square
+    return {n: (x.get(n, 0.0) * scale, depth[n]) for n in depth}
 
 
 def vessel_values(res: Results, quantity: str) -> dict:
@@ -134,9 +161,7 @@ def network_picture(res: Results, path, quantity: str = "pulse_pressure") -> dic
     ax.autoscale()
     ax.margins(0.08)
     ax.set_xticks([])
-    ax.set_ylabel("path length from the inlet [m]")
-    ax.set_yticks(ax.get_yticks())
-    ax.set_yticklabels([f"{abs(y):g}" for y in ax.get_yticks()])
+    ax.set_ylabel("distance along the vessels from the inlet [m] (head and arms up)")
     ax.set_title(f"{net.get('name', 'network')}: {label} over the last cycle "
                  f"({len(net['vessels'])} vessels)")
     fig.tight_layout()
