@@ -8,6 +8,7 @@
   export    ParaView files of a results folder
   bench     validation against Boileau et al. 2015 and the whole-body networks
   sweep     an ensemble of variants of a network, run together
+  design    a cohort design (SALib) for sweep; analyze: its sensitivity indices
   riemann   one of the paper's Riemann problems
 
 Exit codes: 0 success; 1 a run failed (non-physical state, junction failure); 2 bad input
@@ -263,6 +264,28 @@ def _sweep(args):
     return 0
 
 
+def _design(args):
+    from ..run.design import design_path, write_design
+    path, n = write_design(args.kind, args.parameters, args.n, args.o, seed=args.seed)
+    print(f"{n} variants in {path} (the design in {design_path(path)}); next: vesselnet sweep "
+          f"NETWORK {path} --out DIR, then vesselnet analyze DIR --design {design_path(path)}")
+    return 0
+
+
+def _analyze(args):
+    from ..run.design import analyze, write_analysis
+    from .ensplot import sensitivity_figure
+    res = analyze(args.sweep, args.design)
+    csv_path = write_analysis(res, args.sweep)
+    png = sensitivity_figure(res, args.sweep)
+    for col, per in res.items():
+        cells = "  ".join(f"{p} " + " ".join(f"{k} {v[k]:.3f}" for k in ("S1", "ST", "mu_star") if k in v)
+                          for p, v in per.items())
+        print(f"{col:<28} {cells}")
+    print(f"table in {csv_path}, figure in {png}")
+    return 0
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings as one line on stderr, like the errors."""
     print(f"vesselnet: warning: {message}", file=sys.stderr)
@@ -351,6 +374,19 @@ def main(argv=None) -> int:
                         "of one mesh), 0 (off) or an integer >= 2")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_sweep)
+    p = sub.add_parser("design", help="a cohort design (SALib): the variants CSV for sweep")
+    p.add_argument("kind", choices=["sobol", "morris", "lhs", "grid"])
+    p.add_argument("parameters", help='JSON: {"parameters": {"stiffness": [0.8, 1.2], ...}}')
+    p.add_argument("-n", type=int, required=True,
+                   help="base sample size (sobol: n (D + 2) members; morris: n (D + 1); lhs: n; "
+                        "grid: n levels per parameter)")
+    p.add_argument("-o", required=True, help="variants CSV to write (and NAME.design.json beside it)")
+    p.add_argument("--seed", type=int, default=1)
+    p.set_defaults(func=_design)
+    p = sub.add_parser("analyze", help="sensitivity indices of a sweep of a design (SALib)")
+    p.add_argument("sweep", help="folder written by vesselnet sweep")
+    p.add_argument("--design", required=True, help="the NAME.design.json written by vesselnet design")
+    p.set_defaults(func=_analyze)
     p = sub.add_parser("riemann", help="run a Riemann problem of the paper (Tables 2-3)")
     p.add_argument("problem", help="RP1 .. RP5")
     p.add_argument("--case", default="a", choices=["a", "b", "c"])

@@ -78,3 +78,30 @@ def sweep_figures(folder) -> list:
         fig.savefig(files[-1], dpi=110)
         plt.close(fig)
     return files
+
+
+def sensitivity_figure(result: dict, folder) -> Path:
+    """FOLDER/sensitivity.png: the indices of every output (bars per parameter)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    out = Path(folder)
+    keys = sorted({k for per in result.values() for v in per.values() for k in v})
+    main = "ST" if "ST" in keys else "mu_star"
+    first = "S1" if "S1" in keys else None
+    cols = list(result)
+    params = list(next(iter(result.values()))) if result else []
+    fig, ax = plt.subplots(figsize=(max(6, 0.5 * len(cols) * len(params)), 4))
+    width = 0.8 / max(len(params), 1)
+    for j, p in enumerate(params):
+        xs = np.arange(len(cols)) + j * width
+        ax.bar(xs, [result[c][p][main] for c in cols], width, label=f"{p} ({main})", alpha=0.5)
+        if first:
+            ax.bar(xs, [result[c][p][first] for c in cols], width * 0.5, label=f"{p} ({first})")
+    ax.set_xticks(np.arange(len(cols)) + 0.4 - width / 2, cols, rotation=60, ha="right", fontsize=7)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("sensitivity of the summary outputs to the varied parameters")
+    fig.tight_layout()
+    fig.savefig(out / "sensitivity.png", dpi=110)
+    plt.close(fig)
+    return out / "sensitivity.png"

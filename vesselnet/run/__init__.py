@@ -6,4 +6,6 @@
   simulate   simulate(): cycles, periodicity, sampling
   variants   ensemble variants: scalings and their CSV file
   ensemble   simulate_ensemble(): many variants in the same kernels
+  design     cohort designs and their sensitivity analysis (SALib)
+  checkpoint the whole state of a run, to resume from
 """
