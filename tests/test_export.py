@@ -58,3 +58,30 @@ def test_export_without_a_format_is_a_clear_error(tmp_path, capsys):
     assert main(["run", "boileau_b2_carotid", "--cycles", "1", "--quiet", "--out", str(out)]) == 0
     assert main(["export", str(out)]) == 2
     assert "--vtk" in capsys.readouterr().err
+
+
+def test_vtp_follows_the_networks_own_coordinates(tmp_path):
+    import json
+    from vesselnet import bundled
+    d = json.loads((bundled.networks_dir() / "boileau_b4_aortic_bifurcation.json").read_text())
+    nodes = list(dict.fromkeys(n for v in d["vessels"] for n in (v["from"], v["to"])))
+    d["coordinates"] = {n: [0.01 * k, -0.1 * k, 0.02 * k * k] for k, n in enumerate(nodes)}
+    f = tmp_path / "b4xyz.json"
+    f.write_text(json.dumps(d))
+    out = tmp_path / "r"
+    assert main(["run", str(f), "--cycles", "1", "--quiet", "--out", str(out)]) == 0
+    assert main(["export", str(out), "--vtk", "--every", "10000"]) == 0
+    poly = _read(sorted((out / "vtk").glob("frame_*.vtp"))[0])
+    pts = vtk_to_numpy(poly.GetPoints().GetData())
+    res = vn.Results.load(out)
+    first = 0
+    for v in d["vessels"]:
+        n = poly.GetCell(d["vessels"].index(v)).GetNumberOfPoints()
+        a, b = np.array(d["coordinates"][v["from"]]), np.array(d["coordinates"][v["to"]])
+        s = sorted({ss for vv, ss, _ in res.labels if vv == v["id"]})
+        np.testing.assert_allclose(pts[first:first + n], a + np.array(s)[:, None] * (b - a), atol=1e-15)
+        first += n
+    d["coordinates"].pop(nodes[0])
+    f.write_text(json.dumps(d))
+    with pytest.raises(vn.NetworkError, match=f"coordinates: node '{nodes[0]}' has none"):
+        vn.load_network(f)

@@ -1,7 +1,8 @@
 """ParaView files of a run: one .vtp polyline file per saved time and a .pvd collection.
 
-Each vessel is a polyline along its place in the network picture's layout (netplot.py;
-z = 0; networks carry no centreline coordinates yet), through its cells' centres when the
+Each vessel is a straight polyline between its nodes: at the network's own coordinates
+(x, y, z in m) when it gives them, else at the network picture's layout (netplot.py,
+z = 0), through its cells' centres when the
 run recorded snapshots, else through its recorded points (inlet, midpoint, outlet and the
 probes).  Point data: A [m^2], Q [m^3/s], P [Pa], u [m/s].  The .vtp files are written by
 VTK's own XML writer (the optional extra: pip install "vesselnet[vtk]"); the .pvd is the
@@ -63,14 +64,15 @@ def export_vtk(res: Results, out_dir, every: int | None = None) -> list:
         raise ValueError(f"every must be an integer >= 1, got {every!r}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    pos = layout(res.network)
+    given = res.network.get("coordinates")
+    pos = ({n: tuple(map(float, c)) + (0.0,) * (3 - len(c)) for n, c in given.items()} if given
+           else {n: (x, y, 0.0) for n, (x, y) in layout(res.network).items()})
     tracks = vessel_tracks(res)
     coords, lines, first = [], [], 0
     for v in res.network["vessels"]:
         s, _ = tracks[v["id"]]
         a, b = np.array(pos[v["from"]]), np.array(pos[v["to"]])
-        xy = a[None, :] + s[:, None] * (b - a)[None, :]
-        coords.append(np.column_stack([xy, np.zeros(len(s))]))
+        coords.append(a[None, :] + s[:, None] * (b - a)[None, :])   # straight centrelines
         lines.append(range(first, first + len(s)))
         first += len(s)
     points = vtk.vtkPoints()

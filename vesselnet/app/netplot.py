@@ -1,6 +1,7 @@
 """The network as a picture: every vessel a line, coloured by a quantity of the last cycle.
 
-Layout (networks carry no coordinates yet): a tidy tree grown from the first inlet, each
+Layout: the network's node coordinates when it has them (the format's optional
+"coordinates"); else a tidy tree grown from the first inlet, each
 vessel its length away from its start, the leaves spread evenly across; a vessel that
 closes a loop (circle of Willis) is drawn between the places its two nodes already have.
 So that a whole-body network reads as a body, seen from the front: vessels of the head,
@@ -46,9 +47,12 @@ def _side(name: str) -> int:
 
 
 def layout(network: dict) -> dict:
-    """{node: (x, y)}: each vessel its length [m] above (head, neck, arms) or below (the
-    rest) its start, x spreading the leaves of a spanning tree evenly (a tidy tree, the
-    body's right side first); nodes out of the inlet's reach go last."""
+    """{node: (x, y)}: the network's own coordinates [m] when it has them (x, y of each
+    node), else each vessel its length [m] above (head, neck, arms) or below (the rest) its
+    start, x spreading the leaves of a spanning tree evenly (a tidy tree, the body's right
+    side first); nodes out of the inlet's reach go last."""
+    if network.get("coordinates"):
+        return {n: (float(c[0]), float(c[1])) for n, c in network["coordinates"].items()}
     vessels = network["vessels"]
     out_edges = {}
     for v in vessels:

@@ -58,6 +58,9 @@ SCHEMA = {
                   "properties": {"rho": _pos, "mu": _nonneg},
                   "additionalProperties": False},
         "defaults": {"type": "object"},
+        "coordinates": {"type": "object",
+                        "additionalProperties": {"type": "array", "items": _num,
+                                                 "minItems": 2, "maxItems": 3}},
         "initial": {"type": "object", "properties": {"p": _num, "q": _num},
                     "additionalProperties": False},
         "vessels": {

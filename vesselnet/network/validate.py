@@ -152,6 +152,15 @@ def validate(data, path) -> dict:
             raise NetworkError(f"{W}vessel {ids[0]!r} is disconnected from every inlet "
                                f"(its part of the network: {', '.join(map(repr, ids[:5]))}"
                                f"{' ...' if len(ids) > 5 else ''})")
+    coords = data.get("coordinates")
+    if coords is not None:
+        for n in coords:
+            if n not in nodes:
+                raise NetworkError(f"{W}coordinates: unknown node {n!r} (no vessel starts or ends there)")
+        missing = [n for n in nodes if n not in coords]
+        if missing:
+            raise NetworkError(f"{W}coordinates: node {missing[0]!r} has none (give every node "
+                               f"[x, y] or [x, y, z] in m, or leave coordinates out)")
     vid_set = {v["id"] for v in vessels}
     for k, pr in enumerate(data.get("probes", [])):
         if pr["vessel"] not in vid_set:
