@@ -5,7 +5,7 @@ Source: the 1-D finite-volume reference solutions of Boileau et al. 2015 (Int J 
 Biomed Eng 31:e02732, doi:10.1002/cnm.2732, supplementary material "NumData"), read from
 ../shared/data_raw/INSIGNEO_openBF/validation (whitespace-separated: t [s], P [kPa],
 Q [mL/s], dr [mm], ...).  Kept: the last full cardiac cycle of each run, shifted to start
-at t = 0, as t [s], P [Pa], Q [m^3/s].
+at t = 0 (the same cycle `--data` reads: bench.reference_cycle), as t [s], P [Pa], Q [m^3/s].
 
     python networks/tools/make_references.py [--data ../shared]
 """
@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from vesselnet.app.bench import reference_cycle
+
 ROOT = Path(__file__).resolve().parents[2]
 FV = "data_raw/INSIGNEO_openBF/validation"
-KPA, ML_PER_S = 1e3, 1e-6
 # name: (benchmark, site, file, period [s])
 REFERENCES = {
     "boileau2015_B2_midpoint": ("benchmark 2, common carotid artery", "midpoint",
@@ -30,18 +31,6 @@ REFERENCES = {
 }
 
 
-def last_cycle(path, period):
-    """(t in [0, T), P [Pa], Q [m^3/s], t0 [s]) of the last full cycle of a published file."""
-    d = np.loadtxt(path)
-    t = d[:, 0]
-    dt = np.median(np.diff(t))
-    slack = 1e-9                  # [s]: the files' sample times are rounded
-    ncyc = int(np.floor((t[-1] + dt) / period + slack))
-    t0 = (ncyc - 1) * period
-    sel = (t >= t0 - slack) & (t < t0 + period - slack)
-    return t[sel] - t0, d[sel, 1] * KPA, d[sel, 2] * ML_PER_S, t0
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=str(ROOT.parent / "shared"), help="folder holding data_raw/")
@@ -49,7 +38,7 @@ def main():
     out = ROOT / "networks" / "reference"
     out.mkdir(exist_ok=True)
     for name, (bench, site, rel, period) in REFERENCES.items():
-        t, P, Q, t0 = last_cycle(Path(a.data) / rel, period)
+        t, P, Q, t0 = reference_cycle(Path(a.data) / rel, period, with_start=True)
         head = (f"Boileau et al. 2015, doi:10.1002/cnm.2732, {bench}: 1-D finite-volume reference "
                 f"solution at the {site}\n"
                 f"the last full cycle of the published run (from t = {t0:.4g} s), shifted to t = 0; "

@@ -83,8 +83,9 @@ def bundled_reference(name):
     return d[:, 0], d[:, 1], d[:, 2]
 
 
-def reference_cycle(path, period):
-    """(t in [0, T), P [Pa], Q [m^3/s]) of the last full cycle of a published file."""
+def reference_cycle(path, period, with_start=False):
+    """(t in [0, T), P [Pa], Q [m^3/s]) of the last full cycle of a published file (and
+    that cycle's start in the file [s] with with_start=True)."""
     d = np.loadtxt(path)
     t = d[:, 0]
     dt = np.median(np.diff(t))
@@ -92,7 +93,8 @@ def reference_cycle(path, period):
     ncyc = int(np.floor((t[-1] + dt) / period + slack))
     t0 = (ncyc - 1) * period
     sel = (t >= t0 - slack) & (t < t0 + period - slack)
-    return t[sel] - t0, d[sel, 1] * 1e3, d[sel, 2] * ML_PER_S     # kPa -> Pa, mL/s -> m^3/s
+    cyc = (t[sel] - t0, d[sel, 1] * 1e3, d[sel, 2] * ML_PER_S)    # kPa -> Pa, mL/s -> m^3/s
+    return (*cyc, t0) if with_start else cyc
 
 
 def errors(t, P, Q, tr, Pr, Qr, period):

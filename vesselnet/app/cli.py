@@ -162,9 +162,8 @@ def resume_options(path, args):
         raise ValueError(f"{path}: no checkpoint here (run with --checkpoint-every N first)")
     m = read_checkpoint(path)["meta"]
     for flag, value in (("--sample-rate", args.sample_rate), ("--dx", args.dx),
-                        ("--snapshots", args.snapshots or None), ("--checkpoint-every",
-                                                                   args.checkpoint_every)):
-        if value is not None and flag != "--checkpoint-every":
+                        ("--snapshots", args.snapshots or None)):
+        if value is not None:
             raise ValueError(f"{flag} cannot change on --resume (the checkpoint fixes it)")
     o = m["options"]
     net = Network.from_dict(m["network"])
@@ -400,6 +399,10 @@ def main(argv=None) -> int:
             from .. import backend
             backend.init(args.arch, threads=args.threads)
         return args.func(args)
+    except BrokenPipeError:          # output piped into head & co.: stop quietly
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except ValueError as exc:
         print(f"vesselnet: error: {exc}", file=sys.stderr)
         return 2

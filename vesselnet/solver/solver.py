@@ -159,19 +159,22 @@ class Solver:
         """The time step the next step will take (before clipping to the end time) [s]."""
         return float(np.min(self._dev.scal.to_numpy()[L.S_DTNEXT]))
 
-    def _set_ints(self, **rows):
-        ints = self._dev.ints.to_numpy()
-        for name, value in rows.items():
-            ints[getattr(L, name)] = value
-        self._dev.ints.from_numpy(ints)
-        return ints
-
-    def _set_end(self, t_end: float):
-        """The end time of every pack and lane, and whether all are there already."""
+    def _set_end(self, t_end: float, split: bool, new_samples: bool = False):
+        """The end time of every pack and lane, whether all are there already, whether the
+        last steps land on it in equal steps (split) and, for a new sampling window, the
+        counts of samples written reset; one host round trip of scal and of ints.
+        Returns the kernels' integers as set."""
         scal = self._dev.scal.to_numpy()
         scal[L.S_TEND] = float(t_end)
         self._dev.scal.from_numpy(scal)
-        self._set_ints(I_ALLDONE=int(np.all(scal[L.S_T] >= t_end)))
+        ints = self._dev.ints.to_numpy()
+        ints[L.I_ALLDONE] = int(np.all(scal[L.S_T] >= t_end))
+        ints[L.I_SPLIT] = int(split)
+        if new_samples:
+            ints[L.I_NSAMP] = 0
+            ints[L.I_LANE_NSAMP:] = 0
+        self._dev.ints.from_numpy(ints)
+        return ints
 
     def _use_workers(self, nw: int) -> None:
         """Launch the fused kernels on nw workers from now on (their share of the work)."""
@@ -225,8 +228,7 @@ class Solver:
         not a sliver (used when sampling at fixed times)."""
         if not np.isfinite(t_end):
             raise ValueError(f"t_end must be finite, got {t_end!r}")
-        self._set_end(t_end)
-        ints = self._set_ints(I_SPLIT=int(land))
+        ints = self._set_end(t_end, split=land)
         start = time.perf_counter()
         steps0 = int(ints[L.I_STEPS])
         while True:
@@ -245,11 +247,9 @@ class Solver:
         if not (isinstance(n, (int, np.integer)) and n >= 1):
             raise ValueError(f"n must be an integer >= 1, got {n!r}")
         start = time.perf_counter()
-        self._set_end(np.finfo(float).max)
-        ints = self._set_ints(I_SPLIT=0)
+        ints = self._set_end(np.finfo(float).max, split=False)
         steps0 = int(ints[L.I_STEPS])
         if self.mode != "parallel":
-            ints = self._dev.ints.to_numpy()
             while int(ints[L.I_STEPS]) - steps0 < n and ints[L.I_STATUS] == L.STATUS_OK:
                 ints = self._advance_fused(n - (int(ints[L.I_STEPS]) - steps0))
         else:
@@ -360,12 +360,7 @@ class Solver:
         dev = self._dev
         tarr = ti.ndarray(ti.f64, shape=(len(times),))
         tarr.from_numpy(np.asarray(times, float))
-        self._set_end(times[-1])
-        ints = dev.ints.to_numpy()
-        ints[L.I_SPLIT] = 1
-        ints[L.I_NSAMP] = 0
-        ints[L.I_LANE_NSAMP:] = 0
-        dev.ints.from_numpy(ints)
+        self._set_end(times[-1], split=True, new_samples=True)
         npts = pts[0].shape[0]
         kout = out if dev.sh is None else dev.floats((len(times), L.NVAR, npts))
         if self.mode != "parallel" and not exact:
