@@ -14,7 +14,7 @@ def test_every_bundled_network_loads_by_name_from_any_folder(tmp_path, monkeypat
     assert {"adan56", "boileau_b2_carotid", "circle_of_willis", "pwdb116"} <= set(names)
     for name in names:
         net = vn.load_network(name)
-        assert net.path.parent == bundled.networks_dir() and net.vessel_ids
+        assert net.path.parent == bundled.networks_dir() and (net.vessel_ids or "lumped" in net.data)
     assert vn.load_network("adan56.json").name == "adan56"
 
 

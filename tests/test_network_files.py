@@ -84,7 +84,7 @@ def test_small_network_checks_and_runs(tmp_path, capsys):
     (lambda d: d["vessels"].append({"id": "lost", "from": "x1", "to": "x2", "length": 0.1,
                                     "radius": 0.01, "stiffness": {"K": 1e5}}),
      r"node 'x1'|vessel 'lost'"),
-    (lambda d: d.__setitem__("inlets", []), r"inlets: \[\] should be non-empty"),
+    (lambda d: d.__setitem__("inlets", []), r"inlets: the network has no inlet"),
     (lambda d: d["vessels"][2].__setitem__("id", "left"), r"duplicated id 'left'"),
     (lambda d: d["inlets"][0].__setitem__("waveform", {"file": "missing.csv"}),
      r"waveform file '.*missing\.csv' does not exist"),

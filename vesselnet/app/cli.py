@@ -101,7 +101,7 @@ def _run(args):
     from ..network import load_network
     from ..run.simulate import simulate
     from .netplot import network_picture
-    from .plot import waveforms
+    from .plot import heart, waveforms
     opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
                 sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx)
     if args.resume:
@@ -127,8 +127,10 @@ def _run(args):
         print(f"vesselnet: interrupted{where}", file=sys.stderr)
         return 130
     res.save(out)
-    waveforms(res, out / "waveforms.png")
-    network_picture(res, out / "network.png")
+    if res.labels:
+        waveforms(res, out / "waveforms.png")
+        network_picture(res, out / "network.png")
+    heart(res, out / "heart.png")
     s = res.summary
     print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s), "
           f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
@@ -141,6 +143,13 @@ def _run(args):
               f"({'below' if s['periodic'] else 'above'} {s['tol_mmHg']} mmHg)")
     for msg in s.get("warnings", []):
         print(f"  warning: {msg}")
+    for ch, h in s.get("heart", {}).items():
+        print(f"  {ch}: stroke volume {h['SV_mL']:.1f} mL (EDV {h['EDV_mL']:.1f}, ESV "
+              f"{h['ESV_mL']:.1f}), ejection fraction {h['EF']:.2f}, output {h['CO_L_min']:.2f} "
+              f"L/min, peak pressure {h['P_max_mmHg']:.1f} mmHg")
+    if "blood_volume_mL" in s:
+        print(f"  blood volume {s['blood_volume_mL']:.1f} mL (relative drift "
+              f"{s['blood_volume_drift']:.2g})")
     for v, ss, n in res.labels:
         if n not in ("inlet", "mid", "outlet"):
             st = res.stats(v, ss)

@@ -61,3 +61,40 @@ def spacetime(res: Results, vessel, path, quantity="P"):
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return Path(path)
+
+
+def heart(res: Results, path):
+    """The heart of a run with a lumped part: the left (and right) ventricular pressure-volume
+    loop, and the chamber and compartment pressures over the last beat [mmHg]; None when
+    the run has no chamber."""
+    names = res.lumped_names()
+    chambers = [n[:-2] for n in names if n.endswith(":V") and n[:-2] in ("LV", "RV", "LA", "RA")]
+    if not chambers:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for ch in ("LV", "RV"):
+        if ch in chambers:
+            _, V = res.lumped(ch, "V")
+            _, P = res.lumped(ch, "p")
+            ax[0].plot(V * 1e6, P / MMHG, label=ch)
+    ax[0].set(xlabel="volume V [mL]", ylabel="pressure p [mmHg]",
+              title="ventricular pressure-volume loop")
+    ax[0].legend(fontsize=8)
+    for n in names:
+        if n.endswith(":p"):
+            t, P = res.lumped(n[:-2], "p")
+            ax[1].plot(t, P / MMHG, label=n[:-2], lw=1.8 if n[:-2] in chambers else 1.0)
+    root = [(v, s, nm) for v, s, nm in res.labels if nm == "inlet"][:1]
+    for v, s, _ in root:
+        t, P = res.probe(v, "P", s)
+        ax[1].plot(t, P / MMHG, "k--", label=f"{v} inlet (1D)")
+    ax[1].set(xlabel="t in the last beat [s]", ylabel="pressure p [mmHg]",
+              title="heart and lumped pressures")
+    ax[1].legend(fontsize=7, ncol=2)
+    name = res.network.get("name", "") if isinstance(res.network, dict) else ""
+    fig.suptitle(f"{name}: the heart over the last beat")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)

@@ -1,5 +1,7 @@
-"""The JSON schema of the network format (version 1) and its check (jsonschema), so that
-the structural rules read as data.  docs/network-format.md documents it field by field."""
+"""The JSON schema of the network format (versions 1 and 2) and its check (jsonschema), so
+that the structural rules read as data.  Version 2 adds the `lumped` section (0D
+compartments and elements, a heart, a closed loop) and outlets that drain into a
+compartment; every version 1 file is a valid version 2 file.  docs/network-format.md documents it field by field."""
 from __future__ import annotations
 
 import math
@@ -7,7 +9,8 @@ import math
 from .errors import NetworkError, where
 
 FORMAT = "vesselnet-network"
-VERSION = 1
+VERSION = 2
+VERSIONS = (1, 2)
 
 _num = {"type": "number"}
 _pos = {"type": "number", "exclusiveMinimum": 0}
@@ -46,12 +49,54 @@ _waveform_schema = {
     },
     "additionalProperties": False,
 }
+_lumped_schema = {
+    "type": "object",
+    "required": ["compartments"],
+    "properties": {
+        "units": {"enum": ["SI", "mmHg-mL"]},
+        "period": _pos,
+        "closed": {"type": "boolean"},
+        "compartments": {
+            "type": "array", "minItems": 1,
+            "items": {
+                "type": "object", "required": ["id", "type"],
+                "properties": {
+                    "id": {"type": "string", "minLength": 1},
+                    "type": {"enum": ["compliance", "chamber"]},
+                    "C": _num, "V0": _num, "V": _num, "p": _num,
+                    "EA": _num, "EB": _num, "tC": _num, "TC": _num, "TR": _num,
+                    "comment": {"type": "string"},
+                },
+                "additionalProperties": False,
+            },
+        },
+        "elements": {
+            "type": "array",
+            "items": {
+                "type": "object", "required": ["id", "type", "from", "to"],
+                "properties": {
+                    "id": {"type": "string", "minLength": 1},
+                    "type": {"enum": ["resistor", "rl", "valve", "link"]},
+                    "from": {"type": "string", "minLength": 1},
+                    "to": {"type": "string", "minLength": 1},
+                    "R": _num, "L": _num, "Rmin": _num, "Rmax": _num, "Q": _num,
+                    "law": {"enum": ["smooth", "diode"]},
+                    "steepness": _num,
+                    "comment": {"type": "string"},
+                },
+                "additionalProperties": False,
+            },
+        },
+        "comment": {"type": "string"},
+    },
+    "additionalProperties": False,
+}
 SCHEMA = {
     "type": "object",
     "required": ["vessels", "inlets", "outlets"],
     "properties": {
         "format": {"const": FORMAT},
-        "version": {"const": VERSION},
+        "version": {"enum": list(VERSIONS)},
         "name": {"type": "string"},
         "source": {"type": ["string", "object"]},
         "blood": {"type": "object",
@@ -64,7 +109,7 @@ SCHEMA = {
         "initial": {"type": "object", "properties": {"p": _num, "q": _num},
                     "additionalProperties": False},
         "vessels": {
-            "type": "array", "minItems": 1,
+            "type": "array",
             "items": {
                 "type": "object",
                 "required": ["id", "from", "to", "length"],
@@ -91,7 +136,7 @@ SCHEMA = {
             },
         },
         "inlets": {
-            "type": "array", "minItems": 1,
+            "type": "array",
             "items": {
                 "type": "object",
                 "required": ["node", "period"],
@@ -116,6 +161,7 @@ SCHEMA = {
                     "R1": _pos, "R2": _pos, "C": _pos, "R": _pos,
                     "Rt": {"type": "number", "minimum": -1, "maximum": 1},
                     "p_out": _num,
+                    "to": {"type": "string", "minLength": 1},
                     "comment": {"type": "string"},
                 },
                 "additionalProperties": False,
@@ -140,13 +186,15 @@ SCHEMA = {
                 "additionalProperties": False,
             },
         },
+        "lumped": _lumped_schema,
         "simulation": {
             "type": "object",
             "properties": {"cycles": {"type": "integer", "minimum": 1},
                            "sample_rate": _pos, "cfl": {"type": "number", "exclusiveMinimum": 0,
                                                         "maximum": 1},
                            "periodic_tol_mmHg": _pos, "dx": _pos,
-                           "plausibility_warnings": {"type": "boolean"}},
+                           "plausibility_warnings": {"type": "boolean"},
+                           "dt": _pos},
             "additionalProperties": False,
         },
     },

@@ -8,6 +8,7 @@ from ..limits import check_cells
 from ..units import GAMMA_PROFILE
 
 from .errors import NetworkError, where
+from .lumped import validate_lumped
 from .plausibility import warn_implausible
 from .schema import SCHEMA, schema_check
 from .vessels import DEFAULT_DX, cells_for, law_exponents, wall_law
@@ -112,6 +113,9 @@ def validate(data, path) -> dict:
         for f in need:
             if f not in o:
                 raise NetworkError(f"{W}outlets[{k}] (node {n!r}): {o['type']} outlet needs {f}")
+        if "to" in o and (o["type"] != "rcr" or "p_out" in o):
+            raise NetworkError(f"{W}outlets[{k}] (node {n!r}).to: only an rcr outlet drains into "
+                               f"a compartment, and then without p_out")
         nodes[n]["role"] = "outlet"
         nodes[n]["outlet"] = dict(o)
     for k, j in enumerate(data.get("junctions", [])):
@@ -121,6 +125,9 @@ def validate(data, path) -> dict:
                                f"an inlet or an outlet, not a junction")
         nodes[n]["static"] = j.get("pressure", "total") == "static"
         nodes[n]["coupling"] = j.get("coupling")
+    lumped = validate_lumped(data, nodes, W)
+    if not vessels and lumped is None:
+        raise NetworkError(f"{W}vessels: the network has no vessel (and no lumped section)")
     # remaining nodes: junctions (or joins) by default; free ends are errors
     vmap = {v["id"]: v for v in vessels}
     for n, nd in nodes.items():
@@ -143,13 +150,13 @@ def validate(data, path) -> dict:
                 continue
         nd["role"] = "junction"
         nd.setdefault("static", False)
-    # connectivity: every connected piece needs an inlet
-    if not data["inlets"]:
+    # connectivity: every connected piece needs an inlet (or a lumped element to drive it)
+    if not data["inlets"] and lumped is None:
         raise NetworkError(f"{W}inlets: the network has no inlet")
     for comp, ids in _pieces(vessels):
-        if not any(nodes[n]["role"] == "inlet" for n in comp):
+        if not any(nodes[n]["role"] in ("inlet", "lumped") for n in comp):
             ids = sorted(ids)
-            raise NetworkError(f"{W}vessel {ids[0]!r} is disconnected from every inlet "
+            raise NetworkError(f"{W}vessel {ids[0]!r} is disconnected from every inlet and lumped element "
                                f"(its part of the network: {', '.join(map(repr, ids[:5]))}"
                                f"{' ...' if len(ids) > 5 else ''})")
     coords = data.get("coordinates")
@@ -181,5 +188,13 @@ def validate(data, path) -> dict:
                if nd["role"] == "inlet" and nd["inlet"]["type"] == "flow"}
     if data.get("simulation", {}).get("plausibility_warnings", True):
         warn_implausible(vessels, data, inflows, W)
-    return {"vessels": vessels, "nodes": nodes,
-            "period": periods[0] if periods else None}
+    period = periods[0] if periods else None
+    if lumped is not None and lumped["period"] is not None:
+        if period is not None and abs(period - lumped["period"]) > 1e-12 * period:
+            raise NetworkError(f"{W}lumped.period: {lumped['period']} s differs from the inlets' "
+                               f"period {period} s")
+        period = float(lumped["period"])
+    if period is None:
+        raise NetworkError(f"{W}lumped.period: the network has no inlet, so it needs the beat "
+                           f"length [s] here")
+    return {"vessels": vessels, "nodes": nodes, "period": period, "lumped": lumped}

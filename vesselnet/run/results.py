@@ -4,7 +4,9 @@ Files written by :meth:`Results.save` (all atomically: temp file, then rename):
 
   waveforms.csv   t [s] then one column per point and quantity, headers such as
                   ``aorta@0.5:P [Pa]``; quantities P [Pa], Q [m^3/s], A [m^2], u [m/s]
-  results.npz     t [s], P, Q, A, u [npoints, nt], vessel, s, label (per point)
+                  and, with a lumped (0D) part, ``LV:p [Pa]``, ``LV:V [m^3]``, ``AV:Q [m^3/s]``
+  results.npz     t [s], P, Q, A, u [npoints, nt], vessel, s, label (per point), and
+                  lumped/NAME:p|V|Q [nt] per compartment (p, V) and element (Q)
   snapshots.npz   (when recorded) per vessel: x [m], and A, Q, P [nt, ncells]
   network.json    the input network
   summary.json    cycles, periodicity history (mmHg), steps, time step, cells, wall time
@@ -23,6 +25,7 @@ from .stats import pressure_stats
 # positions s in [0, 1] that agree to this are the same recorded point
 S_MATCH = 1e-9
 QUANTITIES = {"P": ("p", "Pa"), "Q": ("q", "m^3/s"), "A": ("A", "m^2"), "u": ("u", "m/s")}
+LUMPED_UNITS = {"p": "Pa", "V": "m^3", "Q": "m^3/s"}
 _ALIASES = {"p": "P", "pressure": "P", "q": "Q", "flow": "Q", "a": "A", "area": "A",
             "u": "u", "velocity": "u"}
 
@@ -32,7 +35,8 @@ class Results:
     and outlet, and the probes), in SI units; `summary` holds the run's figures, `network`
     its input, `snapshots` every cell when recorded.  See the module docstring for files."""
 
-    def __init__(self, *, t, labels, A, q, p, summary, network, snapshots=None, A0=None):
+    def __init__(self, *, t, labels, A, q, p, summary, network, snapshots=None, A0=None,
+                 lumped=None):
         self.t = np.asarray(t)
         self.labels = list(labels)          # (vessel, s, name)
         self._data = {"A": np.asarray(A), "Q": np.asarray(q), "P": np.asarray(p)}
@@ -41,6 +45,7 @@ class Results:
         self.network = network
         self.snapshots = snapshots
         self.A0 = A0 or {}
+        self._lumped = dict(lumped or {})       # "NAME:p|V|Q" -> values over t
 
     # ---------------------------------------------------------------- access
     def _index(self, vessel, s=None, name=None):
@@ -75,6 +80,19 @@ class Results:
         raise ValueError(f"vessel {vessel!r} was recorded at s = {have}; run with snapshots=True "
                          f"(or add a probe) for s = {s}")
 
+    def lumped(self, name: str, quantity: str = "p") -> tuple:
+        """(t [s], values [SI]) of a 0D part: a compartment's pressure "p" [Pa] or volume "V"
+        [m^3], or an element's flow "Q" [m^3/s] (from its `from` end to its `to` end)."""
+        key = f"{name}:{quantity}"
+        if key not in self._lumped:
+            have = sorted(self._lumped)
+            raise ValueError(f"no lumped series {key!r}; recorded: {', '.join(have) or 'none'}")
+        return self.t.copy(), self._lumped[key].copy()
+
+    def lumped_names(self) -> list:
+        """The recorded lumped series, "NAME:quantity"."""
+        return list(self._lumped)
+
     def points(self) -> list:
         """[(vessel, s, name)] of the recorded points."""
         return list(self.labels)
@@ -91,6 +109,8 @@ class Results:
         for k, (v, s, _) in enumerate(self.labels):
             for q, (_, unit) in QUANTITIES.items():
                 cols[f"{v}@{s:g}:{q} [{unit}]"] = self._data[q][k]
+        for key, vals in self._lumped.items():
+            cols[f"{key} [{LUMPED_UNITS[key.rsplit(':', 1)[1]]}]"] = vals
         return cols
 
     def to_dataframe(self):
@@ -116,7 +136,8 @@ class Results:
             t=self.t, P=self._data["P"], Q=self._data["Q"], A=self._data["A"], u=self._data["u"],
             vessel=np.array([v for v, _, _ in self.labels]),
             s=np.array([s for _, s, _ in self.labels]),
-            label=np.array([n for _, _, n in self.labels])))
+            label=np.array([n for _, _, n in self.labels]),
+            **{f"lumped/{k}": v for k, v in self._lumped.items()}))
         if self.snapshots:
             arrs = {}
             for v, sn in self.snapshots.items():
@@ -140,6 +161,7 @@ class Results:
         with np.load(f) as z:
             labels = list(zip(z["vessel"].tolist(), z["s"].tolist(), z["label"].tolist()))
             t, A, Q, P = z["t"], z["A"], z["Q"], z["P"]
+            lumped = {k.split("/", 1)[1]: z[k] for k in z.files if k.startswith("lumped/")}
         summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
         network = json.loads((out / "network.json").read_text()) if (out / "network.json").exists() else {}
         snap = None
@@ -151,7 +173,7 @@ class Results:
                         v, q = key.rsplit("/", 1)
                         snap.setdefault(v, {})[q] = z[key]
         return cls(t=t, labels=labels, A=A, q=Q, p=P, summary=summary, network=network,
-                   snapshots=snap)
+                   snapshots=snap, lumped=lumped)
 
 
 def _npz_bytes(**arrays) -> bytes:

@@ -65,6 +65,12 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     if not fs > 0:
         raise ValueError(f"sample_rate must be > 0, got {fs}")
     T = network.period
+    if not network.data["vessels"]:
+        if checkpoint is not None and resume:
+            raise ValueError("a 0D network runs in seconds; it has no checkpoints to resume")
+        from .lumped0d import simulate_lumped
+        return simulate_lumped(network, cycles=cycles, until_periodic=until_periodic, tol=tol,
+                               fs=fs, progress=progress, on_cycle=on_cycle)
     ns = max(2, int(round(T * fs)))
     options = {"sample_rate": fs, "snapshots": bool(snapshots), "cfl": cfl, "dx": dx,
                "mode": mode, "exact_sampling": bool(exact_sampling)}

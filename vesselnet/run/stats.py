@@ -48,3 +48,22 @@ def foot_time(t, P) -> float:
         d = 0.5 * (y0 - y2) / den if den != 0 else 0.0
         return t[i] + d * (t[1] - t[0])
     return t[i]
+
+
+def heart_stats(lumped: dict, period: float) -> dict:
+    """Cardiac figures of the last beat from the lumped series {"NAME:V": volumes [m^3],
+    "NAME:p": pressures [Pa], ...}: for each ventricle (LV, RV) that is there, end-diastolic
+    and end-systolic volume (the beat's largest and smallest volume) [mL], stroke volume
+    [mL], ejection fraction and output [L/min] (stroke volume / period)."""
+    out = {}
+    for ch in ("LV", "RV"):
+        V = lumped.get(f"{ch}:V")
+        if V is None:
+            continue
+        edv, esv = float(np.max(V)), float(np.min(V))
+        sv = edv - esv
+        out[ch] = {"EDV_mL": edv * 1e6, "ESV_mL": esv * 1e6, "SV_mL": sv * 1e6,
+                   "EF": sv / edv if edv > 0 else float("nan"),
+                   "CO_L_min": sv / period * 60e3,
+                   "P_max_mmHg": float(np.max(lumped[f"{ch}:p"]) / MMHG)}
+    return out
