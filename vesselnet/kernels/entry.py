@@ -15,6 +15,7 @@ import taichi as ti
 from .lanes import atomic_min, pack_of
 from .layout import (I_ALLDONE, I_NCELL, I_NCP, I_NNODE, I_NPACK, I_NSAMP, I_PAR, I_STATUS, S_DTNEXT,
                      S_T, S_TPREV, STATUS_OK, V_A, V_Q)
+from .lumped import lumped_after_nodes, lumped_rhs, lumped_stage
 from .nodes import solve_nodes
 from .sampling import record_samples, sample_points
 from .step import nodes_rt, stage, stage_rt, step_body
@@ -33,9 +34,17 @@ def par_begin(scal: sarr, ints: iarr1, cfg: ti.template()):
 def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, node_i: iarr2,
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
               k: ti.i32, cfg: ti.template()):
-    """Parallel mode: node star states of stage k (parallel over nodes)."""
+    """Parallel mode: node star states of stage k (parallel over nodes), then the lumped
+    part of the stage (one thread)."""
     solve_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR], 1.0,
                 cfg, 0, ints[I_NNODE])
+    lumped_after_nodes(node_i, node_f, ends, bs, scal, ints, k, 1.0, cfg)
+
+
+@ti.kernel
+def lumped_init(node_i: iarr2, node_f: arr2, scal: sarr, ints: iarr1, cfg: ti.template()):
+    """The stage-0 values of the lumped part for the current state (after an upload)."""
+    lumped_stage(node_i, node_f, scal, ints, 0, cfg)
 
 
 @ti.kernel
@@ -94,6 +103,7 @@ def node_states(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
     """Star states of all node ends for the current state and time (for output)."""
     solve_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
                 cfg, 0, ints[I_NNODE])
+    lumped_rhs(node_i, node_f, ends, bs, ints, 0, cfg)
 
 
 @ti.kernel
@@ -105,6 +115,7 @@ def sample_now(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2,
     sampling)."""
     solve_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, 0, ints[I_PAR], 0.0,
                 cfg, 0, ints[I_NNODE])
+    lumped_rhs(node_i, node_f, ends, bs, ints, 0, cfg)
     sample_points(st, bs, ints, pc0, pc1, pw, out, ks)
 
 

@@ -81,6 +81,7 @@ I_NSAMP = 8                         # samples written (in-kernel sampling)
 I_NPACK = 9                         # packs (1 in scalar mode)
 I_NCP, I_NNP, I_NEP = 10, 11, 12    # cells, nodes, ends per pack
 I_ALLDONE = 13                      # 1: every pack and lane is at t_end
+I_NLUMP = 14                        # lumped (0D) items among the nodes (0: no lumped pass)
 NINTS = 16
 I_LANE_NSAMP = NINTS                # lane mode: samples written, per pack and lane
 STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
@@ -95,17 +96,35 @@ NEB = 7
 
 # ----------------------------------------------------------------------- nodes
 NODE_JUNCTION, NODE_FLOW, NODE_PRESSURE, NODE_RCR, NODE_RESIST, NODE_REFLECT = range(1, 7)
+# lumped (0D) items live among the nodes (kernels/lumped.py): a compartment and a 0D-0D
+# element have no vessel end; a coupled element joins one vessel end to a compartment
+NODE_COMPARTMENT, NODE_ELEMENT, NODE_COUPLED = 7, 8, 9
 # node_i rows: kind, number of ends, first end, first waveform sample and their count,
-# 1 for a junction of static pressure
+# 1 for a junction of static pressure; lumped: the items an element joins (a -> b; a
+# coupled element: its compartment in NI_LA and in NI_LB +1 when the flow's `from` end is
+# the vessel, -1 when it is the compartment; an RCR: NI_LA the compartment it drains into,
+# or -1), the law (LAW_*), and the virtual end whose star state slot holds (V, Q, p) for
+# the samples
 NI_TYPE, NI_NENDS, NI_END0, NI_WAVE0, NI_WAVEN, NI_STATIC = range(6)
-NNI = 6
+NI_LA, NI_LB, NI_LAW, NI_VEND = 6, 7, 8, 9
+NNI = 10
+LAW_COMPLIANCE, LAW_CHAMBER = 0, 1                              # compartments
+LAW_RESISTOR, LAW_RL, LAW_SMOOTH, LAW_DIODE, LAW_LINK = 0, 1, 2, 3, 4   # elements
 # node_f rows: R1 (or R), R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa], reflection coefficient,
 # waveform period [s], capacitor pressure P_C [Pa], the RCR right-hand side F_k of the
 # three explicit stages (3 rows), the junction's last mass residual, and 1 after a failure
 NF_R1, NF_R2, NF_C, NF_POUT, NF_RT, NF_PERIOD, NF_PC = range(7)
 NF_F = 7                            # rows NF_F + k, k = 0, 1, 2
 NF_RES, NF_FAIL = 10, 11
-NNF = 12
+# lumped items: the state (V [m^3] of a compartment, Q [m^3/s] of an rl element) is NF_PC
+# and its stage right-hand sides NF_F + k; parameters C, V0, EA, EB, tC, TC, TR (the
+# period is NF_PERIOD), R, L, Rmin, Rmax, valve steepness k; the stage value of the state,
+# the stage pressure of a compartment (or flow of an element) and the accumulated
+# dV/dt of a compartment; NF_Q2: an RCR's outflow (P_C - p_out)/R2 at the stage
+LF_C, LF_V0, LF_EA, LF_EB, LF_TC0, LF_TCD, LF_TRD = range(12, 19)
+LF_R, LF_L, LF_RMIN, LF_RMAX, LF_K = range(19, 24)
+LF_YK, LF_P, LF_ACC, NF_Q2 = range(24, 28)
+NNF = 28
 WAVE_T, WAVE_V = 0, 1
 
 # ----------------------------------------------------------------------- configuration

@@ -27,7 +27,9 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_G3, EB_K0, EB_U,
                      END_SIDE, I_BADNODE, I_NNODE, I_NNP, I_STATUS, NF_C, NF_F, NF_FAIL, NF_PC,
                      NF_PERIOD, NF_POUT, NF_R1, NF_R2, NF_RES, NF_RT, NI_END0, NI_NENDS, NI_STATIC,
                      NI_TYPE, NI_WAVE0, NI_WAVEN, NODE_FLOW, NODE_JUNCTION, NODE_PRESSURE, NODE_RCR,
-                     NODE_REFLECT, NODE_RESIST, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
+                     NODE_REFLECT, NODE_RESIST, NODE_COMPARTMENT, NODE_ELEMENT, NODE_COUPLED,
+                     NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LF_P, LF_R, LF_RMIN, LF_RMAX,
+                     NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
                      S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
@@ -95,6 +97,8 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
         dt = dtf * scal[S_DT, pk]
         tk = scal[S_T, pk] + ce_at(k) * dt
         typ = node_i[NI_TYPE, nd]
+        if typ == NODE_COMPARTMENT or typ == NODE_ELEMENT:
+            continue                       # 0D items: kernels/lumped.py
         ne = node_i[NI_NENDS, nd]
         e0 = node_i[NI_END0, nd]
         static = node_i[NI_STATIC, nd]
@@ -157,6 +161,23 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             Wout = eb[EB_U, e0] + s * Ib
             cU = -s
             c0 = Ib + s * eb[EB_U, e0] - (1.0 + node_f[NF_RT, nd]) * Wout / (2.0 * s)
+        if ti.static(nlanes(cfg) == 0):
+            if typ == NODE_COUPLED:
+                # a vessel end joined to a compartment (at its stage pressure) by a link
+                # (p* = p_c), a resistor or a diode valve (R s Q* - p* + p_c = 0 with R = Rmin,
+                # then Rmax if the flow would run backwards: see the outer loop)
+                PC = node_f[LF_P, node_i[NI_LA, nd]]
+                if node_i[NI_LAW, nd] == LAW_LINK:
+                    cP = 1.0
+                    c0 = -1.0 * PC
+                else:
+                    R = node_f[LF_R, nd]
+                    if node_i[NI_LAW, nd] == LAW_DIODE:
+                        R = node_f[LF_RMIN, nd]
+                        nouter = 2
+                    cQ = R * ti.cast(ends[END_SIDE, e0], ti.f64)
+                    cP = -1.0
+                    c0 = PC
         converged = izero(cfg)
         resid = zero(cfg)
         for _it in range(nouter):
@@ -214,6 +235,18 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                     converged = ti.select(act & now, 1, converged)
                 else:
                     converged = inner_ok
+                if ti.static(nlanes(cfg) == 0):
+                    if typ == NODE_COUPLED and nouter == 2:
+                        # diode: the Rmin solution is the answer if its flow runs forwards
+                        # (from -> to); else the Rmax one is (the valve law and the vessel's
+                        # outgoing characteristic are monotone, so exactly one holds)
+                        _c, s, m, n, _rho = _end_law(par, ends, e0, cfg)
+                        pst = eb[EB_G3, e0] + T.psi(eb[EB_AIT, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n)
+                        dirv = ti.cast(node_i[NI_LB, nd], ti.f64)
+                        back = (_it == 0) and (dirv * (pst - PC) <= 0.0)
+                        if back:
+                            cQ = node_f[LF_RMAX, nd] * s
+                            converged = 0
         for e in range(e0, e0 + ne):
             c, s, m, n, _rho = _end_law(par, ends, e, cfg)
             A = eb[EB_AIT, e]
@@ -224,6 +257,8 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             if typ == NODE_RCR:
                 node_f[NF_F + k, nd] = (s * A * u - (PC - node_f[NF_POUT, nd])
                                            / node_f[NF_R2, nd]) / node_f[NF_C, nd]
+                if ti.static(nlanes(cfg) == 0):
+                    node_f[NF_Q2, nd] = (PC - node_f[NF_POUT, nd]) / node_f[NF_R2, nd]
         # a failure sticks (the step's later stages must not hide which node and lane failed,
         # nor the residual it failed with)
         failed = node_f[NF_FAIL, nd] > 0.0

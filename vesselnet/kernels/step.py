@@ -8,6 +8,7 @@ parallel mode runs each loop as its own launch.
 import taichi as ti
 
 from .layout import I_NCELL, I_PAR
+from .lumped import lumped_after_nodes, lumped_stage, lumped_update
 from .nodes import solve_nodes, update_windkessels
 from .stages import PASS_FULL, PASS_LAST, PASS_P, cell_pass
 from .timestep import begin_step, end_step
@@ -41,10 +42,14 @@ def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.tem
             barrier(sync, wr)
             if wr[WR_ID] == 0:
                 update_windkessels(node_i, node_f, scal, ints, cfg)
+                lumped_update(node_i, node_f, scal, ints, cfg)
                 end_step(scal, ints, cfg)
+                lumped_stage(node_i, node_f, scal, ints, 0, cfg)
         else:
             update_windkessels(node_i, node_f, scal, ints, cfg)
+            lumped_update(node_i, node_f, scal, ints, cfg)
             end_step(scal, ints, cfg)
+            lumped_stage(node_i, node_f, scal, ints, 0, cfg)
 
 
 @ti.func
@@ -68,10 +73,13 @@ def nodes_rt(st: ti.template(), par: ti.template(), bs: ti.template(), node_i: t
              node_f: ti.template(), ends: ti.template(), eb: ti.template(), wave: ti.template(),
              scal: ti.template(), ints: ti.template(), kr, dtf, cfg: ti.template(),
              sync: ti.template(), wr):
-    """The node star states of stage kr (fused kernels), followed by their barrier."""
+    """The node star states of stage kr (fused kernels), followed by their barrier; then
+    worker 0 does the lumped part of the stage (read only after later barriers)."""
     solve_nodes(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, ints[I_PAR], dtf,
                 cfg, wr[WR_N0], wr[WR_N1])
     barrier(sync, wr)
+    if wr[WR_ID] == 0:
+        lumped_after_nodes(node_i, node_f, ends, bs, scal, ints, kr, dtf, cfg)
 
 
 @ti.func

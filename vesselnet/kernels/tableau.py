@@ -12,6 +12,7 @@ AE = [[float(v) for v in row] for row in imex.A_EX]
 CE = [float(v) for v in imex.C_EX]
 AI = [[float(v) for v in row] for row in imex.A_IM]
 NEXPLICIT = len(imex.EXPLICIT_USED)     # stages whose explicit residual is used: 1, 2, 3
+AE_ROW_FINAL = 4                        # the explicit row of stage 5 = the new solution (b)
 
 
 @ti.func

@@ -13,6 +13,12 @@ ends at the node (its outlet) and -1 when it starts there (its inlet).  The kind
   resistance  one end; q_out = (p - p_out)/R1
   reflection  one end; the incoming characteristic equals Rt times the outgoing one
               (Rt = 0: non-reflecting, 1: closed end, -1: open end at A0)
+  compartment no end; a 0D compartment (model/lumped.py), `lump` holds its parameters
+  element     no end; a 0D element between two compartments (nodes `lump["a"]`, `["b"]`)
+  coupled     one end; a vessel end joined to compartment `lump["a"]` by a link, resistor
+              or diode valve; `lump["dir"]` +1 when the element's flow runs vessel ->
+              compartment, -1 when compartment -> vessel
+An rcr node with drain >= 0 drains into that compartment (its pressure is p_out).
 
 Waveforms are periodic piecewise-linear samples (t [s] within one period, values).
 The Taichi side is vesselnet/kernels/nodes.py; solver/nodepack.py lays the nodes out for it.
@@ -24,7 +30,9 @@ from typing import Optional
 
 import numpy as np
 
-KINDS = ("junction", "flow", "pressure", "rcr", "resistance", "reflection")
+KINDS = ("junction", "flow", "pressure", "rcr", "resistance", "reflection", "compartment",
+         "element", "coupled")
+LUMPED_KINDS = ("compartment", "element", "coupled")
 # waveform times may overshoot [0, period] by this fraction of the period (round-off of
 # times given in ms or computed from a sample rate)
 WAVE_T_SLACK = 1e-9
@@ -66,12 +74,18 @@ class Node:
     wave_v: Optional[np.ndarray] = None
     static: bool = False
     P_C0: Optional[float] = None     # initial capacitor pressure (default: the end's p)
+    lump: Optional[dict] = None      # a lumped item's law and parameters (nodepack.py)
+    drain: int = -1                  # rcr: the compartment node it drains into
 
     def check(self) -> "Node":
         """This node, validated (ValueError naming the node, the field and the value)."""
         nm = f"node {self.name!r}"
         if self.kind not in KINDS:
             raise ValueError(f"{nm}: kind must be one of {sorted(KINDS)}, got {self.kind!r}")
+        if self.kind in ("compartment", "element"):
+            if self.ends:
+                raise ValueError(f"{nm}: a lumped {self.kind} has no vessel end")
+            return self
         if self.kind == "junction":
             if len(self.ends) < 2:
                 raise ValueError(f"{nm}: a junction needs at least 2 vessel ends, got {len(self.ends)}")

@@ -173,3 +173,36 @@ def validate_lumped(data, nodes, W) -> dict | None:
                                        f"(the loop is open there)")
     return {"compartments": comps, "elements": elems, "period": period, "closed": closed,
             "attached": attached, "drains": drains, "units": units}
+
+
+def lumped_nodes(lp: dict, nodes: list, coupled: dict, prefix: str = "") -> None:
+    """Append the lumped items to the solver's `nodes` (model/nodes.py kinds compartment,
+    element, coupled): compartments after the network's nodes, then the 0D-0D elements;
+    the placeholders at the positions in `coupled` ({position: (node name, its ends)})
+    become the elements that join a vessel end, and RCR nodes' drain names become
+    indices."""
+    from ..model.nodes import Node
+    where = {}
+    for c in lp["compartments"]:
+        where[c.name] = len(nodes)
+        law = {"law": c.kind, "V0": c.V0, "y0": c.V}
+        if c.kind == "chamber":
+            law.update(EA=c.EA, EB=c.EB, tC=c.tC, TC=c.TC, TR=c.TR, period=c.period, C=1.0)
+        else:
+            law["C"] = c.C
+        nodes.append(Node(prefix + c.name, "compartment", [], lump=law))
+    by_node = {name: pos for pos, (name, _e) in coupled.items()}
+    for e in lp["elements"]:
+        law = {"law": e.law if e.kind == "valve" else e.kind, "R": e.R, "L": e.L,
+               "Rmin": e.Rmin, "Rmax": e.Rmax, "k": e.steepness, "y0": e.Q}
+        if e.a in by_node or e.b in by_node:
+            pos = by_node.get(e.a, by_node.get(e.b))
+            comp = e.b if e.a in by_node else e.a
+            law.update(a=where[comp], dir=1 if e.a in by_node else -1)
+            nodes[pos] = Node(prefix + e.name, "coupled", coupled[pos][1], lump=law)
+        else:
+            law.update(a=where[e.a], b=where[e.b])
+            nodes.append(Node(prefix + e.name, "element", [], lump=law))
+    for nd in nodes:
+        if nd.kind == "rcr" and isinstance(nd.drain, str):
+            nd.drain = where[nd.drain]

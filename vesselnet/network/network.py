@@ -21,6 +21,7 @@ from ..model.nodes import Node
 from ..solver import Solver
 from ..units import MU_BLOOD, RHO_BLOOD
 from .errors import NetworkError
+from .lumped import lumped_nodes
 from .schema import FORMAT, VERSION
 from .validate import validate
 from .vessels import make_vessel
@@ -218,7 +219,7 @@ class Network:
             for v in vessels:
                 v.name = prefix + v.name
         index = {v["id"]: k for k, v in enumerate(val["vessels"])}
-        joins, nodes = [], []
+        joins, nodes, coupled = [], [], {}
         for name, nd in val["nodes"].items():
             ends = [(index[vid], side) for vid, side in nd["ends"]]
             role = nd["role"]
@@ -237,6 +238,13 @@ class Network:
                 nodes.append(Node(prefix + str(name), kind, ends, R1=o.get("R1", o.get("R", 0.0)),
                                   R2=o.get("R2", 0.0), C=o.get("C", 0.0), p_out=o.get("p_out", 0.0),
                                   Rt=o.get("Rt", 0.0)))
+                if "to" in o:
+                    nodes[-1].drain = o["to"]         # a compartment name, an index below
+            elif role == "lumped":
+                coupled[len(nodes)] = (name, ends)
+                nodes.append(None)
+        if val.get("lumped") is not None:
+            lumped_nodes(val["lumped"], nodes, coupled, prefix)
         return vessels, joins, nodes
 
 

@@ -18,7 +18,7 @@ from ..network import Network, load_network
 from .checkpoint import check_resumable, read_checkpoint, write_checkpoint
 from .progress import progress_bar
 from .results import Results
-from .stats import cycle_change_mmHg, pressure_band_warnings
+from .stats import cycle_change_mmHg, heart_stats, pressure_band_warnings
 
 
 class RunWarning(UserWarning):
@@ -92,8 +92,11 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         for vi, v in enumerate(solver.vessels):
             for i in range(v["ncells"]):
                 points.append((vi, (i + 0.5) / v["ncells"]))
-    pts = solver.sample_points(points)
-    out = solver.new_output(ns, len(points))
+    lumped_ends, lumped_names, lumped_kinds = (solver.lumped_points() if solver.nlump
+                                               else ([], [], []))
+    pts = solver.sample_points(points, lumped_ends)
+    out = solver.new_output(ns, len(points) + len(lumped_ends))
+    vol0 = solver.volume() + solver.lumped_volume()
     setup_s = time.perf_counter() - t_setup
 
     history, prev, converged, done = [], None, False, 0
@@ -156,6 +159,18 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         "mode": solver.mode,
         "workers": solver.workers,
     }
+    lumped = {}
+    if solver.nlump:
+        for j, (name, kind) in enumerate(zip(lumped_names, lumped_kinds)):
+            col = prev[:, :, len(points) + j]
+            if kind == "compartment":
+                lumped[f"{name}:p"] = col[:, V_P].copy()
+                lumped[f"{name}:V"] = col[:, V_A].copy()
+            else:
+                lumped[f"{name}:Q"] = col[:, V_Q].copy()
+        vol = solver.volume() + solver.lumped_volume()
+        summary.update(heart=heart_stats(lumped, T), blood_volume_mL=vol * 1e6,
+                       blood_volume_drift=(vol - vol0) / vol0)
     summary["warnings"] = pressure_band_warnings(prev[:, V_P, :nprobe].T, labels)
     for msg in summary["warnings"]:
         warnings.warn(msg, RunWarning, stacklevel=2)
@@ -171,4 +186,4 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     return Results(t=t_rel, labels=labels, A=prev[:, V_A, :nprobe].T.copy(),
                    q=prev[:, V_Q, :nprobe].T.copy(), p=prev[:, V_P, :nprobe].T.copy(),
                    summary=summary, network=network.to_dict(), snapshots=snap,
-                   A0={v["name"]: v["A0"].copy() for v in solver.vessels})
+                   A0={v["name"]: v["A0"].copy() for v in solver.vessels}, lumped=lumped)

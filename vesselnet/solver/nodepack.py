@@ -9,7 +9,16 @@ import numpy as np
 from ..kernels import layout as L
 
 KIND_CODES = {"junction": L.NODE_JUNCTION, "flow": L.NODE_FLOW, "pressure": L.NODE_PRESSURE,
-              "rcr": L.NODE_RCR, "resistance": L.NODE_RESIST, "reflection": L.NODE_REFLECT}
+              "rcr": L.NODE_RCR, "resistance": L.NODE_RESIST, "reflection": L.NODE_REFLECT,
+              "compartment": L.NODE_COMPARTMENT, "element": L.NODE_ELEMENT,
+              "coupled": L.NODE_COUPLED}
+LAW_CODES = {"compliance": L.LAW_COMPLIANCE, "chamber": L.LAW_CHAMBER,
+             "resistor": L.LAW_RESISTOR, "rl": L.LAW_RL, "smooth": L.LAW_SMOOTH,
+             "diode": L.LAW_DIODE, "link": L.LAW_LINK}
+# lumped parameters -> their node_f rows (the state y0 goes to NF_PC)
+LUMP_ROWS = {"C": L.LF_C, "V0": L.LF_V0, "EA": L.LF_EA, "EB": L.LF_EB, "tC": L.LF_TC0,
+             "TC": L.LF_TCD, "TR": L.LF_TRD, "period": L.NF_PERIOD, "R": L.LF_R, "L": L.LF_L,
+             "Rmin": L.LF_RMIN, "Rmax": L.LF_RMAX, "k": L.LF_K, "y0": L.NF_PC}
 
 
 @dataclass
@@ -21,7 +30,8 @@ class NodeArrays:
     wave: np.ndarray         # (2, 1 + samples): WAVE_T, WAVE_V; column 0 a dummy
     end_of: dict             # (vessel index, side) -> end index
     nnodes: int
-    nends: int
+    nends: int               # vessel ends and, after them, one virtual end per lumped item
+    nlump: int = 0
 
 
 def end_cell(v: dict, side: int) -> int:
@@ -33,7 +43,9 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray) -> Node
     """The node arrays of checked nodes on laid-out vessels (st0: the initial flat state,
     whose end-cell pressure starts an RCR's capacitor unless the node gives P_C0)."""
     nn = len(nodes)
-    ne = sum(len(nd.ends) for nd in nodes)
+    nreal = sum(len(nd.ends) for nd in nodes)
+    nlump = sum(nd.kind in ("compartment", "element", "coupled") for nd in nodes)
+    ne = nreal + nlump
     node_i = np.zeros((L.NNI, max(nn, 1)), np.int32)
     node_f = np.zeros((L.NNF, max(nn, 1)))
     ends = np.zeros((L.NEND, max(ne, 1)), np.int32)
@@ -47,6 +59,8 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray) -> Node
         node_i[L.NI_NENDS, k] = len(nd.ends)
         node_i[L.NI_END0, k] = e
         node_i[L.NI_STATIC, k] = int(nd.static)
+        node_i[L.NI_LA, k] = nd.drain
+        node_i[L.NI_VEND, k] = -1
         node_f[L.NF_R1, k], node_f[L.NF_R2, k], node_f[L.NF_C, k] = nd.R1, nd.R2, nd.C
         node_f[L.NF_POUT, k], node_f[L.NF_RT, k] = nd.p_out, nd.Rt
         node_f[L.NF_PERIOD, k] = nd.period
@@ -66,6 +80,15 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray) -> Node
             vi, side = nd.ends[0]
             cell = end_cell(vessels[vi], side)
             node_f[L.NF_PC, k] = st0[L.V_P, cell] if nd.P_C0 is None else nd.P_C0
+        if nd.lump is not None:
+            lp = nd.lump
+            node_i[L.NI_LAW, k] = LAW_CODES[lp["law"]]
+            node_i[L.NI_LA, k] = lp.get("a", -1)
+            node_i[L.NI_LB, k] = lp.get("b", lp.get("dir", 0))
+            node_i[L.NI_VEND, k] = nreal + sum(x.lump is not None for x in nodes[:k])
+            for key, row in LUMP_ROWS.items():
+                if key in lp:
+                    node_f[row, k] = lp[key]
     wave = np.stack([np.concatenate(t_list), np.concatenate(v_list)])
     return NodeArrays(node_i=node_i, node_f=node_f, ends=ends, bf=bf, wave=wave, end_of=end_of,
-                      nnodes=nn, nends=ne)
+                      nnodes=nn, nends=ne, nlump=nlump)

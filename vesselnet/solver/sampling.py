@@ -24,15 +24,20 @@ def point_weights(v: dict, s: float, end_of: dict, vi: int):
     return v["offset"] + i0, v["offset"] + i0 + 1, w
 
 
-def sample_arrays(vessels: list, end_of: dict, points, sh=None) -> list:
-    """[pc0, pc1, pw] as ti.ndarrays for points [(vessel index, s)]; in lane mode (sh: a
-    lanes.Shape) the packs' points and, last, each point's (pack point, lane)."""
+def sample_arrays(vessels: list, end_of: dict, points, sh=None, extra_ends=()) -> list:
+    """[pc0, pc1, pw] as ti.ndarrays for points [(vessel index, s)], then the star-state
+    slots `extra_ends` (the lumped items' virtual ends); in lane mode (sh: a lanes.Shape)
+    the packs' points and, last, each point's (pack point, lane)."""
     pc0, pc1, pw = [], [], []
     for vi, s in points:
         a, b, w = point_weights(vessels[vi], s, end_of, vi)
         pc0.append(a)
         pc1.append(b)
         pw.append(w)
+    for e in extra_ends:
+        pc0.append(-int(e) - 1)
+        pc1.append(0)
+        pw.append(0.0)
     where = None
     if sh is not None:
         pc0, pc1, pw, where = LN.pack_points(pc0, pc1, pw, sh)

@@ -111,6 +111,10 @@ class Solver:
         self.ncells_total, self.nnodes, self.nends = flat.ncells, packed.nnodes, packed.nends
         self._end_of = packed.end_of
         self._src = flat.src
+        self.nlump = packed.nlump
+        if self.nlump and (self.lanes or members > 1):
+            raise ValueError("a network with a lumped (0D) part runs as one member for now, "
+                             "not in ensembles or lanes")
         sh = None
         if self.lanes:
             sh = LN.Shape(members, lanes, flat.ncells, packed.nnodes, packed.nends,
@@ -132,6 +136,12 @@ class Solver:
         self._buf = None
         self._launch(K.compute_dt, self._dev.st, self._dev.par, self._dev.src, self._dev.scal,
                      self._dev.ints)
+        if self.nlump:
+            ints = self._dev.ints.to_numpy()
+            ints[L.I_NLUMP] = self.nlump
+            self._dev.ints.from_numpy(ints)
+            self._launch(K.lumped_init, self._dev.node_i, self._dev.node_f, self._dev.scal,
+                         self._dev.ints)
 
     def _launch(self, kernel, *args):
         """kernel(*args, variant); lane kernels compile with LLVM vectors (see
@@ -324,6 +334,20 @@ class Solver:
         return float(sum(np.sum(A[v["offset"]:v["offset"] + v["ncells"]]) * v["dx"]
                          for v in self.vessels))
 
+    def lumped_volume(self) -> float:
+        """Blood volume in the lumped part [m^3]: every compartment's V and the capacitor
+        volume C P_C of every RCR that drains into a compartment (the 0D side of the loop)."""
+        if not self.nlump:
+            return 0.0
+        f = self._dev.nodes_np(self._dev.node_f)
+        vol = 0.0
+        for k, nd in enumerate(self.nodes):
+            if nd.kind == "compartment":
+                vol += float(f[L.NF_PC, k])
+            elif nd.kind == "rcr" and nd.drain >= 0:
+                vol += nd.C * float(f[L.NF_PC, k])
+        return vol
+
     def end_states(self) -> np.ndarray:
         """Star states (A, q, p) at every node end for the current state, shape (3, nends);
         columns follow the order of the nodes' ends."""
@@ -339,11 +363,22 @@ class Solver:
         return self._dev.nodes_np(self._dev.node_f)[L.NF_PC, :self.nnodes].copy()
 
     # ------------------------------------------------------------------ sampling
-    def sample_points(self, points) -> list:
+    def sample_points(self, points, lumped_ends=()) -> list:
         """Kernel arguments for points [(vessel index, s in [0, 1])]: a node end's star
         state at s = 0 or 1 when that end has a node, else linear interpolation of the
-        cell averages between cell centres (constant beyond the end centres)."""
-        return sample_arrays(self.vessels, self._end_of, points, self._dev.sh)
+        cell averages between cell centres (constant beyond the end centres); then the
+        virtual ends `lumped_ends` (from lumped_points)."""
+        return sample_arrays(self.vessels, self._end_of, points, self._dev.sh, lumped_ends)
+
+    def lumped_points(self, names=None):
+        """Kernel arguments that sample the lumped items (every one, or the nodes named):
+        their virtual ends hold (V [m^3], Q [m^3/s], p [Pa]) of a compartment (Q: its
+        dV/dt) and (0, Q, 0) of an element.  Returns (virtual ends, names, kinds)."""
+        idx = [k for k, nd in enumerate(self.nodes) if nd.lump is not None
+               and (names is None or nd.name in names)]
+        node_i = self._dev.node_i.to_numpy()
+        return ([int(node_i[L.NI_VEND, k]) for k in idx], [self.nodes[k].name for k in idx],
+                [self.nodes[k].kind for k in idx])
 
     def new_output(self, nsamples: int, npoints: int):
         """A float array out[nsamples, 3, npoints] for run_sampled."""

@@ -1,0 +1,109 @@
+"""The lumped (0D) pass of the kernels: against its NumPy twin (model/lumped.py), and
+blood conservation across the 1D-0D coupling (links, diode valves, RCRs draining into
+compartments)."""
+import json
+
+import numpy as np
+import pytest
+
+import vesselnet as vn
+from vesselnet.bundled import resolve_network
+from vesselnet.kernels import layout as L
+from vesselnet.model.lumped import LumpedModel
+from vesselnet.units import MMHG
+
+ML = 1e-6
+
+
+def _regazzoni():
+    return json.loads(resolve_network("regazzoni2020").read_text())
+
+
+def test_kernel_lumped_pass_equals_numpy_twin():
+    """Regazzoni's loop inside the kernels beside an idle vessel (no flow in, closed end:
+    the 1D part only sets a constant time step) equals the NumPy model stepped with the
+    same time steps, to round-off, over one beat."""
+    d = _regazzoni()
+    d["lumped"]["closed"] = False
+    d["vessels"] = [{"id": "idle", "from": "a", "to": "b", "length": 0.05, "radius": 0.01,
+                     "thickness": 1e-3, "wall": {"law": "elastic", "E": 4e5}, "ncells": 10}]
+    d["inlets"] = [{"node": "a", "period": 0.8, "waveform": {"t": [0.0, 0.8], "q": [0.0, 0.0]}}]
+    d["outlets"] = [{"node": "b", "type": "reflection", "Rt": 1.0}]
+    net = vn.Network.from_dict(d)
+    sol = net.build_solver()
+    T = 0.8
+    sol.run(T, land=True)             # equal steps that land on T
+    n = sol.steps
+    f = sol._dev.nodes_np(sol._dev.node_f)
+    lp = net.validate()._validated["lumped"]
+    model = LumpedModel(lp["compartments"], lp["elements"])
+    y = model.initial_state()
+    dt = T / n                       # the idle vessel keeps the CFL step constant: equal steps
+    for i in range(n):
+        y = model.step(i * dt, y, dt)
+    names = [nd.name for nd in sol.nodes]
+    ours = np.array([f[L.NF_PC, names.index(c.name)] for c in model.compartments])
+    assert n > 100
+    assert np.max(np.abs(ours - y[:model.nc]) / np.abs(y[:model.nc])) < 1e-10
+    rl = [model.elements[k].name for k in model.rl]
+    # the rl flows: element nodes come after the compartments of the same name
+    q_ours = np.array([f[L.NF_PC, len(names) - 1 - names[::-1].index(nm)] for nm in rl])
+    assert np.max(np.abs(q_ours - y[model.nc:])) < 1e-10 * np.max(np.abs(y[model.nc:]))
+
+
+def tube_loop():
+    """Regazzoni's loop with its systemic arterial compartment replaced by a 1D aorta: LV ->
+    aortic valve (diode) -> aorta -> RCR draining into VEN_SYS."""
+    d = _regazzoni()
+    lp = d["lumped"]
+    lp["compartments"] = [c for c in lp["compartments"] if c["id"] != "AR_SYS"]
+    lp["elements"] = [e for e in lp["elements"] if e["id"] != "AR_SYS"]
+    for e in lp["elements"]:
+        if e["id"] == "AV":
+            e.update(to="root", law="diode")
+    d["vessels"] = [{"id": "aorta", "from": "root", "to": "out", "length": 0.3, "radius": 0.012,
+                     "thickness": 1.5e-3, "wall": {"law": "elastic", "E": 4e5}, "ncells": 30}]
+    R, C = 0.733 * MMHG / ML, 1.372 * ML / MMHG          # Regazzoni's R_AR_SYS, C_AR_SYS
+    d["outlets"] = [{"node": "out", "type": "rcr", "R1": 0.05 * R, "R2": 0.95 * R, "C": C,
+                     "to": "VEN_SYS"}]
+    d["initial"] = {"p": 80 * MMHG}
+    d["name"] = "tube_loop"
+    return vn.Network.from_dict(d)
+
+
+@pytest.fixture(scope="module")
+def loop():
+    return vn.simulate(tube_loop(), cycles=12)
+
+
+def test_coupled_loop_conserves_blood_and_becomes_periodic(loop):
+    s = loop.summary
+    assert abs(s["blood_volume_drift"]) < 1e-12
+    assert s["change_mmHg"][-1] < 0.25 and s["change_mmHg"][-1] < s["change_mmHg"][3]
+    lv, rv = s["heart"]["LV"], s["heart"]["RV"]
+    assert abs(lv["SV_mL"] - rv["SV_mL"]) < 0.01 * lv["SV_mL"]      # the two sides balance
+    _, Qav = loop.lumped("AV", "Q")
+    _, Qin = loop.probe("aorta", "Q", 0.0)
+    np.testing.assert_allclose(Qav, Qin, atol=1e-12)      # the valve's flow enters the aorta
+    assert Qav.min() > -1e-7 and Qav.max() > 3e-4          # closed: no backflow; open: ejection
+    # the aortic pressure follows the ventricle while the valve is open
+    _, Plv = loop.lumped("LV", "p")
+    _, Pao = loop.probe("aorta", "P", 0.0)
+    open_ = Qav > 1e-5
+    assert np.all(Plv[open_] > Pao[open_])
+    assert 100 < Pao.max() / MMHG < 150 and 60 < Pao.min() / MMHG < 100
+
+
+def test_coupled_loop_bit_for_bit_across_modes_and_workers():
+    """The lumped pass runs on worker 0 between the node barriers (fused), or as its own
+    serial loop (parallel mode): the numbers do not depend on it."""
+    net = tube_loop()
+    out = []
+    for mode, workers in (("serial", None), ("fused", 2), ("parallel", None)):
+        sol = net.build_solver(mode=mode, workers=workers)
+        sol.run(0.5)
+        f = sol._dev.nodes_np(sol._dev.node_f)
+        out.append((f[L.NF_PC].copy(), sol.state("aorta")["p"], sol.steps))
+    for other in out[1:]:
+        assert other[2] == out[0][2]
+        assert np.array_equal(other[0], out[0][0]) and np.array_equal(other[1], out[0][1])
