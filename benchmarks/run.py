@@ -39,6 +39,8 @@ CASES = {
     "matthys37": ("matthys37.json", 0.01, None),
     "adan56_openbf_mesh": ("adan56.json", None, None),
     "adan56_coarse": ("adan56.json", 0.01, None),
+    # the same tree driven by a heart in a closed loop (0.8 s beats): per beat against the above
+    "adan56_closed_loop_coarse": ("adan56_closed_loop.json", 0.01, None),
     "pwdb116": ("pwdb116.json", 0.01, None),
 }
 QUICK = ("B2_carotid", "B4_bifurcation", "matthys37")
@@ -265,6 +267,11 @@ def main():
                       f"{c['wall_s_per_cycle']:9.4f} s/cycle  {c['cell_stage_updates_per_s']:.3g} "
                       f"cell-stage/s ({100 * c['fraction_of_stencil']:.1f}% of stencil)  compile "
                       f"{c['compile_s']:.2f} s  {c['peak_mem_mb']:.0f} MB", flush=True)
+    for wall in ("elastic", "sls"):
+        a, b = f"adan56_closed_loop_coarse_{wall}", f"adan56_coarse_{wall}"
+        if a in result["cases"] and b in result["cases"]:
+            result["cases"][a]["per_beat_vs_open_loop"] = (result["cases"][a]["wall_s_per_cycle"]
+                                                           / result["cases"][b]["wall_s_per_cycle"])
     result["stencil_updates_per_s"] = max(c["stencil_updates_per_s"] for c in result["cases"].values())
     members = 16 if args.quick else 256
     # one member alone as a user runs it (default mode: fused on every thread), and on one thread

@@ -107,3 +107,72 @@ def test_coupled_loop_bit_for_bit_across_modes_and_workers():
     for other in out[1:]:
         assert other[2] == out[0][2]
         assert np.array_equal(other[0], out[0][0]) and np.array_equal(other[1], out[0][1])
+
+
+@pytest.mark.parametrize("name", ["adan56_closed_loop", "adan56_closed_loop_veins"])
+def test_closed_loop_adan56_conserves_and_is_physiological(name):
+    """20 beats of the bundled closed loops at dx = 1 cm: total blood volume (vessels plus
+    compartments and capacitors) constant to 1e-9, the beat periodic to 0.5 mmHg, the
+    aortic root pressure in the physiological band with no fitting (the parameters are
+    the published ones: networks/tools/make_closed_loop.py)."""
+    res = vn.simulate(name, cycles=20, until_periodic=True, tol_mmHg=0.5, dx=0.01)
+    s = res.summary
+    assert abs(s["blood_volume_drift"]) < 1e-9
+    assert s["periodic"] and s["cycles"] < 20
+    _, P = res.probe("aortic_arch_I", "P", 0.0)
+    assert 100 < P.max() / MMHG < 150 and 60 < P.min() / MMHG < 95
+    lv = s["heart"]["LV"]
+    assert 3.5 < lv["CO_L_min"] < 6.5 and 0.4 < lv["EF"] < 0.7
+    # the aortic valve's flow is the aortic root's (the coupled end)
+    _, Qav = res.lumped("AV", "Q")
+    _, Qroot = res.probe("aortic_arch_I", "Q", 0.0)
+    np.testing.assert_allclose(Qav, Qroot, atol=1e-12)
+
+
+def test_collapsing_vein_between_compartments_conserves_mass():
+    """A vein whose transmural pressure goes negative (A < A0: the collapsing branch of the
+    venous tube law, n = -3/2) between two compliances at 2 and 8 mmHg below its reference
+    pressure of 10 mmHg: it runs, the pressures equalise, and mass is conserved."""
+    d = {"version": 2, "name": "collapse",
+         "vessels": [{"id": "vein", "from": "a", "to": "b", "length": 0.2, "radius": 0.006,
+                      "thickness": 6e-4, "wall": {"law": "elastic", "E": 0.4e6}, "kind": "vein",
+                      "p0": 10 * MMHG, "p_init": 5 * MMHG, "ncells": 40}],
+         "inlets": [], "outlets": [],
+         "lumped": {"units": "mmHg-mL", "period": 1.0, "closed": True,
+                    "compartments": [{"id": "up", "type": "compliance", "C": 2.0, "p": 8.0},
+                                     {"id": "down", "type": "compliance", "C": 2.0, "p": 2.0}],
+                    "elements": [{"id": "in", "type": "link", "from": "up", "to": "a"},
+                                 {"id": "out", "type": "link", "from": "b", "to": "down"},
+                                 {"id": "back", "type": "resistor", "from": "down", "to": "up",
+                                  "R": 5.0}]},
+         "simulation": {"plausibility_warnings": False}}
+    res = vn.simulate(vn.Network.from_dict(d), cycles=3)
+    assert abs(res.summary["blood_volume_drift"]) < 1e-12
+    _, A = res.probe("vein", "A", 0.5)
+    A0 = np.pi * 0.006 ** 2
+    assert np.all(A < A0)                           # collapsed all along (p < p0)
+    _, pu = res.lumped("up", "p")
+    _, pd = res.lumped("down", "p")
+    assert abs(pu[-1] - pd[-1]) < 0.5 * MMHG        # equalising through the vein
+    assert np.all(np.isfinite(A))
+
+
+def test_bad_coupling_input_named():
+    from vesselnet.network.errors import NetworkError
+    net = tube_loop().to_dict()
+
+    def bad(mutate, match):
+        d = json.loads(json.dumps(net))
+        mutate(d)
+        with pytest.raises(NetworkError, match=match):
+            vn.Network.from_dict(d).validate()
+    av = next(k for k, e in enumerate(net["lumped"]["elements"]) if e["id"] == "AV")
+    bad(lambda d: d["lumped"]["elements"][av].update(law="smooth"),
+        r"\(AV\)\.law: a valve at a vessel end uses the 'diode' law")
+    bad(lambda d: d["lumped"]["elements"].append({"id": "X", "type": "link", "from": "root",
+                                                 "to": "RA"}),
+        r"\(X\)\.from: the vessel end at node 'root' is already attached to element 'AV'")
+    bad(lambda d: d["outlets"][0].update(to="nowhere"), r"\.to: unknown compartment 'nowhere'")
+    bad(lambda d: d["lumped"]["elements"].append({"id": "Y", "type": "rl", "from": "VEN_SYS",
+                                                 "to": "out", "R": 1, "L": 1}),
+        r"\(Y\)\.to: node 'out' already has a outlet|an rl element joins two compartments")

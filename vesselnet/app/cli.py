@@ -236,8 +236,12 @@ def _export(args):
 
 def _bench(args):
     from . import bench
+    if args.suite == "closed-loop":
+        from . import bench_closed
+        bench_closed.main(as_json=args.json, dx=args.dx)
+        return 0
     if args.suite != "boileau":
-        raise ValueError(f"unknown benchmark suite {args.suite!r}; available: boileau")
+        raise ValueError(f"unknown benchmark suite {args.suite!r}; available: boileau, closed-loop")
     bench.main(args.cases, data=args.data, as_json=args.json, out=args.out, dx=args.dx)
     return 0
 
@@ -360,8 +364,10 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=None, help="output folder (default RESULTS/vtk)")
     p.set_defaults(func=_export)
     cases = " ".join(bench_cases())
-    p = sub.add_parser("bench", help=f"validation: 'bench boileau [{cases}]'")
-    p.add_argument("suite", choices=["boileau"], help="boileau")
+    p = sub.add_parser("bench", help=f"validation: 'bench boileau [{cases}]', 'bench closed-loop'")
+    p.add_argument("suite", choices=["boileau", "closed-loop"],
+                   help="boileau (Boileau et al. 2015) or closed-loop (regazzoni2020 against the "
+                        "circulation package; adan56_closed_loop until periodic)")
     p.add_argument("cases", nargs="*", help=f"{cases} (default all)")
     p.add_argument("--data", default=None, help="folder holding data_raw/ (default ../shared)")
     p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")

@@ -125,7 +125,7 @@ SCHEMA = {
                     "m": _pos, "n": {"type": "number", "minimum": -2, "maximum": 0},
                     "wall": _wall_schema,
                     "stiffness": _stiffness_schema,
-                    "p0": _num,
+                    "p0": _num, "p_init": _num,
                     "gamma": {"type": "number", "exclusiveMinimum": -2},
                     "poisson": {"type": "number", "minimum": 0, "exclusiveMaximum": 1},
                     "ncells": {"type": "integer", "minimum": 1},

@@ -103,13 +103,14 @@ def make_vessel(v, data, dx=None) -> Vessel:
         h0, h1 = v["thickness"], v.get("thickness_distal", v["thickness"])
         kw["h0"] = cell_average(lambda x: h0 + (h1 - h0) * x / L, L, N)
     init = data.get("initial", {})
-    if "p" in init:
+    p_init = v.get("p_init", init.get("p"))       # the vessel's own initial pressure first
+    if p_init is not None:
         vv = Vessel(**kw)
         b = vv.build()
-        A = tubelaw.area_from_pressure(np.full(N, float(init["p"])), b["A0"], b["Kinf"], b["p0"],
+        A = tubelaw.area_from_pressure(np.full(N, float(p_init)), b["A0"], b["Kinf"], b["p0"],
                                        b["m"], b["n"])
         kw["A"] = A
-        kw["p"] = np.full(N, float(init["p"]))
+        kw["p"] = np.full(N, float(p_init))
     if "q" in init:
         kw["q"] = float(init["q"])
     return Vessel(**kw)
