@@ -52,12 +52,26 @@ def _mutate(data, rng):
         parent[key] = rng.choice(ODD_NUMBERS + ODD_VALUES)
 
 
-def test_mutated_networks_load_or_fail_with_one_line():
-    rng = random.Random(20261215)
-    bases = {f: json.loads((NETWORKS / f).read_text()) for f in FILES}
+def _coupled():
+    """A small version 2 network: Regazzoni's loop with a 1D aorta (vessel ends coupled to
+    compartments by a diode valve and a draining RCR)."""
+    d = json.loads((NETWORKS / "regazzoni2020.json").read_text())
+    lp = d["lumped"]
+    lp["compartments"] = [c for c in lp["compartments"] if c["id"] != "AR_SYS"]
+    lp["elements"] = [e for e in lp["elements"] if e["id"] != "AR_SYS"]
+    next(e for e in lp["elements"] if e["id"] == "AV").update(to="root", law="diode")
+    d["vessels"] = [{"id": "aorta", "from": "root", "to": "out", "length": 0.3, "radius": 0.012,
+                     "thickness": 1.5e-3, "wall": {"law": "elastic", "E": 4e5}, "ncells": 10}]
+    d["outlets"] = [{"node": "out", "type": "rcr", "R1": 5e6, "R2": 9e7, "C": 1e-8, "to": "VEN_SYS"}]
+    return d
+
+
+def _fuzz(bases, rounds, seed):
+    rng = random.Random(seed)
+    names = sorted(bases)
     tried = ok = rejected = 0
-    for _ in range(ROUNDS):
-        name = rng.choice(FILES)
+    for _ in range(rounds):
+        name = rng.choice(names)
         data = copy.deepcopy(bases[name])
         for _ in range(rng.choice([1, 1, 1, 2, 3])):
             _mutate(data, rng)
@@ -76,5 +90,20 @@ def test_mutated_networks_load_or_fail_with_one_line():
             rejected += 1
         except Exception as exc:                            # anything else is a bug
             pytest.fail(f"{name}: {type(exc).__name__}: {exc}\n{json.dumps(data)[:2000]}")
+    return tried, ok, rejected
+
+
+def test_mutated_networks_load_or_fail_with_one_line():
+    bases = {f: json.loads((NETWORKS / f).read_text()) for f in FILES}
+    tried, ok, rejected = _fuzz(bases, ROUNDS, 20261215)
     print(f"fuzz: {tried} mutated networks, {ok} valid, {rejected} rejected with one line")
     assert tried == ROUNDS and ok > 100 and rejected > 1000
+
+
+def test_mutated_lumped_networks_load_or_fail_with_one_line():
+    """The same for version 2 networks: a pure 0D loop and a 1D-0D coupled one."""
+    bases = {"regazzoni2020.json": json.loads((NETWORKS / "regazzoni2020.json").read_text()),
+             "coupled.json": _coupled()}
+    tried, ok, rejected = _fuzz(bases, 2000, 20261216)
+    print(f"fuzz (lumped): {tried} mutated networks, {ok} valid, {rejected} rejected with one line")
+    assert tried == 2000 and ok > 100 and rejected > 500

@@ -176,3 +176,16 @@ def test_bad_coupling_input_named():
     bad(lambda d: d["lumped"]["elements"].append({"id": "Y", "type": "rl", "from": "VEN_SYS",
                                                  "to": "out", "R": 1, "L": 1}),
         r"\(Y\)\.to: node 'out' already has a outlet|an rl element joins two compartments")
+
+
+def test_closed_loop_resumes_bit_for_bit(tmp_path):
+    """A checkpoint holds the 0D states too: 2 beats, then resumed to 4, equals 4 at once."""
+    net = tube_loop()
+    full = vn.simulate(net, cycles=4)
+    ck = tmp_path / "checkpoint.npz"
+    vn.simulate(net, cycles=2, checkpoint=ck)
+    res = vn.simulate(net, cycles=4, checkpoint=ck, resume=True)
+    for name in ("LV:p", "AV:Q", "VEN_SYS:V", "RA:V"):
+        assert np.array_equal(res.lumped(*name.split(":"))[1], full.lumped(*name.split(":"))[1])
+    assert np.array_equal(res.probe("aorta", "P", 0.5)[1], full.probe("aorta", "P", 0.5)[1])
+    assert res.summary["blood_volume_mL_per_beat"] == full.summary["blood_volume_mL_per_beat"]

@@ -188,7 +188,7 @@ def _plot(args):
 
     from ..run.results import Results
     from .netplot import network_picture
-    from .plot import spacetime, waveforms
+    from .plot import heart, spacetime, waveforms
     folder = Path(args.results)
     if (folder / "summary.csv").exists() and not (folder / "results.npz").exists():
         from .ensplot import sweep_figures          # a sweep folder
@@ -197,8 +197,12 @@ def _plot(args):
         return 0
     res = Results.load(args.results)
     out = Path(args.results)
-    print(waveforms(res, out / "waveforms.png"))
-    if args.network:
+    if res.labels:
+        print(waveforms(res, out / "waveforms.png"))
+    pv = heart(res, out / "heart.png")
+    if pv is not None:
+        print(pv)
+    if args.network and res.labels:
         path = out / ("network.png" if args.color == "pulse_pressure" else f"network_{args.color}.png")
         network_picture(res, path, args.color)
         print(path)
@@ -208,12 +212,20 @@ def _plot(args):
     return 0
 
 
+def _need_vessels(res, folder) -> None:
+    """ValueError for the results of a network without vessels (nothing to draw in space)."""
+    if not res.labels:
+        raise ValueError(f"{folder}: the network has no vessels (a 0D model); its figures are "
+                         f"heart.png (vesselnet plot {folder}) and waveforms.csv")
+
+
 def _view(args):
     from pathlib import Path
 
     from ..run.results import Results
     from .page import write_page
     res = Results.load(args.results)
+    _need_vessels(res, args.results)
     path = write_page(res, Path(args.results) / "index.html")
     kb = path.stat().st_size / 1024
     print(f"{path} ({kb:.0f} kB; open it in a browser: no server, no internet needed)")
@@ -228,6 +240,7 @@ def _export(args):
     if not args.vtk:
         raise ValueError("export needs a format: --vtk (ParaView .vtp files and a .pvd)")
     res = Results.load(args.results)
+    _need_vessels(res, args.results)
     out = Path(args.out) if args.out else Path(args.results) / "vtk"
     files = export_vtk(res, out, every=args.every)
     print(f"{len(files)} frames in {out}/ (open {out / 'results.pvd'} in ParaView)")

@@ -128,6 +128,8 @@ def validate(data, path) -> dict:
     lumped = validate_lumped(data, nodes, W)
     if not vessels and lumped is None:
         raise NetworkError(f"{W}vessels: the network has no vessel (and no lumped section)")
+    if not data["inlets"] and lumped is None:
+        raise NetworkError(f"{W}inlets: the network has no inlet")
     # remaining nodes: junctions (or joins) by default; free ends are errors
     vmap = {v["id"]: v for v in vessels}
     for n, nd in nodes.items():
@@ -151,8 +153,6 @@ def validate(data, path) -> dict:
         nd["role"] = "junction"
         nd.setdefault("static", False)
     # connectivity: every connected piece needs an inlet (or a lumped element to drive it)
-    if not data["inlets"] and lumped is None:
-        raise NetworkError(f"{W}inlets: the network has no inlet")
     for comp, ids in _pieces(vessels):
         if not any(nodes[n]["role"] in ("inlet", "lumped") for n in comp):
             ids = sorted(ids)

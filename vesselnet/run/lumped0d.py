@@ -50,7 +50,7 @@ def simulate_lumped(network, *, cycles: int, until_periodic: bool, tol: float, f
     names = lumped_series_names(model)
     y = model.initial_state()
     vol0 = model.volume(y)
-    history, prev, converged, done = [], None, False, 0
+    history, prev, converged, done, volumes = [], None, False, 0, []
     bar = progress_bar(cycles, progress, network.name)
     t_run = time.perf_counter()
     try:
@@ -71,6 +71,7 @@ def simulate_lumped(network, *, cycles: int, until_periodic: bool, tol: float, f
             pcols = [k for k, n in enumerate(names) if n.endswith(":p")]
             change = cycle_change_mmHg(cur[:, pcols], prev[:, pcols]) if prev is not None else None
             history.append(change)
+            volumes.append(model.volume(y) * 1e6)
             prev, done = cur, c + 1
             if change is not None and change < tol:
                 converged = True
@@ -93,6 +94,7 @@ def simulate_lumped(network, *, cycles: int, until_periodic: bool, tol: float, f
                "heart": heart_stats(lumped, T),
                "blood_volume_mL": vol * 1e6,
                "blood_volume_drift": (vol - vol0) / vol0 if vol0 else 0.0,
+               "blood_volume_mL_per_beat": volumes,
                "warnings": []}
     t_rel = np.arange(1, ns + 1) * (T / ns)
     empty = np.zeros((0, ns))

@@ -99,7 +99,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     vol0 = solver.volume() + solver.lumped_volume()
     setup_s = time.perf_counter() - t_setup
 
-    history, prev, converged, done = [], None, False, 0
+    history, prev, converged, done, volumes = [], None, False, 0, []
     steps0, wall0 = solver.steps, 0.0
     if resume and checkpoint is not None and Path(checkpoint).exists():
         ck = read_checkpoint(checkpoint)
@@ -107,6 +107,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         solver.load_state(ck["state"])
         m = ck["meta"]
         history, converged, done = list(m["history"]), bool(m["converged"]), int(m["cycles_done"])
+        volumes, vol0 = list(m.get("volumes_mL", [])), float(m.get("volume0_m3", vol0))
         steps0, wall0 = solver.steps - int(m["steps"]), float(m["wall_s"])
         prev = ck["prev"]
     bar = progress_bar(cycles, progress, network.name)
@@ -123,6 +124,8 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
             change = (cycle_change_mmHg(cur[:, V_P, :nprobe], prev[:, V_P, :nprobe])
                       if prev is not None else None)
             history.append(change)
+            if solver.nlump:
+                volumes.append((solver.volume() + solver.lumped_volume()) * 1e6)
             prev = cur
             done = c + 1
             if change is not None and change < tol:
@@ -132,7 +135,8 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
                     "network": network.to_dict(), "options": options, "cycles_done": done,
                     "cycles_asked": cycles, "until_periodic": bool(until_periodic),
                     "tol_mmHg": tol, "checkpoint_every": int(checkpoint_every),
-                    "history": history, "converged": converged, "steps": solver.steps - steps0,
+                    "history": history, "converged": converged, "volumes_mL": volumes,
+                    "volume0_m3": vol0, "steps": solver.steps - steps0,
                     "wall_s": wall0 + time.perf_counter() - t_run, "period_s": T})
             if bar is not None:
                 bar.update(1)
@@ -170,7 +174,8 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
                 lumped[f"{name}:Q"] = col[:, V_Q].copy()
         vol = solver.volume() + solver.lumped_volume()
         summary.update(heart=heart_stats(lumped, T), blood_volume_mL=vol * 1e6,
-                       blood_volume_drift=(vol - vol0) / vol0)
+                       blood_volume_drift=(vol - vol0) / vol0,
+                       blood_volume_mL_per_beat=volumes)
     summary["warnings"] = pressure_band_warnings(prev[:, V_P, :nprobe].T, labels)
     for msg in summary["warnings"]:
         warnings.warn(msg, RunWarning, stacklevel=2)

@@ -370,7 +370,7 @@ class Solver:
         virtual ends `lumped_ends` (from lumped_points)."""
         return sample_arrays(self.vessels, self._end_of, points, self._dev.sh, lumped_ends)
 
-    def lumped_points(self, names=None):
+    def lumped_points(self, names: Optional[Sequence[str]] = None) -> tuple:
         """Kernel arguments that sample the lumped items (every one, or the nodes named):
         their virtual ends hold (V [m^3], Q [m^3/s], p [Pa]) of a compartment (Q: its
         dV/dt) and (0, Q, 0) of an element.  Returns (virtual ends, names, kinds)."""
