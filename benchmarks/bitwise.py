@@ -38,6 +38,10 @@ def _digest(arrays) -> str:
     return h.hexdigest()
 
 
+INPUTS = {"stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r",
+          "contractility", "aortic_valve_R", "venous_C"}
+
+
 def run_checksums(modes=("auto", "serial"), ensemble=True) -> dict:
     import vesselnet as vn
     out = {}
@@ -52,7 +56,9 @@ def run_checksums(modes=("auto", "serial"), ensemble=True) -> dict:
         variants = [{"name": f"v{k}", "stiffness": 0.8 + 0.05 * k, "R": 1.1 - 0.03 * k}
                     for k in range(8)]
         ens = vn.simulate_ensemble(net, variants, cycles=2, waveforms=True)
-        rows = [[float(v) for k, v in sorted(r.items()) if isinstance(v, float)] for r in ens.rows]
+        # the rows' outputs (not the variants' input scalings, whose list grows)
+        rows = [[float(v) for k, v in sorted(r.items()) if isinstance(v, float) and k not in INPUTS]
+                for r in ens.rows]
         wf = [np.asarray(w[p]) for m, w in sorted(ens.waveforms.items()) for p in sorted(w)]
         out["B4-ensemble8/lanes"] = _digest([np.array(r) for r in rows] + wf)
     return out

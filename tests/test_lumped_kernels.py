@@ -189,3 +189,26 @@ def test_closed_loop_resumes_bit_for_bit(tmp_path):
         assert np.array_equal(res.lumped(*name.split(":"))[1], full.lumped(*name.split(":"))[1])
     assert np.array_equal(res.probe("aorta", "P", 0.5)[1], full.probe("aorta", "P", 0.5)[1])
     assert res.summary["blood_volume_mL_per_beat"] == full.summary["blood_volume_mL_per_beat"]
+
+
+def test_ensemble_varies_the_heart_per_member():
+    """simulate_ensemble on a heart-driven network: each member its own 0D states and
+    parameters (contractility = EA of the LV, an aortic stenosis = Rmin of AV, the heart
+    period); the base member agrees with the network run alone (the batch shares one time
+    step, so to the scheme's accuracy, not bit for bit) and the others move as physiology
+    says: a stronger ventricle ejects more, a stenosis opens a pressure gradient across
+    the valve and lowers the output, a slower heart lowers the output."""
+    net = tube_loop()
+    ens = vn.simulate_ensemble(net, [{"name": "base"}, {"contractility": 1.3},
+                                     {"aortic_valve_R": 50.0}, {"period": 1.25}], cycles=8)
+    base, strong, sten, slow = ens.rows
+    solo = vn.simulate(net, cycles=8).summary["heart"]["LV"]
+    assert all(r["status"] == "ok" for r in ens.rows)
+    assert abs(base["LV:SV_mL"] - solo["SV_mL"]) < 0.005 * solo["SV_mL"]
+    assert strong["LV:SV_mL"] > base["LV:SV_mL"] + 1.0
+    assert strong["aorta@0.5:P_sys_mmHg"] > base["aorta@0.5:P_sys_mmHg"] + 2.0
+    gradient = lambda r: r["LV:P_max_mmHg"] - r["aorta@0.5:P_sys_mmHg"]
+    assert gradient(sten) > gradient(base) + 20.0 and sten["LV:CO_L_min"] < base["LV:CO_L_min"]
+    assert slow["LV:CO_L_min"] < base["LV:CO_L_min"]
+    with pytest.raises(ValueError, match="contractility scales LV.EA of a lumped part"):
+        vn.simulate_ensemble("boileau_b4_aortic_bifurcation", [{"contractility": 1.2}], cycles=1)

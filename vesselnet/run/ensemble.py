@@ -44,7 +44,7 @@ from ..network import Network, load_network
 from ..solver import SimulationError, Solver
 from ..solver.timestep import cfl_time_step
 from .progress import progress_bar
-from .stats import cycle_change_mmHg, foot_time, pressure_stats
+from .stats import cycle_change_mmHg, foot_time, heart_stats, pressure_stats
 from .variants import SCALINGS, scaled
 
 LANES = 8          # members per SIMD vector (one AVX-512 vector of doubles; docs/performance.md)
@@ -89,7 +89,29 @@ def _path_lengths(network: Network):
     G = nx.Graph()
     for v in network.data["vessels"]:
         G.add_edge(v["from"], v["to"], weight=float(v["length"]))
-    return nx.single_source_dijkstra_path_length(G, network.data["inlets"][0]["node"])
+    return nx.single_source_dijkstra_path_length(G, _root_node(network))
+
+
+def _root_node(network: Network):
+    """The node the pulse starts from: the first inlet's, or (a heart-driven network) the
+    first vessel's proximal node."""
+    if network.data["inlets"]:
+        return network.data["inlets"][0]["node"]
+    return network.data["vessels"][0]["from"]
+
+
+def _shift_lump(nd, node_off: int):
+    """A node of one member with its lumped references (compartment indices, an RCR's
+    drain) shifted to the stacked node list."""
+    if nd.lump is not None and "a" in nd.lump:
+        lump = dict(nd.lump)
+        for key in ("a", "b"):
+            if key in lump:
+                lump[key] += node_off
+        nd = dataclasses.replace(nd, lump=lump)
+    if nd.drain >= 0:
+        nd = dataclasses.replace(nd, drain=nd.drain + node_off)
+    return nd
 
 
 def stack(parts):
@@ -101,8 +123,9 @@ def stack(parts):
         offsets.append(off)
         vessels += vs
         joins += [(a + off, b + off) for a, b in js]
-        nodes += [dataclasses.replace(nd, ends=[(vi + off, side) for vi, side in nd.ends])
-                  for nd in ns]
+        node_off = len(nodes)
+        nodes += [_shift_lump(dataclasses.replace(nd, ends=[(vi + off, side) for vi, side in nd.ends]),
+                              node_off) for nd in ns]
     return vessels, joins, nodes, offsets
 
 
@@ -141,10 +164,11 @@ def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate:
                 groups.append(sorted(cur))
                 cur = [int(k)]
         groups.append(sorted(cur))
+    lumped = "lumped" in network.data
     if lanes == "auto":
         from .. import backend
         backend.init(arch)
-        auto = LANES if backend.current_arch() == "cpu" and mode != "parallel" else 0
+        auto = LANES if backend.current_arch() == "cpu" and mode != "parallel" and not lumped else 0
     elif isinstance(lanes, (int, np.integer)) and (lanes == 0 or lanes >= 2):
         auto = int(lanes)
     else:
@@ -233,8 +257,8 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
               for i, p in enumerate(network.data.get("probes", []))]
     if not probes:
         probes = [(f"{vid}@0.5", vid, 0.5) for vid in ids[:3]]
-    inlet_vessel = next(i for i, v in enumerate(network.data["vessels"])
-                        if v["from"] == network.data["inlets"][0]["node"])
+    root = _root_node(network)
+    inlet_vessel = next(i for i, v in enumerate(network.data["vessels"]) if v["from"] == root)
     points = []
     for k in range(len(members)):
         points.append((offsets[k] + inlet_vessel, 0.0))
@@ -247,8 +271,12 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
     window = min(2 * Tmax, t_end)
     ns = int(round(window * sample_rate))
     times = t_end - window + (np.arange(ns) + 1) * (window / ns)
-    pts = solver.sample_points(points)
-    out = solver.new_output(ns, len(points))
+    # a heart: each member's left ventricle (V, p) for its stroke volume and output
+    hearts = [f"m{k}:LV" for k in range(len(members))] if solver.nlump else []
+    lv_ends, lv_names, _ = solver.lumped_points(hearts) if hearts else ([], [], [])
+    lv_col = {name: len(points) + j for j, name in enumerate(lv_names)}
+    pts = solver.sample_points(points, lv_ends)
+    out = solver.new_output(ns, len(points) + len(lv_ends))
     bar = progress_bar(int(np.ceil(t_end / Tmax)), progress, f"{len(members)} members")
     t_run = time.perf_counter()
     # warm-up cycles through the same in-kernel sampled path as the recorded window (one
@@ -298,6 +326,11 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
             A_mean = float(np.mean(data[-n_last:, 0, k * npp + j + 1]))
             c_loc = tubelaw.wave_speed(A_mean, sv["A0"][i], sv["K0"][i], sv["m"], sv["n"], sv["rho"])
             row[f"{pname}:PWV_m_s"] = float(c_loc)
+        if f"m{k}:LV" in lv_col:
+            V = data[-n_last:, 0, lv_col[f"m{k}:LV"]]
+            Plv = data[-n_last:, 2, lv_col[f"m{k}:LV"]]
+            h = heart_stats({"LV:V": V, "LV:p": Plv}, T)["LV"]
+            row.update({f"LV:{key}": val for key, val in h.items()})
         rows.append(row)
         if waveforms:
             wf[f"m{k}"] = {"t": tt - tt[0], **{pname: last[:, j + 1] for j, (pname, _, _) in

@@ -9,7 +9,14 @@ import numpy as np
 
 from ..network import Network
 
-SCALINGS = ("stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r")
+SCALINGS = ("stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r",
+            "contractility", "aortic_valve_R", "venous_C")
+# scalings of a lumped part (a heart): the left ventricle's active elastance EA, the aortic
+# valve's open resistance Rmin (a stenosis), the systemic venous compliance C (its initial
+# pressure kept); "period" also scales the heart's beat and its chambers' timing
+LUMPED_SCALINGS = {"contractility": ("compartments", "LV", "EA"),
+                   "aortic_valve_R": ("elements", "AV", "Rmin"),
+                   "venous_C": ("compartments", "VEN_SYS", "C")}
 
 
 def scaled(network: Network, variant: dict) -> Network:
@@ -59,6 +66,21 @@ def scaled(network: Network, variant: dict) -> Network:
         elif "q" in wf:
             # same stroke volume spread over a longer period: flow / period factor
             wf["q"] = [q * f["stroke_volume"] / f["period"] for q in wf["q"]]
+    lp = d.get("lumped")
+    for key, (section, item, field) in LUMPED_SCALINGS.items():
+        if f[key] == 1.0:
+            continue
+        hit = [x for x in (lp or {}).get(section, []) if x["id"] == item]
+        if not hit:
+            raise ValueError(f"variant {variant.get('name', '')!r}: {key} scales {item}.{field} "
+                             f"of a lumped part, which network {network.name!r} does not have")
+        hit[0][field] *= f[key]
+    if lp is not None and f["period"] != 1.0:
+        lp["period"] = lp.get("period", 1.0) * f["period"]
+        for c in lp["compartments"]:
+            for key in ("tC", "TC", "TR"):
+                if key in c:
+                    c[key] *= f["period"]
     net = Network.from_dict(d, path=network.path)
     return net
 

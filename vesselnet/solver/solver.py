@@ -112,9 +112,9 @@ class Solver:
         self._end_of = packed.end_of
         self._src = flat.src
         self.nlump = packed.nlump
-        if self.nlump and (self.lanes or members > 1):
-            raise ValueError("a network with a lumped (0D) part runs as one member for now, "
-                             "not in ensembles or lanes")
+        if self.nlump and self.lanes:
+            raise ValueError("a network with a lumped (0D) part runs without SIMD lanes "
+                             "(lanes=0; ensembles of it share one time step per batch)")
         sh = None
         if self.lanes:
             sh = LN.Shape(members, lanes, flat.ncells, packed.nnodes, packed.nends,
