@@ -103,3 +103,10 @@ def test_version_1_files_load_unchanged():
     d = json.loads(resolve_network("boileau_b2_carotid").read_text())
     assert d.get("version", 1) == 1
     vn.Network.from_dict(copy.deepcopy(d)).validate()
+
+
+def test_too_long_0d_step_is_refused_with_the_element_named():
+    d = _reg()
+    d["simulation"]["dt"] = 0.01
+    with pytest.raises(ValueError, match=r"too long for lumped element 'AV'.*give a dt below"):
+        vn.simulate(vn.Network.from_dict(d), cycles=1)

@@ -212,3 +212,28 @@ def test_ensemble_varies_the_heart_per_member():
     assert slow["LV:CO_L_min"] < base["LV:CO_L_min"]
     with pytest.raises(ValueError, match="contractility scales LV.EA of a lumped part"):
         vn.simulate_ensemble("boileau_b4_aortic_bifurcation", [{"contractility": 1.2}], cycles=1)
+
+
+def test_closed_loop_built_from_python_equals_the_file_form():
+    """Network.set_lumped / add_compartment / add_element build the same network as the
+    JSON form (tube_loop), and it runs to the same numbers bit for bit."""
+    ref = tube_loop()
+    d = ref.to_dict()
+    net = vn.Network(name="tube_loop")
+    for v in d["vessels"]:
+        net.add_vessel(v["id"], v["from"], v["to"], **{k: x for k, x in v.items()
+                                                         if k not in ("id", "from", "to")})
+    o = d["outlets"][0]
+    net.add_outlet(o["node"], "rcr", R1=o["R1"], R2=o["R2"], C=o["C"], to=o["to"])
+    lp = d["lumped"]
+    net.set_lumped(units=lp["units"], period=lp["period"], closed=lp["closed"])
+    for c in lp["compartments"]:
+        net.add_compartment(c["id"], c["type"], **{k: x for k, x in c.items() if k not in ("id", "type")})
+    for e in lp["elements"]:
+        net.add_element(e["id"], e["type"], e["from"], e["to"],
+                        **{k: x for k, x in e.items() if k not in ("id", "type", "from", "to")})
+    net.data["initial"] = d["initial"]
+    a = vn.simulate(net, cycles=2)
+    b = vn.simulate(ref, cycles=2)
+    assert np.array_equal(a.lumped("LV", "p")[1], b.lumped("LV", "p")[1])
+    assert np.array_equal(a.probe("aorta", "P", 0.5)[1], b.probe("aorta", "P", 0.5)[1])

@@ -180,3 +180,24 @@ class LumpedModel:
     def volume(self, y: np.ndarray) -> float:
         """Total blood volume [m^3] of a state."""
         return float(np.sum(y[:self.nc]))
+
+
+def stiffest_rate(compartments: list, elements: list) -> tuple:
+    """(rate [1/s], element name) of the fastest 0D-0D exchange: for a resistor or open
+    valve between compartments a and b, (E_a + E_b) / R with E = 1/C or a chamber's largest
+    elastance EB + EA; for an rl element, R/L and its oscillation sqrt((E_a + E_b)/L).
+    The explicit tableau is stable for rate x dt below about 2.5 (third-order Runge-Kutta)."""
+    E = {c.name: (c.EB + c.EA) if c.kind == "chamber" else 1.0 / c.C for c in compartments}
+    best = (0.0, None)
+    for e in elements:
+        if e.a not in E or e.b not in E:
+            continue
+        Es = E[e.a] + E[e.b]
+        if e.kind in ("resistor", "valve"):
+            rate = Es / (e.R if e.kind == "resistor" else e.Rmin)
+        elif e.kind == "rl":
+            rate = max(e.R / e.L, math.sqrt(Es / e.L))
+        else:
+            continue
+        best = max(best, (rate, e.name), key=lambda x: x[0])
+    return best

@@ -79,8 +79,9 @@ class Network:
         return self._add("inlets", {"node": node, "type": type, "period": period, "waveform": wf})
 
     def add_outlet(self, node, type: str = "rcr", **params) -> "Network":
-        """An outlet at `node`: "rcr" (R1, R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa]),
-        "resistance" (R, p_out) or "reflection" (Rt in [-1, 1])."""
+        """An outlet at `node`: "rcr" (R1, R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa], or to=
+        a compartment it drains into), "resistance" (R, p_out) or "reflection" (Rt in
+        [-1, 1])."""
         return self._add("outlets", {"node": node, "type": type, **params})
 
     def add_junction(self, node, *, pressure: str = "total", coupling: str | None = None
@@ -92,6 +93,39 @@ class Network:
         if coupling:
             j["coupling"] = coupling
         return self._add("junctions", j)
+
+    def set_lumped(self, *, units: str = "SI", period: float | None = None,
+                   closed: bool = False) -> "Network":
+        """Start (or reset the options of) the lumped (0D) part: `units` "SI" or "mmHg-mL",
+        the heart's beat `period` [s], `closed` to check a closed loop (format version 2,
+        docs/network-format.md)."""
+        lp = self.data.setdefault("lumped", {"compartments": [], "elements": []})
+        lp["units"] = units
+        lp["closed"] = bool(closed)
+        if period is not None:
+            lp["period"] = float(period)
+        self._validated = None
+        return self
+
+    def add_compartment(self, id: str, type: str = "compliance", **fields) -> "Network":
+        """A 0D compartment: type "compliance" (C, V0, initial V or p) or "chamber" (EA, EB,
+        V0, tC, TC, TR, initial V), in the lumped part's units."""
+        if "lumped" not in self.data:
+            self.set_lumped()
+        self.data["lumped"]["compartments"].append({"id": id, "type": type, **fields})
+        self._validated = None
+        return self
+
+    def add_element(self, id: str, type: str, from_: str, to: str, **fields) -> "Network":
+        """A 0D element carrying flow from `from_` to `to` (compartment ids, or a node with
+        one vessel end): type "resistor" (R), "rl" (R, L, initial Q), "valve" (Rmin, Rmax,
+        law "smooth" or "diode") or "link"."""
+        if "lumped" not in self.data:
+            self.set_lumped()
+        self.data["lumped"]["elements"].append({"id": id, "type": type, "from": from_, "to": to,
+                                                **fields})
+        self._validated = None
+        return self
 
     def add_probe(self, vessel: str, s: float, name: str | None = None) -> "Network":
         """A recorded point at s in [0, 1] along `vessel` (0: its inlet, 1: its outlet)."""

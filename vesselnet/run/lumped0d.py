@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from ..model.lumped import LumpedModel
+from ..model.lumped import LumpedModel, stiffest_rate
 from .progress import progress_bar
 from .results import Results
 from .stats import cycle_change_mmHg, heart_stats
@@ -47,6 +47,11 @@ def simulate_lumped(network, *, cycles: int, until_periodic: bool, tol: float, f
     dt_max = float(network.data.get("simulation", {}).get("dt", DT_DEFAULT))
     per_sample = max(1, math.ceil((T / ns) / dt_max))
     dt = T / (ns * per_sample)
+    rate, name = stiffest_rate(lp["compartments"], lp["elements"])
+    if rate * dt > 2.0:
+        raise ValueError(f"network {network.name!r}: simulation.dt = {dt:g} s is too long for "
+                         f"lumped element {name!r} (it relaxes at {rate:.3g} 1/s; rate x dt = "
+                         f"{rate * dt:.2f} > 2): give a dt below {2.0 / rate:.3g} s")
     names = lumped_series_names(model)
     y = model.initial_state()
     vol0 = model.volume(y)

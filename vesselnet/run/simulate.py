@@ -27,6 +27,19 @@ class RunWarning(UserWarning):
 STANDARD_POINTS = (("inlet", 0.0), ("mid", 0.5), ("outlet", 1.0))
 
 
+def _warn_stiff_lumped(network, dt: float) -> None:
+    """A warning when the lumped part is too stiff for the 1D time step (the 0D states take
+    the scheme's explicit tableau and do not shorten its step)."""
+    from ..model.lumped import stiffest_rate
+    lp = network.validate()._validated["lumped"]
+    rate, name = stiffest_rate(lp["compartments"], lp["elements"])
+    if rate * dt > 2.0:
+        warnings.warn(f"network {network.name!r}: lumped element {name!r} relaxes at {rate:.3g} "
+                      f"1/s, too fast for the 1D time step {dt:.3g} s (rate x dt = {rate * dt:.2f} "
+                      f"> 2: the explicit 0D update may oscillate or blow up); refine the mesh "
+                      f"(--dx) or raise that element's resistance", RunWarning, stacklevel=3)
+
+
 def simulate(network, *, cycles: int | None = None, until_periodic: bool = False,
              tol_mmHg: float | None = None, sample_rate: float | None = None,
              snapshots: bool = False, cfl: float | None = None, dx: float | None = None,
@@ -94,6 +107,8 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
                 points.append((vi, (i + 0.5) / v["ncells"]))
     lumped_ends, lumped_names, lumped_kinds = (solver.lumped_points() if solver.nlump
                                                else ([], [], []))
+    if solver.nlump:
+        _warn_stiff_lumped(network, solver.dt)
     pts = solver.sample_points(points, lumped_ends)
     out = solver.new_output(ns, len(points) + len(lumped_ends))
     vol0 = solver.volume() + solver.lumped_volume()
