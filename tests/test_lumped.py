@@ -107,6 +107,6 @@ def test_version_1_files_load_unchanged():
 
 def test_too_long_0d_step_is_refused_with_the_element_named():
     d = _reg()
-    d["simulation"]["dt"] = 0.01
+    d["simulation"].update(dt=0.01, sample_rate=10.0)     # 10 ms steps (1 kHz would cap them)
     with pytest.raises(ValueError, match=r"too long for lumped element 'AV'.*give a dt below"):
         vn.simulate(vn.Network.from_dict(d), cycles=1)
