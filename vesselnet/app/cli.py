@@ -273,13 +273,41 @@ def _sweep(args):
             lanes = int(lanes)
         except ValueError:
             raise ValueError(f"--lanes must be auto, 0 or an integer >= 2, got {lanes!r}") from None
-    res = simulate_ensemble(net, variants, cycles=args.cycles, dx=args.dx,
-                            sample_rate=args.sample_rate, waveforms=args.waveforms,
-                            progress=not args.quiet, arch=args.arch, lanes=lanes)
-    out = res.save(Path(args.out))
+    engine = "in-process" if args.workers == 0 and not args.scheduler else "dask"
+    if engine == "dask":
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            if args.scheduler or args.workers:
+                raise ImportError("--workers/--scheduler need the cohort extra: pip install "
+                                  "\"vesselnet[cohort]\"") from None
+            print("vesselnet: dask is not installed (pip install \"vesselnet[cohort]\"): "
+                  "running the sweep in this process", file=sys.stderr)
+            engine = "in-process"
+    if engine == "dask":
+        from ..run.cohort import make_client, sweep
+        client = make_client(workers=args.workers or None, threads_per_worker=args.threads_per_worker,
+                             scheduler=args.scheduler)
+        try:
+            res = sweep(net, variants, Path(args.out), client=client, cycles=args.cycles,
+                        dx=args.dx, sample_rate=args.sample_rate, waveforms=args.waveforms,
+                        lanes=lanes, resume=args.resume, progress=not args.quiet, arch=args.arch)
+        finally:
+            cluster = client.cluster if not args.scheduler else None
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        out = Path(args.out)
+    else:
+        if args.resume:
+            raise ValueError("--resume needs the Dask engine (the default; not --workers 0)")
+        res = simulate_ensemble(net, variants, cycles=args.cycles, dx=args.dx,
+                                sample_rate=args.sample_rate, waveforms=args.waveforms,
+                                progress=not args.quiet, arch=args.arch, lanes=lanes)
+        out = res.save(Path(args.out))
     s = res.summary
     lanes = sorted(set(s["lanes"]))
-    print(f"{net.name}: {s['members']} members in {s['batches']} batch(es) "
+    print(f"{net.name}: {s['members']} members in {s['batches']} batch(es) [{engine}] "
           f"({'lanes ' + '/'.join(map(str, lanes)) if any(lanes) else 'no lanes'}), {s['cells']} cells, {s['steps']} steps, "
           f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
           f"summary in {out}/summary.csv")
@@ -390,7 +418,8 @@ def main(argv=None) -> int:
     p = sub.add_parser("sweep", help="run many variants of a network together")
     p.add_argument("network")
     p.add_argument("variants", help="CSV: columns among stiffness, radius, length, R, C, period, "
-                                    "stroke_volume, tau_r (scale factors) and name")
+                                    "stroke_volume, tau_r, contractility, aortic_valve_R, "
+                                    "venous_C (scale factors) and name")
     p.add_argument("--out", required=True)
     p.add_argument("--cycles", type=int, default=10)
     p.add_argument("--dx", type=float, default=None)
@@ -399,6 +428,16 @@ def main(argv=None) -> int:
     p.add_argument("--lanes", default="auto",
                    help="members per SIMD vector: auto (8 on the CPU for batches of >= 8 members "
                         "of one mesh), 0 (off) or an integer >= 2")
+    p.add_argument("--workers", type=int, default=None,
+                   help="Dask LocalCluster worker processes (default: one per CPU / "
+                        "--threads-per-worker); 0: run in this process, without Dask")
+    p.add_argument("--threads-per-worker", type=int, default=1,
+                   help="CPU threads of each worker's kernels (default 1)")
+    p.add_argument("--scheduler", default=None,
+                   help="address of a running Dask scheduler (tcp://HOST:8786) instead of a "
+                        "LocalCluster")
+    p.add_argument("--resume", action="store_true",
+                   help="continue a sweep in --out: skip the chunks already written there")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_sweep)
     p = sub.add_parser("design", help="a cohort design (SALib): the variants CSV for sweep")

@@ -129,21 +129,11 @@ def stack(parts):
     return vessels, joins, nodes, offsets
 
 
-def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate: float = 1000.0,
-                      dx: float | None = None, cfl: float | None = None, mode: str = "auto",
-                      arch: str | None = None, waveforms: bool = False, progress: bool = False,
-                      dt_spread: float | None = 1.25, lanes="auto") -> EnsembleResults:
-    """Run the variants of `network` (a Network or a path) together; see the module doc.
-
-    variants : list of dicts {scaling: factor, "name": optional label}.
-    dt_spread : members are grouped by their own CFL time step so that within a group
-        the largest is at most dt_spread times the smallest; each group is one batch (so
-        a stiff member does not slow the whole ensemble down).  None: one batch.
-    lanes : members per SIMD vector ("auto": LANES on the CPU for batches of at least LANES
-        members of one mesh, else 0 = none; an integer >= 2 forces it, 0 turns it off).
-    Returns EnsembleResults with one summary row per member (in the order of variants)."""
-    if not isinstance(network, Network):
-        network = load_network(network)
+def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "auto",
+         arch=None, dt_spread: float | None = 1.25, lanes="auto") -> dict:
+    """The batches of an ensemble, decided once (in-process and distributed runs share it, so
+    that their rows are the same): {"members", "parts", "groups": [(member indices, lanes)],
+    "cfl", "dts"}.  See simulate_ensemble for dt_spread and lanes."""
     if not variants:
         raise ValueError("simulate_ensemble needs at least one variant")
     members = [scaled(network, v) for v in variants]
@@ -178,39 +168,69 @@ def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate:
         mesh = [tuple(v.ncells for v in p[0]) for p in parts]
         groups = [[k for k in g if mesh[k] == key] for g in groups
                   for key in dict.fromkeys(mesh[k] for k in g)]
-    rows, wf, batches, failed = [None] * len(members), {}, [], {}
-    owner = {item.name: k for k, (vs, _, ns) in enumerate(parts) for item in (*vs, *ns)}
+    out = []
     for g in groups:
         nl = auto if (lanes != "auto" or len(g) >= LANES) else 0
         if nl:          # vectors of members with similar time steps (results do not depend on it)
             g = sorted(g, key=lambda k: -dts[k])
-        res, g = _run_isolating_failures(
-            g, failed, owner, lambda gg: _run_batch(
-                network, [variants[k] for k in gg], [members[k] for k in gg],
-                [parts[k] for k in gg], cycles=cycles, sample_rate=sample_rate, cfl=cfl_,
-                mode=mode, arch=arch, waveforms=waveforms, progress=progress, lanes=nl))
-        if res is None:
+        out.append((g, nl))
+    return {"members": members, "parts": parts, "groups": out, "cfl": cfl_, "dts": dts}
+
+
+def run_group(network: Network, variants: list, members: dict, parts: dict, g: list, nl: int,
+              *, cycles: int, sample_rate: float, cfl: float, mode: str, arch, waveforms: bool,
+              progress: bool) -> dict:
+    """One batch of the plan: members g (global indices; variants, members and parts are
+    indexed by them) in nl lanes.  Returns {"rows": {k: row}, "failed": {k: message},
+    "probes", "summary" (None when every member failed), "waveforms": {"m<k>": ...}}."""
+    failed = {}
+    owner = {item.name: k for k in g for item in (*parts[k][0], *parts[k][2])}
+    res, g = _run_isolating_failures(
+        g, failed, owner, lambda gg: _run_batch(
+            network, [variants[k] for k in gg], [members[k] for k in gg],
+            [parts[k] for k in gg], cycles=cycles, sample_rate=sample_rate, cfl=cfl,
+            mode=mode, arch=arch, waveforms=waveforms, progress=progress, lanes=nl))
+    out = {"rows": {}, "failed": failed, "probes": None, "summary": None, "waveforms": {}}
+    if res is None:
+        return out
+    out["probes"], out["summary"] = res.probes, res.summary
+    for local, k in enumerate(g):
+        row = dict(res.rows[local])
+        row["member"] = k
+        if row["name"] == f"m{local}":
+            row["name"] = f"m{k}"
+        out["rows"][k] = row
+        if res.waveforms:
+            out["waveforms"][f"m{k}"] = res.waveforms[f"m{local}"]
+    return out
+
+
+def failed_row(variants: list, k: int, msg: str) -> dict:
+    """The summary row of member k that failed."""
+    return {"member": k, "name": variants[k].get("name", f"m{k}"),
+            **{s: float(variants[k].get(s, 1.0)) for s in SCALINGS},
+            "status": "failed", "error": msg}
+
+
+def assemble(variants: list, outs: list, cycles: int) -> EnsembleResults:
+    """EnsembleResults from the run_group outputs of every batch (in plan order)."""
+    rows, wf, batches, probes, failed = [None] * len(variants), {}, [], None, {}
+    for o in outs:
+        failed.update(o["failed"])
+        if o["summary"] is None:
             continue
-        probes = res.probes
-        for local, k in enumerate(g):
-            row = dict(res.rows[local])
-            row["member"] = k
-            if row["name"] == f"m{local}":
-                row["name"] = f"m{k}"
-            row["batch"] = len(batches)
-            rows[k] = row
-            if res.waveforms:
-                wf[f"m{k}"] = res.waveforms[f"m{local}"]
-        batches.append(res.summary)
+        probes = o["probes"]
+        for k, row in o["rows"].items():
+            rows[k] = dict(row, batch=len(batches))
+        wf.update(o["waveforms"])
+        batches.append(o["summary"])
     for k, msg in failed.items():
-        rows[k] = {"member": k, "name": variants[k].get("name", f"m{k}"),
-                   **{s: float(variants[k].get(s, 1.0)) for s in SCALINGS},
-                   "status": "failed", "error": msg}
+        rows[k] = failed_row(variants, k, msg)
     if not batches:
-        raise SimulationError(f"every member failed; member 0: {failed[0]}")
+        raise SimulationError(f"every member failed; member 0: {failed[min(failed)]}")
     wall = sum(p["wall_s"] for p in batches)
     mc = sum(p["member_cycles"] for p in batches)
-    summary = {"members": len(members), "batches": len(batches),
+    summary = {"members": len(variants), "batches": len(batches),
                "cells": int(sum(p["cells"] for p in batches)),
                "steps": int(sum(p["steps"] for p in batches)), "wall_s": wall,
                "setup_s": sum(p["setup_s"] for p in batches), "cycles": cycles,
@@ -219,6 +239,39 @@ def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate:
                "lanes": [p["lanes"] for p in batches],
                "failed": len(failed)}
     return EnsembleResults(rows, probes, summary, wf or None)
+
+
+def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate: float = 1000.0,
+                      dx: float | None = None, cfl: float | None = None, mode: str = "auto",
+                      arch: str | None = None, waveforms: bool = False, progress: bool = False,
+                      dt_spread: float | None = 1.25, lanes="auto", client=None
+                      ) -> EnsembleResults:
+    """Run the variants of `network` (a Network or a path) together; see the module doc.
+
+    variants : list of dicts {scaling: factor, "name": optional label}.
+    dt_spread : members are grouped by their own CFL time step so that within a group
+        the largest is at most dt_spread times the smallest; each group is one batch (so
+        a stiff member does not slow the whole ensemble down).  None: one batch.
+    lanes : members per SIMD vector ("auto": LANES on the CPU for batches of at least LANES
+        members of one mesh, else 0 = none; an integer >= 2 forces it, 0 turns it off).
+    client : a dask.distributed Client: the batches run as tasks on its workers
+        (run/cohort.py), with the same rows as in-process.
+    Returns EnsembleResults with one summary row per member (in the order of variants)."""
+    if not isinstance(network, Network):
+        network = load_network(network)
+    pl = plan(network, variants, dx=dx, cfl=cfl, mode=mode, arch=arch, dt_spread=dt_spread,
+              lanes=lanes)
+    opts = dict(cycles=cycles, sample_rate=sample_rate, cfl=pl["cfl"], mode=mode, arch=arch,
+                waveforms=waveforms)
+    if client is not None:
+        from .cohort import run_plan
+        outs = run_plan(client, network, variants, pl, dx=dx, progress=progress, **opts)
+    else:
+        members = dict(enumerate(pl["members"]))
+        parts = dict(enumerate(pl["parts"]))
+        outs = [run_group(network, variants, members, parts, g, nl, progress=progress, **opts)
+                for g, nl in pl["groups"]]
+    return assemble(variants, outs, cycles)
 
 
 def _run_isolating_failures(group, failed, owner, run):
