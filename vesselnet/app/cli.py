@@ -1,4 +1,4 @@
-"""Command line: ``vesselnet info|run|check|plot|view|export|bench|sweep|riemann``.
+"""Command line: ``vesselnet info|run|check|plot|view|export|bench|sweep|calibrate|riemann``.
 
   info      versions and backend
   run       simulate a network over cardiac cycles; results and figures in a folder
@@ -9,6 +9,7 @@
   bench     validation against Boileau et al. 2015 and the whole-body networks
   sweep     an ensemble of variants of a network, run together
   design    a cohort design (SALib) for sweep; analyze: its sensitivity indices
+  calibrate terminal R and C scaled until the network hits measured pressures
   riemann   one of the paper's Riemann problems
 
 Exit codes: 0 success; 1 a run failed (non-physical state, junction failure); 2 bad input
@@ -317,6 +318,45 @@ def _sweep(args):
     return 0
 
 
+def _calibrate(args):
+    import json
+    from pathlib import Path
+
+    from ..files import write_atomic
+    from ..network import load_network
+    from ..run.calibrate import calibrate, parse_target
+    net = load_network(args.network)
+    targets = {}
+    if args.targets:
+        try:
+            raw = json.loads(Path(args.targets).read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{args.targets}: cannot read the targets ({exc})") from None
+        for name, t in raw.items():
+            if name == "co_L_min":
+                args.co = float(t) if args.co is None else args.co
+                continue
+            if not isinstance(t, dict) or not set(t) <= {"sys", "dia", "mean"}:
+                raise ValueError(f"{args.targets}: target {name!r} must be an object of sys, "
+                                 f"dia and/or mean [mmHg], got {t!r}")
+            targets[name] = {k: float(v) for k, v in t.items()}
+    for text in args.target or []:
+        name, t = parse_target(text)
+        targets[name] = t
+    out = Path(args.o) if args.o else Path(f"{net.name}_calibrated.json")
+
+    def show(rnd, base, err):
+        print(f"  round {rnd}: R x {base['R']:.4f}" + (f", C x {base['C']:.4f}" if "C" in base else "")
+              + f": errors {', '.join(f'{e:+.2f}' for e in err)} mmHg", flush=True)
+    cal, rep = calibrate(net, targets, co_L_min=args.co, cycles=args.cycles, dx=args.dx,
+                         tol_mmHg=args.tol, on_round=None if args.quiet else show)
+    cal.save(out)
+    write_atomic(out.with_suffix(".report.json"), json.dumps(rep, indent=1))
+    print(f"{net.name}: {rep['note']}\n  calibrated network in {out} (rounds in "
+          f"{out.with_suffix('.report.json')})")
+    return 0
+
+
 def _design(args):
     from ..run.design import design_path, write_design
     path, n = write_design(args.kind, args.parameters, args.n, args.o, seed=args.seed)
@@ -440,6 +480,22 @@ def main(argv=None) -> int:
                    help="continue a sweep in --out: skip the chunks already written there")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_sweep)
+    p = sub.add_parser("calibrate", help="scale terminal resistances and compliances to hit "
+                                         "measured pressures")
+    p.add_argument("network")
+    p.add_argument("--target", action="append",
+                   help="'PROBE: SYS/DIA' or 'PROBE: mean P' in mmHg (a probe name or a vessel "
+                        "id); repeat for several")
+    p.add_argument("--targets", default=None,
+                   help="JSON file {PROBE: {sys, dia, mean}, ..., co_L_min: CO}")
+    p.add_argument("--co", type=float, default=None,
+                   help="cardiac output [L/min] (scales a prescribed inflow's stroke volume)")
+    p.add_argument("-o", default=None, help="calibrated network file (default NAME_calibrated.json)")
+    p.add_argument("--cycles", type=int, default=None, help="cycles per run (default: the file's, else 10)")
+    p.add_argument("--dx", type=float, default=None)
+    p.add_argument("--tol", type=float, default=0.5, help="target tolerance [mmHg] (0.5)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_calibrate)
     p = sub.add_parser("design", help="a cohort design (SALib): the variants CSV for sweep")
     p.add_argument("kind", choices=["sobol", "morris", "lhs", "grid"])
     p.add_argument("parameters", help='JSON: {"parameters": {"stiffness": [0.8, 1.2], ...}}')
