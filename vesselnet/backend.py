@@ -42,6 +42,53 @@ def _short_source_positions() -> None:
 _short_source_positions()
 
 
+def _cached_function_sources() -> None:
+    """Taichi 1.7 reads and re-wraps the source of a Taichi function at every call site it
+    inlines (inspect.getsourcelines and textwrap.fill of every line, 1,000 times for the
+    fused kernels), on every start, offline cache or not.  The source of a function does
+    not change within a process: read it once per function; parse, globals and the rest
+    as Taichi does."""
+    try:
+        import ast
+        import textwrap
+        from inspect import getsourcefile, getsourcelines
+
+        from taichi.lang import kernel_impl as K
+        from taichi.lang.ast.ast_transformer_utils import ASTTransformerContext
+    except ImportError:
+        return
+    original = getattr(K, "_get_tree_and_ctx", None)
+    if original is None or getattr(original, "_vesselnet_cached", False):
+        return
+    sources = {}
+
+    def get_tree_and_ctx(self, excluded_parameters=(), is_kernel=True, arg_features=None,
+                         args=None, ast_builder=None, is_real_function=False):
+        hit = sources.get(self.func)
+        if hit is None:
+            file = getsourcefile(self.func)
+            src, start_lineno = getsourcelines(self.func)
+            src = [textwrap.fill(line, tabsize=4, width=9999) for line in src]
+            hit = sources[self.func] = (file, src, start_lineno, textwrap.dedent("\n".join(src)))
+        file, src, start_lineno, text = hit
+        tree = ast.parse(text)
+        tree.body[0].decorator_list = []
+        global_vars = K._get_global_vars(self.func)
+        if is_kernel or is_real_function:
+            for i in self.template_slot_locations:
+                global_vars[self.arguments[i].name] = args[i]
+        return tree, ASTTransformerContext(
+            excluded_parameters=excluded_parameters, is_kernel=is_kernel, func=self,
+            arg_features=arg_features, global_vars=global_vars, argument_data=args, src=src,
+            start_lineno=start_lineno, file=file, ast_builder=ast_builder,
+            is_real_function=is_real_function)
+    get_tree_and_ctx._vesselnet_cached = True
+    K._get_tree_and_ctx = get_tree_and_ctx
+
+
+_cached_function_sources()
+
+
 def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = True) -> str:
     """Initialise Taichi once per process and return the architecture in use.
 
