@@ -76,15 +76,29 @@ def _check(args):
     from ..model import tubelaw
     from ..network import load_network
     net = load_network(args.network)
-    solver = net.build_solver(dx=args.dx)
+    lp = net.validate()._validated.get("lumped")
+    solver = net.build_solver(dx=args.dx) if net.data["vessels"] else None
     print(f"{args.network}: network {net.name!r} is valid")
-    print(f"  vessels   {len(solver.vessels)}  ({sum(v['ncells'] for v in solver.vessels)} cells)")
+    if solver is not None:
+        print(f"  vessels   {len(solver.vessels)}  ({sum(v['ncells'] for v in solver.vessels)} cells)")
+    if lp is not None:
+        comps = [f"{c.name} ({c.kind})" for c in lp["compartments"]]
+        elems = [f"{e.name} ({e.kind}: {e.a} -> {e.b})" for e in lp["elements"]]
+        print(f"  lumped    {len(comps)} compartments: {', '.join(comps)}")
+        print(f"            {len(elems)} elements: {', '.join(elems)}"
+              + ("; a closed loop" if lp["closed"] else ""))
+    if solver is None:
+        print(f"  period    {net.period:g} s (0D only: stepped on the host)")
+        return 0
     roles = {}
     for name, role in net.node_roles().items():
         roles.setdefault(role, []).append(str(name))
-    for role in ("inlet", "junction", "join", "outlet"):
+    for role in ("inlet", "junction", "join", "outlet", "lumped"):
         names = roles.get(role, [])
-        print(f"  {role + 's':<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))
+        if role == "lumped" and not names:
+            continue
+        label = "coupled" if role == "lumped" else role + "s"
+        print(f"  {label:<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))
     print(f"  period    {net.period:g} s")
     print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl})")
     if args.verbose:
