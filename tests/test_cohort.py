@@ -8,13 +8,11 @@ import subprocess
 import sys
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import vesselnet as vn
-from vesselnet.run.variants import SCALINGS
 
 distributed = pytest.importorskip("distributed")
 

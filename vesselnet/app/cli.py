@@ -22,6 +22,8 @@ import json
 import sys
 import warnings
 
+from .cli_cohort import add_cohort_parsers
+
 
 def _info(args):
     import taichi as ti
@@ -274,125 +276,6 @@ def _bench(args):
     return 0
 
 
-def _sweep(args):
-    from pathlib import Path
-
-    from ..network import load_network
-    from ..run.ensemble import simulate_ensemble
-    from ..run.variants import read_variants
-    net = load_network(args.network)
-    variants = read_variants(args.variants)
-    lanes = args.lanes
-    if lanes != "auto":
-        try:
-            lanes = int(lanes)
-        except ValueError:
-            raise ValueError(f"--lanes must be auto, 0 or an integer >= 2, got {lanes!r}") from None
-    engine = "in-process" if args.workers == 0 and not args.scheduler else "dask"
-    if engine == "dask":
-        try:
-            import distributed  # noqa: F401
-        except ImportError:
-            if args.scheduler or args.workers:
-                raise ImportError("--workers/--scheduler need the cohort extra: pip install "
-                                  "\"vesselnet[cohort]\"") from None
-            print("vesselnet: dask is not installed (pip install \"vesselnet[cohort]\"): "
-                  "running the sweep in this process", file=sys.stderr)
-            engine = "in-process"
-    if engine == "dask":
-        from ..run.cohort import make_client, sweep
-        client = make_client(workers=args.workers or None, threads_per_worker=args.threads_per_worker,
-                             scheduler=args.scheduler)
-        try:
-            res = sweep(net, variants, Path(args.out), client=client, cycles=args.cycles,
-                        dx=args.dx, sample_rate=args.sample_rate, waveforms=args.waveforms,
-                        lanes=lanes, resume=args.resume, progress=not args.quiet, arch=args.arch)
-        finally:
-            cluster = client.cluster if not args.scheduler else None
-            client.close()
-            if cluster is not None:
-                cluster.close()
-        out = Path(args.out)
-    else:
-        if args.resume:
-            raise ValueError("--resume needs the Dask engine (the default; not --workers 0)")
-        res = simulate_ensemble(net, variants, cycles=args.cycles, dx=args.dx,
-                                sample_rate=args.sample_rate, waveforms=args.waveforms,
-                                progress=not args.quiet, arch=args.arch, lanes=lanes)
-        out = res.save(Path(args.out))
-    s = res.summary
-    lanes = sorted(set(s["lanes"]))
-    print(f"{net.name}: {s['members']} members in {s['batches']} batch(es) [{engine}] "
-          f"({'lanes ' + '/'.join(map(str, lanes)) if any(lanes) else 'no lanes'}), {s['cells']} cells, {s['steps']} steps, "
-          f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
-          f"summary in {out}/summary.csv")
-    if s["failed"]:
-        print(f"{s['failed']} member(s) failed (blow-up or node failure) and were left out of "
-              f"their batch: see the status and error columns of summary.csv")
-    return 0
-
-
-def _calibrate(args):
-    import json
-    from pathlib import Path
-
-    from ..files import write_atomic
-    from ..network import load_network
-    from ..run.calibrate import calibrate, parse_target
-    net = load_network(args.network)
-    targets = {}
-    if args.targets:
-        try:
-            raw = json.loads(Path(args.targets).read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{args.targets}: cannot read the targets ({exc})") from None
-        for name, t in raw.items():
-            if name == "co_L_min":
-                args.co = float(t) if args.co is None else args.co
-                continue
-            if not isinstance(t, dict) or not set(t) <= {"sys", "dia", "mean"}:
-                raise ValueError(f"{args.targets}: target {name!r} must be an object of sys, "
-                                 f"dia and/or mean [mmHg], got {t!r}")
-            targets[name] = {k: float(v) for k, v in t.items()}
-    for text in args.target or []:
-        name, t = parse_target(text)
-        targets[name] = t
-    out = Path(args.o) if args.o else Path(f"{net.name}_calibrated.json")
-
-    def show(rnd, base, err):
-        print(f"  round {rnd}: R x {base['R']:.4f}" + (f", C x {base['C']:.4f}" if "C" in base else "")
-              + f": errors {', '.join(f'{e:+.2f}' for e in err)} mmHg", flush=True)
-    cal, rep = calibrate(net, targets, co_L_min=args.co, cycles=args.cycles, dx=args.dx,
-                         tol_mmHg=args.tol, on_round=None if args.quiet else show)
-    cal.save(out)
-    write_atomic(out.with_suffix(".report.json"), json.dumps(rep, indent=1))
-    print(f"{net.name}: {rep['note']}\n  calibrated network in {out} (rounds in "
-          f"{out.with_suffix('.report.json')})")
-    return 0
-
-
-def _design(args):
-    from ..run.design import design_path, write_design
-    path, n = write_design(args.kind, args.parameters, args.n, args.o, seed=args.seed)
-    print(f"{n} variants in {path} (the design in {design_path(path)}); next: vesselnet sweep "
-          f"NETWORK {path} --out DIR, then vesselnet analyze DIR --design {design_path(path)}")
-    return 0
-
-
-def _analyze(args):
-    from ..run.design import analyze, write_analysis
-    from .ensplot import sensitivity_figure
-    res = analyze(args.sweep, args.design)
-    csv_path = write_analysis(res, args.sweep)
-    png = sensitivity_figure(res, args.sweep)
-    for col, per in res.items():
-        cells = "  ".join(f"{p} " + " ".join(f"{k} {v[k]:.3f}" for k in ("S1", "ST", "mu_star") if k in v)
-                          for p, v in per.items())
-        print(f"{col:<28} {cells}")
-    print(f"table in {csv_path}, figure in {png}")
-    return 0
-
-
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings as one line on stderr, like the errors."""
     print(f"vesselnet: warning: {message}", file=sys.stderr)
@@ -469,60 +352,7 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=None, help="output folder (default results/boileau)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_bench)
-    p = sub.add_parser("sweep", help="run many variants of a network together")
-    p.add_argument("network")
-    p.add_argument("variants", help="CSV: columns among stiffness, radius, length, R, C, period, "
-                                    "stroke_volume, tau_r, contractility, aortic_valve_R, "
-                                    "venous_C (scale factors) and name")
-    p.add_argument("--out", required=True)
-    p.add_argument("--cycles", type=int, default=10)
-    p.add_argument("--dx", type=float, default=None)
-    p.add_argument("--sample-rate", type=float, default=1000.0)
-    p.add_argument("--waveforms", action="store_true", help="also write the last-cycle waveforms")
-    p.add_argument("--lanes", default="auto",
-                   help="members per SIMD vector: auto (8 on the CPU for batches of >= 8 members "
-                        "of one mesh), 0 (off) or an integer >= 2")
-    p.add_argument("--workers", type=int, default=None,
-                   help="Dask LocalCluster worker processes (default: one per CPU / "
-                        "--threads-per-worker); 0: run in this process, without Dask")
-    p.add_argument("--threads-per-worker", type=int, default=1,
-                   help="CPU threads of each worker's kernels (default 1)")
-    p.add_argument("--scheduler", default=None,
-                   help="address of a running Dask scheduler (tcp://HOST:8786) instead of a "
-                        "LocalCluster")
-    p.add_argument("--resume", action="store_true",
-                   help="continue a sweep in --out: skip the chunks already written there")
-    p.add_argument("--quiet", action="store_true")
-    p.set_defaults(func=_sweep)
-    p = sub.add_parser("calibrate", help="scale terminal resistances and compliances to hit "
-                                         "measured pressures")
-    p.add_argument("network")
-    p.add_argument("--target", action="append",
-                   help="'PROBE: SYS/DIA' or 'PROBE: mean P' in mmHg (a probe name or a vessel "
-                        "id); repeat for several")
-    p.add_argument("--targets", default=None,
-                   help="JSON file {PROBE: {sys, dia, mean}, ..., co_L_min: CO}")
-    p.add_argument("--co", type=float, default=None,
-                   help="cardiac output [L/min] (scales a prescribed inflow's stroke volume)")
-    p.add_argument("-o", default=None, help="calibrated network file (default NAME_calibrated.json)")
-    p.add_argument("--cycles", type=int, default=None, help="cycles per run (default: the file's, else 10)")
-    p.add_argument("--dx", type=float, default=None)
-    p.add_argument("--tol", type=float, default=0.5, help="target tolerance [mmHg] (0.5)")
-    p.add_argument("--quiet", action="store_true")
-    p.set_defaults(func=_calibrate)
-    p = sub.add_parser("design", help="a cohort design (SALib): the variants CSV for sweep")
-    p.add_argument("kind", choices=["sobol", "morris", "lhs", "grid"])
-    p.add_argument("parameters", help='JSON: {"parameters": {"stiffness": [0.8, 1.2], ...}}')
-    p.add_argument("-n", type=int, required=True,
-                   help="base sample size (sobol: n (D + 2) members; morris: n (D + 1); lhs: n; "
-                        "grid: n levels per parameter)")
-    p.add_argument("-o", required=True, help="variants CSV to write (and NAME.design.json beside it)")
-    p.add_argument("--seed", type=int, default=1)
-    p.set_defaults(func=_design)
-    p = sub.add_parser("analyze", help="sensitivity indices of a sweep of a design (SALib)")
-    p.add_argument("sweep", help="folder written by vesselnet sweep")
-    p.add_argument("--design", required=True, help="the NAME.design.json written by vesselnet design")
-    p.set_defaults(func=_analyze)
+    add_cohort_parsers(sub)
     p = sub.add_parser("riemann", help="run a Riemann problem of the paper (Tables 2-3)")
     p.add_argument("problem", help="RP1 .. RP5")
     p.add_argument("--case", default="a", choices=["a", "b", "c"])

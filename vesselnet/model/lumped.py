@@ -36,7 +36,7 @@ between the 1D and 0D parts with the same weights and is conserved to round-off.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
