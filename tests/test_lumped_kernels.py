@@ -19,12 +19,16 @@ def _regazzoni():
     return json.loads(resolve_network("regazzoni2020").read_text())
 
 
-def test_kernel_lumped_pass_equals_numpy_twin():
+@pytest.mark.parametrize("law", ["smooth", "diode", "ideal"])
+def test_kernel_lumped_pass_equals_numpy_twin(law):
     """Regazzoni's loop inside the kernels beside an idle vessel (no flow in, closed end:
     the 1D part only sets a constant time step) equals the NumPy model stepped with the
-    same time steps, to round-off, over one beat."""
+    same time steps, to round-off, over one beat; with each valve law."""
     d = _regazzoni()
     d["lumped"]["closed"] = False
+    for e in d["lumped"]["elements"]:
+        if e["type"] == "valve":
+            e["law"] = law
     d["vessels"] = [{"id": "idle", "from": "a", "to": "b", "length": 0.05, "radius": 0.01,
                      "thickness": 1e-3, "wall": {"law": "elastic", "E": 4e5}, "ncells": 10}]
     d["inlets"] = [{"node": "a", "period": 0.8, "waveform": {"t": [0.0, 0.8], "q": [0.0, 0.0]}}]
@@ -176,6 +180,18 @@ def test_bad_coupling_input_named():
     bad(lambda d: d["lumped"]["elements"].append({"id": "Y", "type": "rl", "from": "VEN_SYS",
                                                  "to": "out", "R": 1, "L": 1}),
         r"\(Y\)\.to: node 'out' already has a outlet|an rl element joins two compartments")
+
+
+def test_ideal_aortic_valve_lets_nothing_back():
+    d = tube_loop().to_dict()
+    av = next(e for e in d["lumped"]["elements"] if e["id"] == "AV")
+    av.update(law="ideal")
+    av.pop("Rmax")
+    res = vn.simulate(vn.Network.from_dict(d), cycles=4)
+    _, Q = res.lumped("AV", "Q")
+    assert Q.min() > -1e-15 and (abs(Q) < 1e-15).sum() > len(Q) // 3   # closed: Q* = 0 to round-off
+    assert Q.max() > 3e-4
+    assert abs(res.summary["blood_volume_drift"]) < 1e-12
 
 
 def test_closed_loop_resumes_bit_for_bit(tmp_path):

@@ -109,7 +109,7 @@ NI_TYPE, NI_NENDS, NI_END0, NI_WAVE0, NI_WAVEN, NI_STATIC = range(6)
 NI_LA, NI_LB, NI_LAW, NI_VEND = 6, 7, 8, 9
 NNI = 10
 LAW_COMPLIANCE, LAW_CHAMBER = 0, 1                              # compartments
-LAW_RESISTOR, LAW_RL, LAW_SMOOTH, LAW_DIODE, LAW_LINK = 0, 1, 2, 3, 4   # elements
+LAW_RESISTOR, LAW_RL, LAW_SMOOTH, LAW_DIODE, LAW_LINK, LAW_IDEAL = 0, 1, 2, 3, 4, 5  # elements
 # node_f rows: R1 (or R), R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa], reflection coefficient,
 # waveform period [s], capacitor pressure P_C [Pa], the RCR right-hand side F_k of the
 # three explicit stages (3 rows), the junction's last mass residual, and 1 after a failure

@@ -18,7 +18,7 @@ import math
 
 import taichi as ti
 
-from .layout import (END_SIDE, I_NLUMP, I_NNODE, LAW_CHAMBER, LAW_DIODE, LAW_RL,
+from .layout import (END_SIDE, I_NLUMP, I_NNODE, LAW_CHAMBER, LAW_DIODE, LAW_IDEAL, LAW_RL,
                      LAW_SMOOTH, LF_ACC, LF_C, LF_EA, LF_EB, LF_K, LF_L, LF_P,
                      LF_R, LF_RMAX, LF_RMIN, LF_TC0, LF_TCD, LF_TRD, LF_V0, LF_YK, NF_F, NF_PC,
                      NF_PERIOD, NF_POUT, NF_Q2, NI_END0, NI_LA, NI_LAW, NI_LB, NI_TYPE, NI_VEND,
@@ -90,7 +90,10 @@ def _element_flow(node_i: ti.template(), node_f: ti.template(), nd, dp):
         R = ti.exp(lo + (ti.log(node_f[LF_RMAX, nd]) - lo) * H)
     elif law == LAW_DIODE:
         R = ti.select(dp > 0.0, node_f[LF_RMIN, nd], node_f[LF_RMAX, nd])
-    return dp / R
+    q = dp / R
+    if law == LAW_IDEAL:                   # no backward flow at all
+        q = ti.select(dp > 0.0, dp / node_f[LF_RMIN, nd], 0.0)
+    return q
 
 
 @ti.func

@@ -28,7 +28,7 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_G3, EB_K0, EB_U,
                      NF_PERIOD, NF_POUT, NF_R1, NF_R2, NF_RES, NF_RT, NI_END0, NI_NENDS, NI_STATIC,
                      NI_TYPE, NI_WAVE0, NI_WAVEN, NODE_FLOW, NODE_JUNCTION, NODE_PRESSURE, NODE_RCR,
                      NODE_REFLECT, NODE_RESIST, NODE_COMPARTMENT, NODE_ELEMENT, NODE_COUPLED,
-                     NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LF_P, LF_R, LF_RMIN, LF_RMAX,
+                     NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LAW_IDEAL, LF_P, LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
                      S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
@@ -172,7 +172,7 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                     c0 = -1.0 * PC
                 else:
                     R = node_f[LF_R, nd]
-                    if node_i[NI_LAW, nd] == LAW_DIODE:
+                    if node_i[NI_LAW, nd] == LAW_DIODE or node_i[NI_LAW, nd] == LAW_IDEAL:
                         R = node_f[LF_RMIN, nd]
                         nouter = 2
                     cQ = R * ti.cast(ends[END_SIDE, e0], ti.f64)
@@ -246,6 +246,10 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                         back = (_it == 0) and (dirv * (pst - PC) <= 0.0)
                         if back:
                             cQ = node_f[LF_RMAX, nd] * s
+                            if node_i[NI_LAW, nd] == LAW_IDEAL:     # closed: Q* = 0
+                                cQ = zero(cfg) + 1.0
+                                cP = 0.0
+                                c0 = zero(cfg)
                             converged = 0
         for e in range(e0, e0 + ne):
             c, s, m, n, _rho = _end_law(par, ends, e, cfg)

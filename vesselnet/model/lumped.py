@@ -21,6 +21,7 @@ An element carries a flow Q [m^3/s] from its `a` end to its `b` end:
                smooth: R_v = Rmin (Rmax/Rmin)^H(p_b - p_a),  H(x) = atan(pi k x / 2)/pi + 1/2
                        (Regazzoni et al. 2022, the `circulation` package: k = 200 / mmHg)
                diode:  R_v = Rmin for p_a > p_b, Rmax otherwise
+               ideal:  Q = (p_a - p_b) / Rmin for p_a > p_b, 0 otherwise (no backflow)
     link       no resistance: a vessel end at the compartment's pressure
 
 and every compartment obeys dV/dt = sum of the flows into it minus those out of it.  An
@@ -45,7 +46,7 @@ from .imex import A_EX, B_EX, C_EX, EXPLICIT_USED
 
 COMPARTMENT_KINDS = ("compliance", "chamber")
 ELEMENT_KINDS = ("resistor", "rl", "valve", "link")
-VALVE_LAWS = ("smooth", "diode")
+VALVE_LAWS = ("smooth", "diode", "ideal")
 VALVE_STEEPNESS = 200.0 / MMHG          # k of the smooth diode [1/Pa] (200 per mmHg)
 
 
@@ -90,8 +91,8 @@ def activation(t, tC, TC, TR, period):
 
 def valve_resistance(e: Element, dp):
     """R_v [Pa s/m^3] of a valve for dp = p_a - p_b [Pa]."""
-    if e.law == "diode":
-        return np.where(np.asarray(dp) > 0.0, e.Rmin, e.Rmax)
+    if e.law in ("diode", "ideal"):
+        return np.where(np.asarray(dp) > 0.0, e.Rmin, e.Rmax if e.law == "diode" else np.inf)
     H = np.arctan(0.5 * math.pi * e.steepness * (-np.asarray(dp))) / math.pi + 0.5
     return e.Rmin * (e.Rmax / e.Rmin) ** H
 
@@ -125,12 +126,14 @@ class LumpedModel:
         self.is_res = np.array([k == "resistor" for k in kind])
         self.is_valve = np.array([k == "valve" for k in kind])
         self.smooth = np.array([e.law == "smooth" for e in es])
+        self.ideal = self.is_valve & np.array([e.law == "ideal" for e in es])
         self.R = np.where(self.is_res | (np.array(kind) == "rl"), col(es, "R"), 1.0)
         self.L = col(es, "L")
         self.logRmin = np.log(np.where(self.is_valve, col(es, "Rmin"), 1.0))
-        self.logRatio = np.log(np.where(self.is_valve, col(es, "Rmax"), 1.0)) - self.logRmin
+        self.logRatio = np.log(np.where(self.is_valve & ~self.ideal, col(es, "Rmax"), 1.0)) - self.logRmin
         self.Rmin = np.exp(self.logRmin)
         self.Rmax = np.exp(self.logRmin + self.logRatio)
+        self.Rmax = np.where(self.ideal, np.inf, self.Rmax)
         self.k = col(es, "steepness")
         # incidence: dV/dt = M Q
         self.M = np.zeros((self.nc, len(es)))
@@ -163,6 +166,7 @@ class LumpedModel:
         Rv = np.where(self.smooth, np.exp(self.logRmin + self.logRatio * H),
                       np.where(dp > 0.0, self.Rmin, self.Rmax))
         Q = np.where(self.is_valve, dp / Rv, dp / self.R)
+        Q = np.where(self.ideal & (dp <= 0.0), 0.0, Q)
         Q[self.rl] = y[self.nc:]
         dy = np.empty_like(y)
         dy[:self.nc] = self.M @ Q

@@ -125,16 +125,18 @@ def validate_lumped(data, nodes, W) -> dict | None:
                                f"resistor between two compartments")
         if typ == "rl" and at_node:
             raise NetworkError(f"{pre}: an rl element joins two compartments, not a vessel end")
-        need = {"resistor": ("R",), "rl": ("R", "L"), "valve": ("Rmin", "Rmax"), "link": ()}[typ]
+        law = e.get("law", "diode" if at_node else "smooth")
+        need = {"resistor": ("R",), "rl": ("R", "L"), "valve": ("Rmin",) if law == "ideal"
+                else ("Rmin", "Rmax"), "link": ()}[typ]
         for key in need:
             if key not in e or not e[key] > 0:
                 raise NetworkError(f"{pre}.{key}: must be > 0, got {e.get(key)!r}")
-        if typ == "valve" and not e["Rmax"] > e["Rmin"]:
+        if typ == "valve" and law != "ideal" and not e["Rmax"] > e["Rmin"]:
             raise NetworkError(f"{pre}.Rmax: must exceed Rmin ({e['Rmin']!r}), got {e['Rmax']!r}")
-        law = e.get("law", "diode" if at_node else "smooth")
-        if typ == "valve" and at_node and law != "diode":
+        if typ == "valve" and at_node and law == "smooth":
             raise NetworkError(f"{pre}.law: a valve at a vessel end uses the 'diode' law "
-                               f"(Rmin forward, Rmax backward), got {law!r}")
+                               f"(Rmin forward, Rmax backward) or the 'ideal' one (no "
+                               f"backflow), got {law!r}")
         el = Element(e["id"], typ, a, b, R=_si(e, "R", units, 0.0), L=_si(e, "L", units, 0.0),
                      Rmin=_si(e, "Rmin", units, 0.0), Rmax=_si(e, "Rmax", units, 0.0), law=law,
                      steepness=_si(e, "steepness", units, None) or VALVE_STEEPNESS,

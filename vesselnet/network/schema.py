@@ -80,7 +80,7 @@ _lumped_schema = {
                     "from": {"type": "string", "minLength": 1},
                     "to": {"type": "string", "minLength": 1},
                     "R": _num, "L": _num, "Rmin": _num, "Rmax": _num, "Q": _num,
-                    "law": {"enum": ["smooth", "diode"]},
+                    "law": {"enum": ["smooth", "diode", "ideal"]},
                     "steepness": _num,
                     "comment": {"type": "string"},
                 },

@@ -14,7 +14,7 @@ KIND_CODES = {"junction": L.NODE_JUNCTION, "flow": L.NODE_FLOW, "pressure": L.NO
               "coupled": L.NODE_COUPLED}
 LAW_CODES = {"compliance": L.LAW_COMPLIANCE, "chamber": L.LAW_CHAMBER,
              "resistor": L.LAW_RESISTOR, "rl": L.LAW_RL, "smooth": L.LAW_SMOOTH,
-             "diode": L.LAW_DIODE, "link": L.LAW_LINK}
+             "diode": L.LAW_DIODE, "link": L.LAW_LINK, "ideal": L.LAW_IDEAL}
 # lumped parameters -> their node_f rows (the state y0 goes to NF_PC)
 LUMP_ROWS = {"C": L.LF_C, "V0": L.LF_V0, "EA": L.LF_EA, "EB": L.LF_EB, "tC": L.LF_TC0,
              "TC": L.LF_TCD, "TR": L.LF_TRD, "period": L.NF_PERIOD, "R": L.LF_R, "L": L.LF_L,
