@@ -115,7 +115,9 @@ def test_resume_after_killing_the_client_finishes_only_the_rest(tmp_path):
     assert n_before >= 1
     plan = json.loads((chunks / "plan.json").read_text())
     assert n_before < len(plan["chunks"])              # it was interrupted
-    r = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=300)
+    # resumed on one worker: the chunks stay those of the plan on disk
+    resume = [c if c != "2" or cmd[i - 1] != "--workers" else "1" for i, c in enumerate(cmd)]
+    r = subprocess.run(resume + ["--resume"], env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     run = json.loads((out / "run.json").read_text())
     assert run["resumed_chunks"] == n_before

@@ -197,6 +197,10 @@ def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int 
     out = Path(out_dir)
     cdir = out / "chunks"
     cdir.mkdir(parents=True, exist_ok=True)
+    mpath = cdir / "plan.json"
+    if size is None and resume and mpath.exists():
+        # the chunks of the sweep being resumed, whatever the workers now
+        size = json.loads(mpath.read_text()).get("options", {}).get("size")
     if size is None:
         size = chunk_size(len(variants), len(client.scheduler_info()["workers"]) or 1)
     pl = plan(network, variants, dx=dx, mode="auto", arch=arch, lanes=lanes)
@@ -208,7 +212,6 @@ def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int 
                             "waveforms": waveforms, "lanes": lanes, "size": size},
                 "chunks": keys}
     done = {}
-    mpath = cdir / "plan.json"
     if resume and mpath.exists():
         old = json.loads(mpath.read_text())
         if old != manifest:
