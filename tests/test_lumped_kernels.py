@@ -207,16 +207,33 @@ def test_closed_loop_resumes_bit_for_bit(tmp_path):
     assert res.summary["blood_volume_mL_per_beat"] == full.summary["blood_volume_mL_per_beat"]
 
 
+def test_heart_members_in_lanes_equal_each_member_alone():
+    """8 members of a heart-driven network in one SIMD vector: the lumped pass runs on lane
+    vectors (each member its own 0D states, parameters, time and time step), and every
+    member's row equals its run alone, bit for bit."""
+    net = tube_loop()
+    var = [{"name": f"v{k}", "contractility": 0.9 + 0.05 * k, "R": 1.0 + 0.02 * k} for k in range(8)]
+    lane = vn.simulate_ensemble(net, var, cycles=2, lanes=8)
+    assert lane.summary["lanes"] == [8]
+    for k in (0, 5):
+        alone = vn.simulate_ensemble(net, [var[k]], cycles=2, lanes=0).rows[0]
+        for key, val in lane.rows[k].items():
+            if key in ("member", "name", "batch") or not isinstance(val, float):
+                continue
+            assert val == alone[key] or (np.isnan(val) and np.isnan(alone[key])), key
+
+
 def test_ensemble_varies_the_heart_per_member():
     """simulate_ensemble on a heart-driven network: each member its own 0D states and
     parameters (contractility = EA of the LV, an aortic stenosis = Rmin of AV, the heart
-    period); the base member agrees with the network run alone (the batch shares one time
-    step, so to the scheme's accuracy, not bit for bit) and the others move as physiology
-    says: a stronger ventricle ejects more, a stenosis opens a pressure gradient across
-    the valve and lowers the output, a slower heart lowers the output."""
+    period); the base member agrees with the network run alone (a flat batch shares one
+    time step, so to the scheme's accuracy, not bit for bit) and the others move as
+    physiology says: a stronger ventricle ejects more, a stenosis opens a pressure gradient
+    across the valve and lowers the output, a slower heart lowers the output."""
     net = tube_loop()
     ens = vn.simulate_ensemble(net, [{"name": "base"}, {"contractility": 1.3},
-                                     {"aortic_valve_R": 50.0}, {"period": 1.25}], cycles=8)
+                                     {"aortic_valve_R": 50.0}, {"period": 1.25}], cycles=8,
+                               lanes=0)
     base, strong, sten, slow = ens.rows
     solo = vn.simulate(net, cycles=8).summary["heart"]["LV"]
     assert all(r["status"] == "ok" for r in ens.rows)

@@ -12,7 +12,8 @@ compartment with the same weights:
     step:     y^{n+1} = y^n + dt sum_j b_j F_j           lumped_update
 
 The items are few (tens), so one thread runs these passes, between the same barriers as
-the node solves.  Scalar mode only (the solver refuses lumped networks in lanes).
+the node solves.  In lane mode every value is a vector of the pack's members (their own
+parameters, time and time step) and the branches on values are selects.
 """
 import math
 
@@ -22,8 +23,10 @@ from .layout import (END_SIDE, I_NLUMP, I_NNODE, LAW_CHAMBER, LAW_DIODE, LAW_IDE
                      LAW_SMOOTH, LF_ACC, LF_C, LF_EA, LF_EB, LF_K, LF_L, LF_P,
                      LF_R, LF_RMAX, LF_RMIN, LF_TC0, LF_TCD, LF_TRD, LF_V0, LF_YK, NF_F, NF_PC,
                      NF_PERIOD, NF_POUT, NF_Q2, NI_END0, NI_LA, NI_LAW, NI_LB, NI_TYPE, NI_VEND,
-                     NODE_COMPARTMENT, NODE_COUPLED, NODE_ELEMENT, NODE_RCR, S_DT, S_T, V_A, V_P,
-                     V_Q, nlanes)
+                     NODE_COMPARTMENT, NODE_COUPLED, NODE_ELEMENT, NODE_RCR, I_NNP, S_DT, S_T, V_A,
+                     V_P, V_Q)
+from .lanemath import lanes_of, lanewise
+from .lanes import pack_of, zero
 from .tableau import AE, AE_ROW_FINAL, NEXPLICIT, ae_at, ce_at
 
 
@@ -31,6 +34,18 @@ from .tableau import AE, AE_ROW_FINAL, NEXPLICIT, ae_at, ce_at
 def _has_state(node_i: ti.template(), nd):
     typ = node_i[NI_TYPE, nd]
     return typ == NODE_COMPARTMENT or (typ == NODE_ELEMENT and node_i[NI_LAW, nd] == LAW_RL)
+
+
+@ti.func
+def _atan(x):
+    """atan(x), one lane at a time on a lane vector."""
+    r = x
+    if ti.static(lanes_of(x) > 0):
+        for ll in ti.static(range(lanes_of(x))):
+            r[ll] = ti.atan2(x[ll], 1.0)
+    else:
+        r = ti.atan2(x, 1.0)
+    return r
 
 
 @ti.func
@@ -42,14 +57,12 @@ def _pressure(node_i: ti.template(), node_f: ti.template(), nd, V, t):
         TC = node_f[LF_TCD, nd]
         TR = node_f[LF_TRD, nd]
         tc = t - node_f[LF_TC0, nd]
-        tc = tc - T * ti.floor(tc / T)
+        tc = tc - T * lanewise(ti.floor, tc / T)
         tr = tc - TC
-        tr = tr - T * ti.floor(tr / T)
-        e = 0.0
-        if tc < TC:
-            e = 0.5 * (1.0 - ti.cos(math.pi * tc / TC))
-        elif tr < TR:
-            e = 0.5 * (1.0 + ti.cos(math.pi * tr / TR))
+        tr = tr - T * lanewise(ti.floor, tr / T)
+        up = 0.5 * (1.0 - lanewise(ti.cos, math.pi * tc / TC))
+        down = 0.5 * (1.0 + lanewise(ti.cos, math.pi * tr / TR))
+        e = ti.select(tc < TC, up, ti.select(tr < TR, down, 0.0 * tc))
         e = ti.min(ti.max(e, 0.0), 1.0)
         p = (node_f[LF_EB, nd] + node_f[LF_EA, nd] * e) * (V - node_f[LF_V0, nd])
     return p
@@ -60,23 +73,23 @@ def lumped_stage(node_i: ti.template(), node_f: ti.template(), scal: ti.template
                  ints: ti.template(), k, cfg: ti.template()):
     """Stage k's value of every 0D state (LF_YK) and of every compartment's pressure (LF_P),
     which the node solve of stage k reads."""
-    if ti.static(nlanes(cfg) == 0):
-        if ints[I_NLUMP] > 0:
-            dt = scal[S_DT, 0]
-            tk = scal[S_T, 0] + ce_at(k) * dt
-            for nd in range(ints[I_NNODE]):
-                if _has_state(node_i, nd):
-                    y = node_f[NF_PC, nd]
-                    for jj in ti.static(range(NEXPLICIT)):
-                        if jj < k:
-                            y += dt * ae_at(k, jj) * node_f[NF_F + jj, nd]
-                    node_f[LF_YK, nd] = y
-                    if node_i[NI_TYPE, nd] == NODE_COMPARTMENT:
-                        node_f[LF_P, nd] = _pressure(node_i, node_f, nd, y, tk)
-            for nd in range(ints[I_NNODE]):
-                # an RCR that drains into a compartment sees its pressure as p_out
-                if node_i[NI_TYPE, nd] == NODE_RCR and node_i[NI_LA, nd] >= 0:
-                    node_f[NF_POUT, nd] = node_f[LF_P, node_i[NI_LA, nd]]
+    if ints[I_NLUMP] > 0:
+        for nd in range(ints[I_NNODE]):
+            if _has_state(node_i, nd):
+                pk = pack_of(nd, ints, I_NNP, cfg)
+                dt = scal[S_DT, pk]
+                tk = scal[S_T, pk] + ce_at(k) * dt
+                y = node_f[NF_PC, nd]
+                for jj in ti.static(range(NEXPLICIT)):
+                    if jj < k:
+                        y += dt * ae_at(k, jj) * node_f[NF_F + jj, nd]
+                node_f[LF_YK, nd] = y
+                if node_i[NI_TYPE, nd] == NODE_COMPARTMENT:
+                    node_f[LF_P, nd] = _pressure(node_i, node_f, nd, y, tk)
+        for nd in range(ints[I_NNODE]):
+            # an RCR that drains into a compartment sees its pressure as p_out
+            if node_i[NI_TYPE, nd] == NODE_RCR and node_i[NI_LA, nd] >= 0:
+                node_f[NF_POUT, nd] = node_f[LF_P, node_i[NI_LA, nd]]
 
 
 @ti.func
@@ -85,14 +98,14 @@ def _element_flow(node_i: ti.template(), node_f: ti.template(), nd, dp):
     law = node_i[NI_LAW, nd]
     R = node_f[LF_R, nd]
     if law == LAW_SMOOTH:
-        H = ti.atan2(0.5 * math.pi * node_f[LF_K, nd] * (-dp), 1.0) / math.pi + 0.5
-        lo = ti.log(node_f[LF_RMIN, nd])
-        R = ti.exp(lo + (ti.log(node_f[LF_RMAX, nd]) - lo) * H)
+        H = _atan(-0.5 * math.pi * node_f[LF_K, nd] * dp) / math.pi + 0.5
+        lo = lanewise(ti.log, node_f[LF_RMIN, nd])
+        R = lanewise(ti.exp, lo + (lanewise(ti.log, node_f[LF_RMAX, nd]) - lo) * H)
     elif law == LAW_DIODE:
         R = ti.select(dp > 0.0, node_f[LF_RMIN, nd], node_f[LF_RMAX, nd])
     q = dp / R
     if law == LAW_IDEAL:                   # no backward flow at all
-        q = ti.select(dp > 0.0, dp / node_f[LF_RMIN, nd], 0.0)
+        q = ti.select(dp > 0.0, dp / node_f[LF_RMIN, nd], 0.0 * dp)
     return q
 
 
@@ -102,61 +115,59 @@ def lumped_rhs(node_i: ti.template(), node_f: ti.template(), ends: ti.template()
     """Stage k's right-hand sides F_k of the 0D states, from the stage values and the star
     flows of the vessel ends at coupled elements and draining RCRs; and the (V, Q, p) of
     every item in its virtual end, for the samples."""
-    if ti.static(nlanes(cfg) == 0):
-        if ints[I_NLUMP] > 0:
-            nn = ints[I_NNODE]
-            for nd in range(nn):
-                if node_i[NI_TYPE, nd] == NODE_COMPARTMENT:
-                    node_f[LF_ACC, nd] = 0.0
-            for nd in range(nn):
-                typ = node_i[NI_TYPE, nd]
-                a = node_i[NI_LA, nd]
-                if typ == NODE_ELEMENT:
-                    b = node_i[NI_LB, nd]
-                    dp = node_f[LF_P, a] - node_f[LF_P, b]
-                    Q = 0.0
-                    if node_i[NI_LAW, nd] == LAW_RL:
-                        Q = node_f[LF_YK, nd]
-                        node_f[NF_F + k, nd] = (dp - node_f[LF_R, nd] * Q) / node_f[LF_L, nd]
-                    else:
-                        Q = _element_flow(node_i, node_f, nd, dp)
-                    node_f[LF_P, nd] = Q
-                    node_f[LF_ACC, a] -= Q
-                    node_f[LF_ACC, b] += Q
-                elif typ == NODE_COUPLED:
-                    e = node_i[NI_END0, nd]
-                    q_in = ti.cast(ends[END_SIDE, e], ti.f64) * bs[V_Q, e]   # vessel -> compartment
-                    node_f[LF_ACC, a] += q_in
-                    node_f[LF_P, nd] = ti.cast(node_i[NI_LB, nd], ti.f64) * q_in
-                elif typ == NODE_RCR and a >= 0:
-                    node_f[LF_ACC, a] += node_f[NF_Q2, nd]
-            for nd in range(nn):
-                typ = node_i[NI_TYPE, nd]
-                ve = node_i[NI_VEND, nd]
-                if typ == NODE_COMPARTMENT:
-                    node_f[NF_F + k, nd] = node_f[LF_ACC, nd]
-                    bs[V_A, ve] = node_f[LF_YK, nd]
-                    bs[V_Q, ve] = node_f[LF_ACC, nd]
-                    bs[V_P, ve] = node_f[LF_P, nd]
-                elif typ == NODE_ELEMENT or typ == NODE_COUPLED:
-                    bs[V_A, ve] = 0.0
-                    bs[V_Q, ve] = node_f[LF_P, nd]
-                    bs[V_P, ve] = 0.0
+    if ints[I_NLUMP] > 0:
+        nn = ints[I_NNODE]
+        for nd in range(nn):
+            if node_i[NI_TYPE, nd] == NODE_COMPARTMENT:
+                node_f[LF_ACC, nd] = zero(cfg)
+        for nd in range(nn):
+            typ = node_i[NI_TYPE, nd]
+            a = node_i[NI_LA, nd]
+            if typ == NODE_ELEMENT:
+                b = node_i[NI_LB, nd]
+                dp = node_f[LF_P, a] - node_f[LF_P, b]
+                Q = zero(cfg)
+                if node_i[NI_LAW, nd] == LAW_RL:
+                    Q = node_f[LF_YK, nd]
+                    node_f[NF_F + k, nd] = (dp - node_f[LF_R, nd] * Q) / node_f[LF_L, nd]
+                else:
+                    Q = _element_flow(node_i, node_f, nd, dp)
+                node_f[LF_P, nd] = Q
+                node_f[LF_ACC, a] = node_f[LF_ACC, a] - Q
+                node_f[LF_ACC, b] = node_f[LF_ACC, b] + Q
+            elif typ == NODE_COUPLED:
+                e = node_i[NI_END0, nd]
+                q_in = ti.cast(ends[END_SIDE, e], ti.f64) * bs[V_Q, e]   # vessel -> compartment
+                node_f[LF_ACC, a] = node_f[LF_ACC, a] + q_in
+                node_f[LF_P, nd] = ti.cast(node_i[NI_LB, nd], ti.f64) * q_in
+            elif typ == NODE_RCR and a >= 0:
+                node_f[LF_ACC, a] = node_f[LF_ACC, a] + node_f[NF_Q2, nd]
+        for nd in range(nn):
+            typ = node_i[NI_TYPE, nd]
+            ve = node_i[NI_VEND, nd]
+            if typ == NODE_COMPARTMENT:
+                node_f[NF_F + k, nd] = node_f[LF_ACC, nd]
+                bs[V_A, ve] = node_f[LF_YK, nd]
+                bs[V_Q, ve] = node_f[LF_ACC, nd]
+                bs[V_P, ve] = node_f[LF_P, nd]
+            elif typ == NODE_ELEMENT or typ == NODE_COUPLED:
+                bs[V_A, ve] = zero(cfg)
+                bs[V_Q, ve] = node_f[LF_P, nd]
+                bs[V_P, ve] = zero(cfg)
 
 
 @ti.func
 def lumped_update(node_i: ti.template(), node_f: ti.template(), scal: ti.template(),
                   ints: ti.template(), cfg: ti.template()):
     """y^{n+1} = y^n + dt sum_j b_j F_j of every 0D state (b: the final explicit row)."""
-    if ti.static(nlanes(cfg) == 0):
-        if ints[I_NLUMP] > 0:
-            dt = scal[S_DT, 0]
-            for nd in range(ints[I_NNODE]):
-                if _has_state(node_i, nd):
-                    for jj in ti.static(range(NEXPLICIT)):
-                        if ti.static(AE[AE_ROW_FINAL][jj] != 0.0):
-                            node_f[NF_PC, nd] = (node_f[NF_PC, nd]
-                                                 + dt * AE[AE_ROW_FINAL][jj] * node_f[NF_F + jj, nd])
+    if ints[I_NLUMP] > 0:
+        for nd in range(ints[I_NNODE]):
+            if _has_state(node_i, nd):
+                dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)]
+                for jj in ti.static(range(NEXPLICIT)):
+                    if ti.static(AE[AE_ROW_FINAL][jj] != 0.0):
+                        node_f[NF_PC, nd] = (node_f[NF_PC, nd]
+                                             + dt * AE[AE_ROW_FINAL][jj] * node_f[NF_F + jj, nd])
 
 
 @ti.func

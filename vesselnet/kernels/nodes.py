@@ -161,23 +161,23 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             Wout = eb[EB_U, e0] + s * Ib
             cU = -s
             c0 = Ib + s * eb[EB_U, e0] - (1.0 + node_f[NF_RT, nd]) * Wout / (2.0 * s)
-        if ti.static(nlanes(cfg) == 0):
-            if typ == NODE_COUPLED:
-                # a vessel end joined to a compartment (at its stage pressure) by a link
-                # (p* = p_c), a resistor or a diode valve (R s Q* - p* + p_c = 0 with R = Rmin,
-                # then Rmax if the flow would run backwards: see the outer loop)
-                PC = node_f[LF_P, node_i[NI_LA, nd]]
-                if node_i[NI_LAW, nd] == LAW_LINK:
-                    cP = 1.0
-                    c0 = -1.0 * PC
-                else:
-                    R = node_f[LF_R, nd]
-                    if node_i[NI_LAW, nd] == LAW_DIODE or node_i[NI_LAW, nd] == LAW_IDEAL:
-                        R = node_f[LF_RMIN, nd]
-                        nouter = 2
-                    cQ = R * ti.cast(ends[END_SIDE, e0], ti.f64)
-                    cP = -1.0
-                    c0 = PC
+        if typ == NODE_COUPLED:
+            # a vessel end joined to a compartment (at its stage pressure) by a link
+            # (p* = p_c), a resistor or a diode valve (R s Q* - p* + p_c = 0 with R = Rmin,
+            # then Rmax, or Q* = 0 for an ideal one, where the flow would run backwards:
+            # see the outer loop)
+            PC = node_f[LF_P, node_i[NI_LA, nd]]
+            if node_i[NI_LAW, nd] == LAW_LINK:
+                cP = 1.0
+                c0 = -1.0 * PC
+            else:
+                R = node_f[LF_R, nd]
+                if node_i[NI_LAW, nd] == LAW_DIODE or node_i[NI_LAW, nd] == LAW_IDEAL:
+                    R = node_f[LF_RMIN, nd]
+                    nouter = 2
+                cQ = R * ti.cast(ends[END_SIDE, e0], ti.f64)
+                cP = -1.0
+                c0 = PC
         converged = izero(cfg)
         resid = zero(cfg)
         for _it in range(nouter):
@@ -235,22 +235,23 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
                     converged = ti.select(act & now, 1, converged)
                 else:
                     converged = inner_ok
-                if ti.static(nlanes(cfg) == 0):
-                    if typ == NODE_COUPLED and nouter == 2:
-                        # diode: the Rmin solution is the answer if its flow runs forwards
-                        # (from -> to); else the Rmax one is (the valve law and the vessel's
-                        # outgoing characteristic are monotone, so exactly one holds)
-                        _c, s, m, n, _rho = _end_law(par, ends, e0, cfg)
-                        pst = eb[EB_G3, e0] + T.psi(eb[EB_AIT, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n)
-                        dirv = ti.cast(node_i[NI_LB, nd], ti.f64)
-                        back = (_it == 0) and (dirv * (pst - PC) <= 0.0)
-                        if back:
-                            cQ = node_f[LF_RMAX, nd] * s
-                            if node_i[NI_LAW, nd] == LAW_IDEAL:     # closed: Q* = 0
+                if typ == NODE_COUPLED and nouter == 2 and _it == 0:
+                    # diode: the Rmin solution is the answer where its flow runs forwards
+                    # (from -> to); elsewhere the Rmax one is (the valve law and the vessel's
+                    # outgoing characteristic are monotone, so exactly one holds)
+                    _c, s, m, n, _rho = _end_law(par, ends, e0, cfg)
+                    pst = eb[EB_G3, e0] + T.psi(eb[EB_AIT, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n)
+                    dirv = ti.cast(node_i[NI_LB, nd], ti.f64)
+                    back = act & (dirv * (pst - PC) <= 0.0)
+                    if node_i[NI_LAW, nd] == LAW_IDEAL:
+                        if ti.static(nlanes(cfg) == 0):      # closed: Q* = 0 (scalar mode)
+                            if back:
                                 cQ = zero(cfg) + 1.0
                                 cP = 0.0
                                 c0 = zero(cfg)
-                            converged = 0
+                    else:
+                        cQ = ti.select(back, node_f[LF_RMAX, nd] * s, cQ)
+                    converged = ti.select(back, 0, converged)
         for e in range(e0, e0 + ne):
             c, s, m, n, _rho = _end_law(par, ends, e, cfg)
             A = eb[EB_AIT, e]
@@ -261,8 +262,7 @@ def solve_nodes(st: ti.template(), par: ti.template(), bs: ti.template(), node_i
             if typ == NODE_RCR:
                 node_f[NF_F + k, nd] = (s * A * u - (PC - node_f[NF_POUT, nd])
                                            / node_f[NF_R2, nd]) / node_f[NF_C, nd]
-                if ti.static(nlanes(cfg) == 0):
-                    node_f[NF_Q2, nd] = (PC - node_f[NF_POUT, nd]) / node_f[NF_R2, nd]
+                node_f[NF_Q2, nd] = (PC - node_f[NF_POUT, nd]) / node_f[NF_R2, nd]
         # a failure sticks (the step's later stages must not hide which node and lane failed,
         # nor the residual it failed with)
         failed = node_f[NF_FAIL, nd] > 0.0

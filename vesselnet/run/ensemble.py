@@ -8,6 +8,9 @@ of them (parallel over cells on large ensembles).  The time step is common to al
 their own CFL time step (within a factor dt_spread = 1.25 by default), so a stiff member
 does not slow the others down.  Each member keeps its own inflow period.
 
+Networks with a lumped part (a heart) run in lanes too: every member has its own 0D
+states and parameters (an ideal valve at a vessel end runs flat).
+
 On the CPU, a batch of at least LANES members with the same cells per vessel runs in SIMD
 lanes (Solver(lanes=LANES)): LANES members share each cell's arithmetic, padded with
 copies of the last member to a multiple of LANES (their results are dropped).  In lanes
@@ -158,7 +161,9 @@ def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "au
     if lanes == "auto":
         from .. import backend
         backend.init(arch)
-        auto = LANES if backend.current_arch() == "cpu" and mode != "parallel" and not lumped else 0
+        ideal = lumped and any(e.get("law") == "ideal" for e in network.data["lumped"].get("elements", [])
+                               if e["type"] == "valve")
+        auto = LANES if backend.current_arch() == "cpu" and mode != "parallel" and not ideal else 0
     elif isinstance(lanes, (int, np.integer)) and (lanes == 0 or lanes >= 2):
         auto = int(lanes)
     else:

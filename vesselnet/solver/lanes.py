@@ -48,11 +48,18 @@ def check_topology(sh, src, bf, ends, node_i, par):
     b = bf.reshape(2, B, sh.nc).swapaxes(0, 1)
     same("boundary faces", np.where(b >= 0, b - k[:, :, None] * sh.ne, b))
     if sh.ne:
-        e = ends[:, :B * sh.ne].reshape(2, B, sh.ne).swapaxes(0, 1)
-        same("vessel ends", e - np.stack([k * sh.nc, 0 * k], axis=1))
+        e = ends[:, :B * sh.ne].reshape(2, B, sh.ne).swapaxes(0, 1).copy()
+        real = e[:, layout.END_SIDE] != 0          # side 0: a lumped item's virtual end
+        e[:, layout.END_CELL] = np.where(real, e[:, layout.END_CELL] - k * sh.nc, 0)
+        same("vessel ends", e)
     if sh.nn:
         ni = node_i[:, :B * sh.nn].reshape(layout.NNI, B, sh.nn).swapaxes(0, 1).copy()
         ni[:, layout.NI_END0] -= k * sh.ne
+        # lumped references: nodes (a compartment, an element's ends) and virtual ends
+        ni[:, layout.NI_VEND] = np.where(ni[:, layout.NI_VEND] >= 0, ni[:, layout.NI_VEND] - k * sh.ne, -1)
+        ni[:, layout.NI_LA] = np.where(ni[:, layout.NI_LA] >= 0, ni[:, layout.NI_LA] - k * sh.nn, -1)
+        elem = ni[:, layout.NI_TYPE] == layout.NODE_ELEMENT
+        ni[:, layout.NI_LB] = np.where(elem, ni[:, layout.NI_LB] - k * sh.nn, ni[:, layout.NI_LB])
         has = ni[:, layout.NI_WAVEN] > 0
         ni[:, layout.NI_WAVE0] = np.where(has, ni[:, layout.NI_WAVE0] - k * sh.nw, ni[:, layout.NI_WAVE0])
         same("nodes (type, ends or number of waveform samples)", ni)

@@ -30,7 +30,7 @@ class NodeArrays:
     wave: np.ndarray         # (2, 1 + samples): WAVE_T, WAVE_V; column 0 a dummy
     end_of: dict             # (vessel index, side) -> end index
     nnodes: int
-    nends: int               # vessel ends and, after them, one virtual end per lumped item
+    nends: int               # vessel ends, and one virtual end after each lumped item's own
     nlump: int = 0
 
 
@@ -76,6 +76,11 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray) -> Node
             bf[1 if side > 0 else 0, cell] = e
             end_of[(vi, side)] = e
             e += 1
+        if nd.lump is not None:
+            # its virtual end (samples of V, Q, p) right after its own ends, so that every
+            # member's ends stay one block (lane packing)
+            node_i[L.NI_VEND, k] = e
+            e += 1
         if nd.kind == "rcr":
             vi, side = nd.ends[0]
             cell = end_cell(vessels[vi], side)
@@ -85,7 +90,6 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray) -> Node
             node_i[L.NI_LAW, k] = LAW_CODES[lp["law"]]
             node_i[L.NI_LA, k] = lp.get("a", -1)
             node_i[L.NI_LB, k] = lp.get("b", lp.get("dir", 0))
-            node_i[L.NI_VEND, k] = nreal + sum(x.lump is not None for x in nodes[:k])
             for key, row in LUMP_ROWS.items():
                 if key in lp:
                     node_f[row, k] = lp[key]

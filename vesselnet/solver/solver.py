@@ -112,9 +112,9 @@ class Solver:
         self._end_of = packed.end_of
         self._src = flat.src
         self.nlump = packed.nlump
-        if self.nlump and self.lanes:
-            raise ValueError("a network with a lumped (0D) part runs without SIMD lanes "
-                             "(lanes=0; ensembles of it share one time step per batch)")
+        if self.lanes and any(nd.kind == "coupled" and nd.lump["law"] == "ideal" for nd in self.nodes):
+            raise ValueError("an ideal valve at a vessel end runs without SIMD lanes (lanes=0), "
+                             "or use the 'diode' law")
         sh = None
         if self.lanes:
             sh = LN.Shape(members, lanes, flat.ncells, packed.nnodes, packed.nends,
@@ -136,6 +136,7 @@ class Solver:
         self._buf = None
         self._launch(K.compute_dt, self._dev.st, self._dev.par, self._dev.src, self._dev.scal,
                      self._dev.ints)
+        self._node_i_host = packed.node_i
         if self.nlump:
             ints = self._dev.ints.to_numpy()
             ints[L.I_NLUMP] = self.nlump
@@ -376,7 +377,7 @@ class Solver:
         dV/dt) and (0, Q, 0) of an element.  Returns (virtual ends, names, kinds)."""
         idx = [k for k, nd in enumerate(self.nodes) if nd.lump is not None
                and (names is None or nd.name in names)]
-        node_i = self._dev.node_i.to_numpy()
+        node_i = self._node_i_host               # every member's (the device holds P packs')
         return ([int(node_i[L.NI_VEND, k]) for k in idx], [self.nodes[k].name for k in idx],
                 [self.nodes[k].kind for k in idx])
 
