@@ -64,3 +64,18 @@ def test_calibrate_command(tmp_path, capsys):
     rep = json.loads(out.with_suffix(".report.json").read_text())
     assert max(abs(e) for e in rep["rounds"][-1]["errors_mmHg"]) < 0.5
     assert vn.load_network(out).data["source"]["calibration"].startswith("vesselnet calibrate")
+
+
+def test_calibrating_a_heart_driven_network():
+    """With a heart the output follows the load, so R and C move the pressures together
+    with the flow; the damped steps still meet the targets (a 1D aorta in Regazzoni's
+    loop, tests/test_lumped_kernels.tube_loop)."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_lumped_kernels import tube_loop
+    cal, rep = calibrate(tube_loop(), {"aorta": {"sys": 125.0, "dia": 80.0}}, cycles=8,
+                         max_rounds=8)
+    assert max(abs(e) for e in rep["rounds"][-1]["errors_mmHg"]) < 0.5
+    got = vn.simulate(cal, cycles=8).stats("aorta", 0.5)
+    assert abs(got["P_sys_mmHg"] - 125.0) < 1.0 and abs(got["P_dia_mmHg"] - 80.0) < 1.0

@@ -9,8 +9,10 @@ pressure [mmHg] at probes.  With only mean-pressure targets only a moves.
 
 Each round runs one ensemble (run/ensemble.py): the current (a, b) and one member per
 parameter perturbed by the factor (1 + STEP); the finite-difference Jacobian of the
-targets in log(a), log(b) gives a Gauss-Newton step (least squares, at most MAX_LOG_STEP
-in each log), until every target is met within tol_mmHg.
+targets in log(a), log(b) gives a Levenberg-Marquardt step from the best point so far (at
+most MAX_LOG_STEP in each log; a step that makes the errors worse is taken back and the
+damping raised: with a heart the output moves with the load, and pure Gauss-Newton steps
+can oscillate), until every target is met within tol_mmHg.
 """
 from __future__ import annotations
 
@@ -62,6 +64,14 @@ def _with_probes(network: Network, targets: dict) -> Network:
     return Network.from_dict(d, path=network.path)
 
 
+def _ideal_coupled(net: Network) -> bool:
+    """Has the network an ideal valve at a vessel end (which runs without lanes)?"""
+    lp = net.validate()._validated.get("lumped")
+    return bool(lp) and any(e.kind == "valve" and e.law == "ideal"
+                            and (e.a in lp["attached"] or e.b in lp["attached"])
+                            for e in lp["elements"])
+
+
 def _outputs(row: dict, targets: dict) -> np.ndarray:
     return np.array([row[f"{name}:{QUANTITIES[q]}"] for name, tq in targets.items() for q in tq])
 
@@ -89,31 +99,43 @@ def calibrate(network: Network, targets: dict, *, co_L_min: float | None = None,
     names = ["R", "C"] if use_C else ["R"]
     theta = np.zeros(len(names))             # log factors
     report = {"targets": targets, "rounds": [], "co_L_min": co_L_min, "stroke_volume": sv}
+    best = None                              # (|err|, theta, err, J) of the best point so far
+    lam = 1e-3                               # Levenberg-Marquardt damping
     for rnd in range(1, max_rounds + 1):
         base = {"name": "base", "stroke_volume": sv, **{n: float(np.exp(x)) for n, x in zip(names, theta)}}
         variants = [base] + [dict(base, name=f"d{n}", **{n: base[n] * (1 + STEP)}) for n in names]
-        # in lanes each member's numbers are its solo run's (a lumped part runs flat)
+        # in lanes each member's numbers are its solo run's (but with an ideal valve at a
+        # vessel end, which runs flat)
         ens = simulate_ensemble(net, variants, cycles=cycles, dx=dx, progress=progress,
-                                lanes=0 if "lumped" in net.data else LANES)
+                                lanes=0 if _ideal_coupled(net) else LANES)
         rows = ens.rows
         if any(r["status"] != "ok" for r in rows):
             bad = next(r for r in rows if r["status"] != "ok")
             raise ValueError(f"calibration round {rnd}: a run failed ({bad['error']})")
         y = _outputs(rows[0], targets)
         err = y - want
+        J = np.column_stack([(_outputs(r, targets) - y) / np.log1p(STEP) for r in rows[1:]])
         report["rounds"].append({"round": rnd, **{n: base[n] for n in names},
                                  "outputs_mmHg": y.tolist(), "errors_mmHg": err.tolist(),
                                  "periodic_change_mmHg": rows[0]["change_mmHg"]})
         if on_round is not None:
             on_round(rnd, base, err)
-        if np.max(np.abs(err)) < tol_mmHg:
+        norm = float(np.linalg.norm(err))
+        if best is None or norm < best[0]:
+            best = (norm, theta.copy(), err, J)
+            lam = max(lam / 3.0, 1e-6)
+        else:                                # worse: back to the best point, more damping
+            lam *= 10.0
+        if np.max(np.abs(best[2])) < tol_mmHg:
+            theta = best[1]
             break
-        J = np.column_stack([(_outputs(r, targets) - y) / np.log1p(STEP) for r in rows[1:]])
-        step, *_ = np.linalg.lstsq(J, -err, rcond=None)
-        theta = theta + np.clip(step, -MAX_LOG_STEP, MAX_LOG_STEP)
+        _, th0, e0, J0 = best
+        JtJ = J0.T @ J0
+        step = np.linalg.solve(JtJ + lam * np.diag(np.diag(JtJ) + 1e-12), -J0.T @ e0)
+        theta = th0 + np.clip(step, -MAX_LOG_STEP, MAX_LOG_STEP)
     else:
         raise ValueError(f"calibration did not meet the targets within {tol_mmHg} mmHg in "
-                         f"{max_rounds} rounds (last errors {np.round(err, 2).tolist()} mmHg)")
+                         f"{max_rounds} rounds (best errors {np.round(best[2], 2).tolist()} mmHg)")
     factors = {n: float(np.exp(x)) for n, x in zip(names, theta)}
     out = scaled(network, {**factors, "stroke_volume": sv})
     d = out.data
