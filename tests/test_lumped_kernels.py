@@ -270,3 +270,20 @@ def test_closed_loop_built_from_python_equals_the_file_form():
     b = vn.simulate(ref, cycles=2)
     assert np.array_equal(a.lumped("LV", "p")[1], b.lumped("LV", "p")[1])
     assert np.array_equal(a.probe("aorta", "P", 0.5)[1], b.probe("aorta", "P", 0.5)[1])
+
+
+def test_results_folder_of_a_heart_run_shows_the_heart(tmp_path):
+    """vesselnet run and view on a heart-driven network: heart.png (PV loops) is written and
+    the results page carries it and the left ventricle's figures."""
+    from vesselnet.app.cli import main
+    net = tube_loop()
+    path = tmp_path / "loop.json"
+    net.save(path)
+    out = tmp_path / "res"
+    assert main(["run", str(path), "--cycles", "2", "--quiet", "--out", str(out)]) == 0
+    assert (out / "heart.png").stat().st_size > 10_000
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["heart"]["LV"]["SV_mL"] > 40 and len(summ["blood_volume_mL_per_beat"]) == 2
+    assert main(["view", str(out)]) == 0
+    page = (out / "index.html").read_text()
+    assert 'id="heart"' in page and "stroke volume [mL]" in page

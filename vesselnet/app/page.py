@@ -3,7 +3,8 @@
 It draws the network as the network picture does (netplot.layout), each vessel an SVG
 polyline through its cells (with --snapshots) or its recorded points, coloured by P, Q or
 A at the frame the time slider (or the play button) shows; clicking a vessel draws its
-P, Q and A waveforms at its midpoint over the last cycle.  The run's summary is on top.
+P, Q and A waveforms at its midpoint over the last cycle.  The run's summary is on top
+(with a heart: stroke volume, ejection fraction, cardiac output, and heart.png below).
 Frames are at most MAX_FRAMES samples of the last cycle and values are written with 4
 significant digits, so that ADAN56 at dx = 1 cm with snapshots stays near 2 MB.
 
@@ -68,12 +69,29 @@ def page_data(res: Results) -> dict:
                         "last change [mmHg]": None if change is None else float(f"{change:.3g}"),
                         "cells": summ.get("cells"), "vessels": len(vessels),
                         "wall time [s]": None if summ.get("wall_s") is None
-                        else round(float(summ["wall_s"]), 2)}}
+                        else round(float(summ["wall_s"]), 2),
+                        **_heart_summary(summ)}}
+
+
+def _heart_summary(summ: dict) -> dict:
+    """The left ventricle's figures of a run with a heart, for the page's summary line."""
+    lv = (summ.get("heart") or {}).get("LV")
+    if not lv:
+        return {}
+    return {"stroke volume [mL]": round(lv["SV_mL"], 1), "ejection fraction": round(lv["EF"], 2),
+            "cardiac output [L/min]": round(lv["CO_L_min"], 2)}
 
 
 def write_page(res: Results, path) -> Path:
-    """Write the self-contained results page to `path`."""
+    """Write the self-contained results page to `path` (with the heart figure of the folder,
+    heart.png, inlined when the run had a heart)."""
     html = TEMPLATE.replace("/*DATA*/null", json.dumps(page_data(res), separators=(",", ":")))
+    heart = Path(path).parent / "heart.png"
+    if heart.exists():
+        import base64
+        img = base64.b64encode(heart.read_bytes()).decode()
+        html = html.replace("<!--HEART-->", f'<p><img id="heart" alt="the heart over the last '
+                            f'beat" width="900" src="data:image/png;base64,{img}"></p>')
     write_atomic(path, html)
     return Path(path)
 
@@ -97,6 +115,7 @@ body{font-family:sans-serif;margin:12px;color:#222}
 </div>
 <svg id="net" width="640" height="640" viewBox="0 0 640 640"></svg>
 <svg id="wave" width="640" height="260" viewBox="0 0 640 260"></svg>
+<!--HEART-->
 <pre id="selftest"></pre>
 <script>
 const D = /*DATA*/null;
