@@ -54,7 +54,7 @@ def main():
     import tempfile
 
     import vesselnet as vn
-    from vesselnet.run.cohort import make_client
+    from vesselnet.run.cohort import close_client, make_client
     net = vn.load_network("boileau_b4_aortic_bifurcation")
     var = variants(a.members)
     dx = 0.02
@@ -78,9 +78,7 @@ def main():
         res["pwdb116_in_process"] = rate_in_process(pw, pv, 1, 0.01)
         res["pwdb116_local_cluster_2x1"] = rate_dask(c2, pw, pv, 1, 0.01, f"{tmp}/pw")
     for c in (c1, c2):
-        cl = c.cluster
-        c.close()
-        cl.close()
+        close_client(c)
     res["ratio_cluster_over_in_process"] = [b / a_ for a_, b in zip(res["in_process"], res["local_cluster_2x1"])]
     rate = max(res["pwdb116_in_process"], res["pwdb116_local_cluster_2x1"])
     mc = PWDB_SUBJECTS * PWDB_BEATS

@@ -10,7 +10,6 @@ import vesselnet as vn
 from vesselnet.bundled import resolve_network
 from vesselnet.model.lumped import activation
 from vesselnet.network.errors import NetworkError
-from vesselnet.units import MMHG
 
 
 @pytest.fixture(scope="module")
@@ -18,29 +17,16 @@ def regazzoni():
     return vn.simulate("regazzoni2020", cycles=10)
 
 
-def test_regazzoni_matches_circulation_package(regazzoni):
+def test_regazzoni_matches_circulation_package():
     """networks/regazzoni2020.json against circulation's Regazzoni2020 (same parameters)
-    over the 10th beat: every pressure and volume within 0.5% RMS of its range.  The
-    package steps forward Euler; at its dt = 2e-5 s its own error is ~0.01% of the range."""
-    circ = pytest.importorskip("circulation.regazzoni2020")
-    import logging
-    logging.getLogger("circulation").setLevel(logging.WARNING)
-    model = circ.Regazzoni2020()
-    dt, dt_eval = 2e-5, 1e-3
-    T = 0.8
-    r = model.solve(T=10 * T, dt=dt, dt_eval=dt_eval)
-    # the package stores the state after step i (time (i + 1) dt) at times_eval[k], k >= 1
-    t_ref = np.asarray(r["time"], float)
-    t_ref = np.where(t_ref > 0, t_ref - dt_eval + dt, 0.0)
-    t = regazzoni.t + 9 * T
-    worst = {}
-    for name in ("LA", "LV", "RA", "RV", "AR_SYS", "VEN_SYS", "AR_PUL", "VEN_PUL"):
-        quants = [("p", MMHG)] + ([("V", 1e-6)] if f"V_{name}" in r else [])
-        for q, unit in quants:
-            ref = np.interp(t, t_ref, np.asarray(r[f"{q}_{name}"], float))
-            _, ours = regazzoni.lumped(name, q)
-            rel = np.sqrt(np.mean((ours / unit - ref) ** 2)) / (ref.max() - ref.min())
-            worst[f"{q}_{name}"] = rel
+    over the 10th beat (app/bench_closed.regazzoni, what 'vesselnet bench closed-loop'
+    prints): every pressure and volume within 0.5% RMS of its range.  The package steps
+    forward Euler; at its dt = 2e-5 s its own error is ~0.01% of the range."""
+    pytest.importorskip("circulation.regazzoni2020")
+    from vesselnet.app.bench_closed import regazzoni
+    r = regazzoni()
+    worst = {f"{q}_{name}": v for q in ("p", "V") for name, v in r[f"{q}_rms_rel"].items()}
+    assert len(worst) == 12
     assert max(worst.values()) < 5e-3, worst
     # and far tighter than the bound in fact (0.08% at most today): a real check, not a loose one
     assert max(worst.values()) < 2e-3, worst

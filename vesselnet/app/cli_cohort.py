@@ -31,7 +31,7 @@ def _sweep(args):
                   "running the sweep in this process", file=sys.stderr)
             engine = "in-process"
     if engine == "dask":
-        from ..run.cohort import make_client, sweep
+        from ..run.cohort import close_client, make_client, sweep
         client = make_client(workers=args.workers or None, threads_per_worker=args.threads_per_worker,
                              scheduler=args.scheduler)
         try:
@@ -39,10 +39,7 @@ def _sweep(args):
                         dx=args.dx, sample_rate=args.sample_rate, waveforms=args.waveforms,
                         lanes=lanes, resume=args.resume, progress=not args.quiet, arch=args.arch)
         finally:
-            cluster = client.cluster if not args.scheduler else None
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            close_client(client)           # a running scheduler (--scheduler) stays up
         out = Path(args.out)
     else:
         if args.resume:

@@ -89,14 +89,6 @@ def activation(t, tC, TC, TR, period):
     return np.clip(e, 0.0, 1.0)
 
 
-def valve_resistance(e: Element, dp):
-    """R_v [Pa s/m^3] of a valve for dp = p_a - p_b [Pa]."""
-    if e.law in ("diode", "ideal"):
-        return np.where(np.asarray(dp) > 0.0, e.Rmin, e.Rmax if e.law == "diode" else np.inf)
-    H = np.arctan(0.5 * math.pi * e.steepness * (-np.asarray(dp))) / math.pi + 0.5
-    return e.Rmin * (e.Rmax / e.Rmin) ** H
-
-
 @dataclass
 class LumpedModel:
     """A closed or open 0D circulation: compartments joined by elements (no vessel ends).
@@ -151,11 +143,8 @@ class LumpedModel:
 
     def pressures(self, t: float, V: np.ndarray) -> np.ndarray:
         """p [Pa] of every compartment at time t for volumes V."""
-        tc = np.mod(t - self.c_tC, self.c_period)
-        tr = np.mod(t - self.c_tC - self.c_TC, self.c_period)
-        e = np.where(tc < self.c_TC, 0.5 * (1.0 - np.cos(np.pi * tc / self.TC_safe)),
-                     np.where(tr < self.c_TR, 0.5 * (1.0 + np.cos(np.pi * tr / self.TR_safe)), 0.0))
-        E = np.where(self.chamber, self.c_EB + self.c_EA * np.clip(e, 0.0, 1.0), 1.0 / self.C)
+        e = activation(t, self.c_tC, self.TC_safe, self.TR_safe, self.c_period)
+        E = np.where(self.chamber, self.c_EB + self.c_EA * e, 1.0 / self.C)
         return E * (V - self.c_V0)
 
     def evaluate(self, t: float, y: np.ndarray):

@@ -56,10 +56,9 @@ def _with_probes(network: Network, targets: dict) -> Network:
         if name in names:
             continue
         if name not in ids:
-            have = sorted(names) + sorted(ids)[:5]
             raise ValueError(f"target {name!r}: no probe or vessel of that name (probes: "
                              f"{', '.join(sorted(names)) or 'none'}; or a vessel id such as "
-                             f"{', '.join(have[-5:])})")
+                             f"{', '.join(sorted(ids)[:5])})")
         probes.append({"name": name, "vessel": name, "s": 0.5})
     return Network.from_dict(d, path=network.path)
 

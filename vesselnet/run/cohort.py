@@ -74,6 +74,14 @@ def make_client(*, workers: int | None = None, threads_per_worker: int = 1,
     return distributed.Client(cluster)
 
 
+def close_client(client) -> None:
+    """Close a client, and the LocalCluster under it when make_client started one."""
+    cluster = getattr(client, "cluster", None)
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
 def _warm(data: dict, path, dx) -> float:
     """Load the ensemble kernels in this worker (a tiny lane batch); returns its seconds."""
     import time
@@ -184,10 +192,7 @@ def sweep(network: Network, variants: list, out_dir, *, client=None, **kw):
     try:
         return _sweep_on(client, network, variants, out_dir, **kw)
     finally:
-        cluster = client.cluster
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        close_client(client)
 
 
 def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int = 10,

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from ..model.lumped import LumpedModel, stiffest_rate
-from .progress import progress_bar
+from .progress import cycle_done, progress_bar
 from .results import Results
 from .stats import cycle_change_mmHg, heart_stats
 
@@ -53,6 +53,7 @@ def simulate_lumped(network, *, cycles: int, until_periodic: bool, tol: float, f
                          f"lumped element {name!r} (it relaxes at {rate:.3g} 1/s; rate x dt = "
                          f"{rate * dt:.2f} > 2): give a dt below {2.0 / rate:.3g} s")
     names = lumped_series_names(model)
+    pcols = [k for k, n in enumerate(names) if n.endswith(":p")]     # the periodicity measure
     y = model.initial_state()
     vol0 = model.volume(y)
     history, prev, converged, done, volumes = [], None, False, 0, []
@@ -73,18 +74,13 @@ def simulate_lumped(network, *, cycles: int, until_periodic: bool, tol: float, f
                 raise FloatingPointError(f"network {network.name!r}: {bad} became non-finite in "
                                          f"beat {c + 1} (t <= {(c + 1) * T:g} s); check the "
                                          f"lumped parameters or lower simulation.dt ({dt:g} s)")
-            pcols = [k for k, n in enumerate(names) if n.endswith(":p")]
             change = cycle_change_mmHg(cur[:, pcols], prev[:, pcols]) if prev is not None else None
             history.append(change)
             volumes.append(model.volume(y) * 1e6)
             prev, done = cur, c + 1
             if change is not None and change < tol:
                 converged = True
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix_str("first cycle" if change is None else f"change {change:.3g} mmHg")
-            if on_cycle is not None:
-                on_cycle(c + 1, change)
+            cycle_done(bar, on_cycle, c + 1, change)
     finally:
         if bar is not None:
             bar.close()

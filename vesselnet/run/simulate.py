@@ -16,7 +16,7 @@ import numpy as np
 from ..kernels.layout import V_A, V_P, V_Q
 from ..network import Network, load_network
 from .checkpoint import check_resumable, read_checkpoint, write_checkpoint
-from .progress import progress_bar
+from .progress import cycle_done, progress_bar
 from .results import Results
 from .stats import cycle_change_mmHg, heart_stats, pressure_band_warnings
 
@@ -153,11 +153,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
                     "history": history, "converged": converged, "volumes_mL": volumes,
                     "volume0_m3": vol0, "steps": solver.steps - steps0,
                     "wall_s": wall0 + time.perf_counter() - t_run, "period_s": T})
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix_str("first cycle" if change is None else f"change {change:.3g} mmHg")
-            if on_cycle is not None:
-                on_cycle(c + 1, change)
+            cycle_done(bar, on_cycle, c + 1, change)
     finally:
         if bar is not None:
             bar.close()
