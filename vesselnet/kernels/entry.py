@@ -18,7 +18,7 @@ from .layout import (I_ALLDONE, I_NCELL, I_NCP, I_NNODE, I_NPACK, I_NSAMP, I_PAR
 from .lumped import lumped_after_nodes, lumped_rhs, lumped_stage
 from .nodes import solve_nodes
 from .sampling import record_samples, sample_points
-from .step import nodes_rt, stage, stage_rt, step_body
+from .step import nodes_rt, stage, step_body
 from .timestep import begin_step, cfl_dt, init_dt_min, sound_speed2
 from .types import arr1, arr2, arr3, iarr1, iarr2, sarr
 from .workers import CPU_CHUNK, WR_ID, barrier, probe_workers, worker_range  # noqa: F401 (re-exported)
@@ -160,7 +160,7 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                                 first = 0
                             record_samples(scal, ints, times, pc0, out, buf, cfg)
                         if fin == 0:
-                            stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr,
-                                      cfg, sync, wr)
+                            stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr,
+                                  cfg, True, sync, wr)
                 if fin == 1:
                     barrier(sync, wr)      # worker 0 has sampled: ints[I_NSAMP] is final

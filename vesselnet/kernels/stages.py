@@ -22,7 +22,6 @@ from .tableau import AE, AI
 from .timestep import HUGE, cfl_dt, sound_speed2
 
 BLOCK = 64                                     # cells per block of the cell loops
-PASS_FULL, PASS_P, PASS_LAST = 0, 1, 2         # the kinds of cell_pass
 
 
 @ti.func
@@ -131,20 +130,24 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
 @ti.func
 def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
               bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
-              c0, c1, k: ti.template(), kind: ti.template(), b, cfg: ti.template()):
-    """One pass over the cells c0 <= j < c1: the residual of every cell, then the stage
-    update of `kind` (PASS_FULL: stage k's full residual and explicit A, q; PASS_P: stage
-    k's implicit p; PASS_LAST: stage 4's p, stage 5 and the next time step).
+              c0, c1, k, full: ti.template(), b, cfg: ti.template()):
+    """One pass of stage k (k = 0, 1, 2; a run-time value or a Python int) over the cells
+    c0 <= j < c1: the residual of every cell, then the stage update (full: stage k's full
+    residual and the explicit A, q of the next stage; else: the implicit p of the next
+    stage, which for k = 2 is stage 4's p, then stage 5 and the next time step).
+
+    The residual is written once for all three stages (its two forms, full or p-only, are
+    most of the kernels' code, and Taichi transforms and LLVM compiles every inlined copy
+    at each start); only the small stage updates, which need k at compile time for the
+    tableau, are chosen per cell by k.
 
     Blocks of BLOCK consecutive cells: parallel over blocks, sequential inside a block,
     where each face is computed once and passed on to the next cell (face reuse)."""
-    slot = SLOT_STAGE4                        # PASS_LAST: stage 4
-    if ti.static(kind == PASS_FULL):
-        slot = b                              # stage 1 is Q^n; stage k+1 lives in slot k+1
-        if ti.static(k > 0):
-            slot = k + 1
-    elif ti.static(kind == PASS_P):
-        slot = k + 1
+    slot = k + 2                              # stage k+2 (1-based) lives in slot k+2
+    if ti.static(full):
+        slot = k + 1                          # stage k+1; stage 1 is Q^n (slot b)
+        if k == 0:
+            slot = b
     for blk in range((c1 - c0 + BLOCK - 1) // BLOCK):
         cs = -10                              # cell of the previous iteration in this block
         ie = scal[S_IEPS, 0]                  # read in the loop (lanemath: no vector may
@@ -159,15 +162,22 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
             if s == cs + 1:
                 use = 1
             LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, bf, bs, slot, s, ie, cfg,
-                                                          ti.static(kind == PASS_FULL),
-                                                          use, cf, cC, cV)
+                                                          full, use, cf, cC, cV)
             cs = s
             cf = fR
             cC = CR
             cV = VR
-            if ti.static(kind == PASS_FULL):
-                _after_full(st, res, s, j, k, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
-            elif ti.static(kind == PASS_P):
-                _after_p(st, res, par, s, j, k, b, dt, Lpnc, Fbar)
+            if ti.static(full):
+                if k == 0:
+                    _after_full(st, res, s, j, 0, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
+                elif k == 1:
+                    _after_full(st, res, s, j, 1, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
+                else:
+                    _after_full(st, res, s, j, 2, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
             else:
-                _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar, cfg)
+                if k == 0:
+                    _after_p(st, res, par, s, j, 1, b, dt, Lpnc, Fbar)
+                elif k == 1:
+                    _after_p(st, res, par, s, j, 2, b, dt, Lpnc, Fbar)
+                else:
+                    _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar, cfg)

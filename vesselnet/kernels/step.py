@@ -10,7 +10,7 @@ import taichi as ti
 from .layout import I_NCELL, I_PAR
 from .lumped import lumped_after_nodes, lumped_stage, lumped_update
 from .nodes import solve_nodes, update_windkessels
-from .stages import PASS_FULL, PASS_LAST, PASS_P, cell_pass
+from .stages import cell_pass
 from .timestep import begin_step, end_step
 from .workers import WR_C0, WR_C1, WR_ID, WR_N0, WR_N1, barrier
 
@@ -21,51 +21,41 @@ def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.tem
           scal: ti.template(), ints: ti.template(), k: ti.template(), cfg: ti.template(),
           fused: ti.template(), sync: ti.template(), wr):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
-    one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: the cells of
-    worker wr (see worker_range), with barriers between the loops (else: top-level parallel loops
-    over all cells; wr unused).  No vector crosses from a kernel's serial part into its
-    loops (Taichi's LLVM vectors cannot), so the parallel kernels get plain cell bounds."""
+    one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: k is a
+    run-time value and the cells are worker wr's (see worker_range), with barriers between
+    the loops and a barrier at the end; else k is a Python int, the loops are top-level
+    parallel loops over all cells and wr is unused.  No vector crosses from a kernel's
+    serial part into its loops (Taichi's LLVM vectors cannot), so the parallel kernels get
+    plain cell bounds."""
     b = ints[I_PAR]
     c0 = 0
     c1 = ints[I_NCELL]
     if ti.static(fused):
         c0 = wr[WR_C0]
         c1 = wr[WR_C1]
-    cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, PASS_FULL, b, cfg)
+    cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, True, b, cfg)
     if ti.static(fused):
         barrier(sync, wr)
-    if ti.static(k < 2):
-        cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k + 1, PASS_P, b, cfg)
-    else:
-        cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, 3, PASS_LAST, b, cfg)
-        if ti.static(fused):
+    cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, False, b, cfg)
+    if ti.static(fused):
+        if k == 2:
             barrier(sync, wr)
             if wr[WR_ID] == 0:
-                update_windkessels(node_i, node_f, scal, ints, cfg)
-                lumped_update(node_i, node_f, scal, ints, cfg)
-                end_step(scal, ints, cfg)
-                lumped_stage(node_i, node_f, scal, ints, 0, cfg)
-        else:
-            update_windkessels(node_i, node_f, scal, ints, cfg)
-            lumped_update(node_i, node_f, scal, ints, cfg)
-            end_step(scal, ints, cfg)
-            lumped_stage(node_i, node_f, scal, ints, 0, cfg)
+                _end_step(node_i, node_f, scal, ints, cfg)
+        barrier(sync, wr)
+    elif ti.static(k == 2):
+        _end_step(node_i, node_f, scal, ints, cfg)
 
 
 @ti.func
-def stage_rt(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
-             bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-             scal: ti.template(), ints: ti.template(), kr, cfg: ti.template(),
-             sync: ti.template(), wr):
-    """stage for a run-time stage index (fused kernels loop over the stages), followed
-    by the barrier that ends it."""
-    if kr == 0:
-        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 0, cfg, True, sync, wr)
-    elif kr == 1:
-        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 1, cfg, True, sync, wr)
-    else:
-        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, 2, cfg, True, sync, wr)
-    barrier(sync, wr)
+def _end_step(node_i: ti.template(), node_f: ti.template(), scal: ti.template(),
+              ints: ti.template(), cfg: ti.template()):
+    """After stage 5: the Windkessels, the lumped part, the time and the next step's
+    stage-0 lumped values."""
+    update_windkessels(node_i, node_f, scal, ints, cfg)
+    lumped_update(node_i, node_f, scal, ints, cfg)
+    end_step(scal, ints, cfg)
+    lumped_stage(node_i, node_f, scal, ints, 0, cfg)
 
 
 @ti.func
@@ -94,4 +84,4 @@ def step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
     barrier(sync, wr)
     for kr in range(3):
         nodes_rt(st, par, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, 1.0, cfg, sync, wr)
-        stage_rt(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, cfg, sync, wr)
+        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, cfg, True, sync, wr)
