@@ -26,6 +26,7 @@ from .. import bundled
 from ..network import load_network
 from ..run.simulate import simulate
 from ..run.stats import pressure_stats
+from ..solver import hostio
 from ..units import ML_PER_S, MMHG
 
 ROOT = Path(__file__).resolve().parents[2]      # a checkout: ../shared may lie beside it
@@ -216,7 +217,7 @@ def run_b1(dx=None, t_end=1.5, xs=(2.5, 5.0, 7.5)):
     times = np.arange(1, int(round(t_end * 1e3)) + 1) * 1e-3
     out = ti.ndarray(ti.f64, shape=(len(times), 3, len(xs)))
     solver.run_sampled(times, pts, out)
-    P = out.to_numpy()[:, 2, :]
+    P = hostio.read(out)[:, 2, :]
     # peak times by a parabola through the three samples around each maximum
     tpk, ppk = [], []
     for k in range(len(xs)):

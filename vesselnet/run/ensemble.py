@@ -44,7 +44,7 @@ import numpy as np
 from ..files import write_atomic
 from ..model import tubelaw
 from ..network import Network, load_network
-from ..solver import SimulationError, Solver
+from ..solver import SimulationError, Solver, hostio
 from ..solver.timestep import cfl_time_step
 from .progress import progress_bar
 from .stats import cycle_change_mmHg, foot_time, heart_stats, pressure_stats
@@ -352,7 +352,7 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
         bar.update(bar.total - bar.n)
         bar.close()
     wall = time.perf_counter() - t_run
-    data = out.to_numpy()
+    data = hostio.read(out)
     dist = [_path_lengths(m) for m in members]
     rows, wf = [], {}
     for k, (net, var) in enumerate(zip(members, variants)):

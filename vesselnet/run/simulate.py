@@ -15,6 +15,7 @@ import numpy as np
 
 from ..kernels.layout import V_A, V_P, V_Q
 from ..network import Network, load_network
+from ..solver import hostio
 from .checkpoint import check_resumable, read_checkpoint, write_checkpoint
 from .progress import cycle_done, progress_bar
 from .results import Results
@@ -135,7 +136,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
                 break
             times = c * T + (np.arange(ns) + 1) * (T / ns)
             solver.run_sampled(times, pts, out, exact=exact_sampling)
-            cur = out.to_numpy()
+            cur = hostio.read(out)
             change = (cycle_change_mmHg(cur[:, V_P, :nprobe], prev[:, V_P, :nprobe])
                       if prev is not None else None)
             history.append(change)

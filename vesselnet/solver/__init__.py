@@ -6,6 +6,7 @@
   timestep   the time-step rule on the host
   nodepack   boundary nodes as arrays
   lanes      ensemble members packed in SIMD lanes
+  hostio     host copies of the kernels' arrays (in place on the CPU)
   device     the kernels' arrays: allocation, upload, host views
   modes      fused / serial / parallel, workers and their shares
   failure    the message of a failed step

@@ -7,6 +7,7 @@ import taichi as ti
 
 from ..kernels import layout as L
 from ..kernels.workers import SYNC_STRIDE
+from . import hostio
 from . import lanes as LN
 
 MAX_WORKERS = 64            # fused workers a launch may have (sizes sync and part)
@@ -70,20 +71,20 @@ class DeviceArrays:
         st = np.zeros((L.NSLOT, L.NVAR, n) + lane)
         st[0] = d["st0"]
         st[1] = d["st0"]
-        self.st.from_numpy(st)
-        self.res.from_numpy(np.zeros((L.NRES, n) + lane))
-        self.par.from_numpy(d["par"])
-        self.src.from_numpy(d["src"])
-        self.bf.from_numpy(d["bf"])
-        self.bs.from_numpy(np.zeros((L.NVAR, ne) + lane))
-        self.eb.from_numpy(np.zeros((L.NEB, ne) + lane))
-        self.ends.from_numpy(d["ends"])
-        self.node_i.from_numpy(d["node_i"])
-        self.node_f.from_numpy(d["node_f"])
-        self.wave.from_numpy(d["wave"])
+        hostio.write(self.st, st)
+        hostio.write(self.res, np.zeros((L.NRES, n) + lane))
+        hostio.write(self.par, d["par"])
+        hostio.write(self.src, d["src"])
+        hostio.write(self.bf, d["bf"])
+        hostio.write(self.bs, np.zeros((L.NVAR, ne) + lane))
+        hostio.write(self.eb, np.zeros((L.NEB, ne) + lane))
+        hostio.write(self.ends, d["ends"])
+        hostio.write(self.node_i, d["node_i"])
+        hostio.write(self.node_f, d["node_f"])
+        hostio.write(self.wave, d["wave"])
         scal = np.zeros((L.NSCAL, npack) + lane)
         scal[L.S_IEPS] = 1.0 / weno_eps
-        self.scal.from_numpy(scal)
+        hostio.write(self.scal, scal)
         ints = np.zeros(nints, np.int32)
         ints[L.I_NCELL] = n
         ints[L.I_BADCELL] = n
@@ -93,7 +94,7 @@ class DeviceArrays:
         ints[L.I_NCP], ints[L.I_NNP], ints[L.I_NEP] = ((sh.nc, max(sh.nn, 1), max(sh.ne, 1)) if sh
                                                        else (n, max(nodes.nnodes, 1), ne))
         ints[L.I_ALLDONE] = 1                          # t = t_end = 0
-        self.ints.from_numpy(ints)
+        hostio.write(self.ints, ints)
 
     def floats(self, shape):
         """A new float array of this solver's mode."""
@@ -106,17 +107,17 @@ class DeviceArrays:
 
     # host views in the flat member-major layout (lanes unpacked)
     def cells_np(self, arr) -> np.ndarray:
-        a = arr.to_numpy()
+        a = hostio.read(arr)
         return a if self.sh is None else LN.unpack(a, self.sh.nc, self.sh)
 
     def nodes_np(self, arr) -> np.ndarray:
-        a = arr.to_numpy()
+        a = hostio.read(arr)
         if self.sh is None:
             return a
         return LN.unpack(a, self.sh.nn, self.sh) if self.sh.nn else a[..., 0]
 
     def ends_np(self, arr) -> np.ndarray:
-        a = arr.to_numpy()
+        a = hostio.read(arr)
         if self.sh is None:
             return a
         return LN.unpack(a, self.sh.ne, self.sh) if self.sh.ne else a[..., 0]

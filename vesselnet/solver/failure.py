@@ -6,13 +6,14 @@ import numpy as np
 from ..kernels import layout as L
 from ..kernels import nodes as KN
 from ..kernels.timestep import HUGE
+from . import hostio
 from .errors import SimulationError
 from .layout import locate
 
 
 def diagnose(dev, vessels: list, nodes: list, ints: np.ndarray) -> SimulationError:
     """The SimulationError for a failed run (ints: the kernels' integers after it)."""
-    badt = dev.scal.to_numpy()[L.S_BADT]          # per pack (and lane)
+    badt = hostio.read(dev.scal)[L.S_BADT]          # per pack (and lane)
     t = float(np.max(badt))
     sh = dev.sh
     if ints[L.I_STATUS] == L.STATUS_NODE or 0 <= ints[L.I_BADNODE] < dev.nnodes:

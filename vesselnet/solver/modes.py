@@ -9,6 +9,7 @@ import taichi as ti
 from .. import backend
 from ..kernels import entry as K
 from ..kernels.workers import PART_CELLS, PART_NODES, SYNC_STRIDE
+from . import hostio
 from .device import MAX_WORKERS
 
 MODES = ("auto", "fused", "serial", "parallel")
@@ -30,7 +31,7 @@ def concurrent_workers(n: int) -> int:
         sync = ti.ndarray(ti.i32, shape=(SYNC_STRIDE * (n + 1),))
         sync.fill(0)
         K.probe_workers(sync, n, PROBE_SPINS)
-        flags = sync.to_numpy()[SYNC_STRIDE::SYNC_STRIDE][:n]
+        flags = hostio.read(sync)[SYNC_STRIDE::SYNC_STRIDE][:n]
         _PROBED[n] = bool(np.all(flags == 1))
         if not _PROBED[n]:
             warnings.warn(f"Taichi did not run {n} fused workers at the same time; the fused "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import taichi as ti
 
+from . import hostio
 from . import lanes as LN
 
 
@@ -44,7 +45,7 @@ def sample_arrays(vessels: list, end_of: dict, points, sh=None, extra_ends=()) -
     arrs = []
     for data, dt in ((pc0, ti.i32), (pc1, ti.i32), (pw, ti.f64)):
         a = ti.ndarray(dt, shape=(len(data),))
-        a.from_numpy(np.asarray(data, np.int32 if dt == ti.i32 else np.float64))
+        hostio.write(a, np.asarray(data, np.int32 if dt == ti.i32 else np.float64))
         arrs.append(a)
     if where is not None:
         arrs.append(where)

@@ -28,6 +28,7 @@ from ..kernels import entry as K
 from ..kernels import layout as L
 from ..model.nodes import Node
 from ..model.vessel import Vessel
+from . import hostio
 from . import lanes as LN
 from .device import DeviceArrays
 from .errors import RunInfo
@@ -138,9 +139,9 @@ class Solver:
                      self._dev.ints)
         self._node_i_host = packed.node_i
         if self.nlump:
-            ints = self._dev.ints.to_numpy()
+            ints = hostio.read(self._dev.ints)
             ints[L.I_NLUMP] = self.nlump
-            self._dev.ints.from_numpy(ints)
+            hostio.write(self._dev.ints, ints)
             self._launch(K.lumped_init, self._dev.node_i, self._dev.node_f, self._dev.scal,
                          self._dev.ints)
 
@@ -158,39 +159,39 @@ class Solver:
     @property
     def t(self) -> float:
         """The current time [s] (in lanes: of the member that is behind)."""
-        return float(np.min(self._dev.scal.to_numpy()[L.S_T]))
+        return float(np.min(hostio.read(self._dev.scal)[L.S_T]))
 
     @property
     def steps(self) -> int:
         """Time steps taken so far."""
-        return int(self._dev.ints.to_numpy()[L.I_STEPS])
+        return int(hostio.read(self._dev.ints)[L.I_STEPS])
 
     @property
     def dt(self) -> float:
         """The time step the next step will take (before clipping to the end time) [s]."""
-        return float(np.min(self._dev.scal.to_numpy()[L.S_DTNEXT]))
+        return float(np.min(hostio.read(self._dev.scal)[L.S_DTNEXT]))
 
     def _set_end(self, t_end: float, split: bool, new_samples: bool = False):
         """The end time of every pack and lane, whether all are there already, whether the
         last steps land on it in equal steps (split) and, for a new sampling window, the
         counts of samples written reset; one host round trip of scal and of ints.
         Returns the kernels' integers as set."""
-        scal = self._dev.scal.to_numpy()
+        scal = hostio.read(self._dev.scal)
         scal[L.S_TEND] = float(t_end)
-        self._dev.scal.from_numpy(scal)
-        ints = self._dev.ints.to_numpy()
+        hostio.write(self._dev.scal, scal)
+        ints = hostio.read(self._dev.ints)
         ints[L.I_ALLDONE] = int(np.all(scal[L.S_T] >= t_end))
         ints[L.I_SPLIT] = int(split)
         if new_samples:
             ints[L.I_NSAMP] = 0
             ints[L.I_LANE_NSAMP:] = 0
-        self._dev.ints.from_numpy(ints)
+        hostio.write(self._dev.ints, ints)
         return ints
 
     def _use_workers(self, nw: int) -> None:
         """Launch the fused kernels on nw workers from now on (their share of the work)."""
         if nw != self._part_nw:
-            self._dev.part.from_numpy(self._parts[nw])
+            hostio.write(self._dev.part, self._parts[nw])
             self._part_nw = nw
         self.workers = nw
 
@@ -202,11 +203,11 @@ class Solver:
         nw, steps, trial = ctl.plan(cap) if ctl else (self.workers, cap, False)
         self._use_workers(nw)
         dev = self._dev
-        steps0 = int(dev.ints.to_numpy()[L.I_STEPS]) if ctl else 0
+        steps0 = int(hostio.read(dev.ints)[L.I_STEPS]) if ctl else 0
         dev.sync.fill(0)             # the barrier counters start at zero in every launch
         t0 = time.perf_counter()
         self._launch(kernel, *args_before, dev.sync, dev.part, *args_after, steps, nw)
-        ints = dev.ints.to_numpy()
+        ints = hostio.read(dev.ints)
         if ctl:
             if kernel in self._warm:  # a first launch includes the kernel's compilation
                 ctl.record(nw, int(ints[L.I_STEPS]) - steps0, time.perf_counter() - t0, trial)
@@ -225,11 +226,11 @@ class Solver:
         t = self.t
         for _ in range(chunk):
             self._launch(K.step_parallel, *self._dev.arrays())
-            sc = self._dev.scal.to_numpy()          # one host read per step: time and status
+            sc = hostio.read(self._dev.scal)          # one host read per step: time and status
             t = float(np.min(sc[L.S_T]))
             if t >= t_end or np.any(sc[L.S_STATUS] != L.STATUS_OK):
                 break
-        return self._dev.ints.to_numpy(), t
+        return hostio.read(self._dev.ints), t
 
     def run(self, t_end: float, *, chunk: int = 5000, progress: Optional[Callable] = None,
             land: bool = False) -> RunInfo:
@@ -266,7 +267,7 @@ class Solver:
         else:
             for _ in range(int(n)):
                 self._launch(K.step_parallel, *self._dev.arrays())
-        ints = self._dev.ints.to_numpy()
+        ints = hostio.read(self._dev.ints)
         if ints[L.I_STATUS] != L.STATUS_OK:
             raise diagnose(self._dev, self.vessels, self.nodes, ints)
         return RunInfo(steps=int(ints[L.I_STEPS]) - steps0, t=self.t,
@@ -290,7 +291,7 @@ class Solver:
             if a.shape != want:
                 raise ValueError(f"state {name!r} has shape {a.shape}, this solver needs {want}: "
                                  f"the checkpoint is of another network, mesh or option")
-            arr.from_numpy(a)
+            hostio.write(arr, a)
 
     # ------------------------------------------------------------------ output
     def state(self, which=0) -> dict:
@@ -298,7 +299,7 @@ class Solver:
         if isinstance(which, str):
             which = self._names.index(which)
         v = self.vessels[which]
-        b = int(self._dev.ints.to_numpy()[L.I_PAR])
+        b = int(hostio.read(self._dev.ints)[L.I_PAR])
         st = self._dev.cells_np(self._dev.st)[b]
         sl = slice(v["offset"], v["offset"] + v["ncells"])
         A, q, p = st[L.V_A, sl].copy(), st[L.V_Q, sl].copy(), st[L.V_P, sl].copy()
@@ -312,7 +313,7 @@ class Solver:
             which = self._names.index(which)
         v = self.vessels[which]
         dev = self._dev
-        b = int(dev.ints.to_numpy()[L.I_PAR])
+        b = int(hostio.read(dev.ints)[L.I_PAR])
         full = dev.cells_np(dev.st)
         cells = np.arange(v["offset"], v["offset"] + v["ncells"])
         for var, val in ((L.V_A, A), (L.V_Q, q), (L.V_P, p)):
@@ -325,12 +326,12 @@ class Solver:
             row = full[b, var]
             row[cells] = vals
             full[b, var] = row[self._src]    # ghosts repeat their source cell (layout.py)
-        dev.st.from_numpy(full if dev.sh is None else LN.pack(full, dev.sh.nc, dev.sh))
+        hostio.write(dev.st, full if dev.sh is None else LN.pack(full, dev.sh.nc, dev.sh))
         self._launch(K.compute_dt, dev.st, dev.par, dev.src, dev.scal, dev.ints)
 
     def volume(self) -> float:
         """Total blood volume in the vessels [m^3] (sum of A dx over all cells)."""
-        b = int(self._dev.ints.to_numpy()[L.I_PAR])
+        b = int(hostio.read(self._dev.ints)[L.I_PAR])
         A = self._dev.cells_np(self._dev.st)[b, L.V_A]
         return float(sum(np.sum(A[v["offset"]:v["offset"] + v["ncells"]]) * v["dx"]
                          for v in self.vessels))
@@ -395,7 +396,7 @@ class Solver:
         sampling interval; one launch per sample).  Parallel mode always lands exactly."""
         dev = self._dev
         tarr = ti.ndarray(ti.f64, shape=(len(times),))
-        tarr.from_numpy(np.asarray(times, float))
+        hostio.write(tarr, np.asarray(times, float))
         self._set_end(times[-1], split=True, new_samples=True)
         npts = pts[0].shape[0]
         kout = out if dev.sh is None else dev.floats((len(times), L.NVAR, npts))
@@ -413,9 +414,9 @@ class Solver:
             for ks, t in enumerate(times):
                 self.run(t, land=True)
                 self._launch(K.sample_now, *dev.arrays(), *pts[:3], kout, ks)
-        ints = dev.ints.to_numpy()
+        ints = hostio.read(dev.ints)
         if dev.sh is not None:           # lane l of pack point which[j] is point j
             which, lane = pts[3]
-            out.from_numpy(np.ascontiguousarray(kout.to_numpy()[:, :, which, lane]))
+            hostio.write(out, np.ascontiguousarray(hostio.read(kout)[:, :, which, lane]))
         if ints[L.I_STATUS] != L.STATUS_OK:
             raise diagnose(dev, self.vessels, self.nodes, ints)
