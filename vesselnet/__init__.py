@@ -18,6 +18,7 @@ import os as _os
 # keep stdout for results (--json prints one JSON object): no Taichi banner on import
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 
+from . import backend  # noqa: E402,F401 (before any kernel module: its Taichi start-up mends)
 from . import units  # noqa: E402
 from .model import tubelaw, wall  # noqa: E402
 from .model.nodes import Node  # noqa: E402

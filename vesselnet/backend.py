@@ -42,6 +42,34 @@ def _short_source_positions() -> None:
 _short_source_positions()
 
 
+_BLOCKS = {}                 # file -> {first line of a def (its first decorator): last line}
+
+
+def _source_lines(func, file, getsourcelines):
+    """inspect.getsourcelines(func) for a function defined in a file: the lines from its
+    first decorator to its last statement and the number of the first.  Each file is
+    parsed once for the extent of all its functions instead of tokenised again for each
+    (inspect's way, a tenth of a second per start for the kernels' functions)."""
+    import ast
+    import linecache
+    lines = linecache.getlines(file) if file else []
+    if file not in _BLOCKS:
+        blocks = {}
+        try:
+            for node in ast.walk(ast.parse("".join(lines))):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    first = min([d.lineno for d in node.decorator_list] + [node.lineno])
+                    blocks[first] = node.end_lineno
+        except (SyntaxError, ValueError):
+            pass
+        _BLOCKS[file] = blocks
+    code = getattr(func, "__code__", None)
+    end = _BLOCKS[file].get(code.co_firstlineno) if code is not None else None
+    if end is None:
+        return getsourcelines(func)
+    return lines[code.co_firstlineno - 1:end], code.co_firstlineno
+
+
 def _cached_function_sources() -> None:
     """Taichi 1.7 reads and re-wraps the source of a Taichi function at every call site it
     inlines (inspect.getsourcelines and textwrap.fill of every line, 1,000 times for the
@@ -67,7 +95,7 @@ def _cached_function_sources() -> None:
         hit = sources.get(self.func)
         if hit is None:
             file = getsourcefile(self.func)
-            src, start_lineno = getsourcelines(self.func)
+            src, start_lineno = _source_lines(self.func, file, getsourcelines)
             src = [textwrap.fill(line, tabsize=4, width=9999) for line in src]
             hit = sources[self.func] = (file, src, start_lineno, textwrap.dedent("\n".join(src)))
         file, src, start_lineno, text = hit
@@ -87,6 +115,35 @@ def _cached_function_sources() -> None:
 
 
 _cached_function_sources()
+
+
+def _quick_class_check() -> None:
+    """Every @ti.func and @ti.kernel asks whether it is defined in a class body by reading
+    the decorating line through inspect.getframeinfo, which looks up the module of the frame
+    among all loaded modules: a third of importing vesselnet's kernels.  The line itself,
+    from linecache, is the same answer."""
+    try:
+        import linecache
+
+        from taichi.lang import kernel_impl as K
+    except ImportError:
+        return
+    patterns = getattr(K, "_KERNEL_CLASS_STACKFRAME_STMT_RES", None)
+    if patterns is None or getattr(K._inside_class, "_vesselnet_quick", False):
+        return
+
+    def inside_class(level_of_class_stackframe):
+        try:
+            frame = sys._getframe(level_of_class_stackframe)
+            line = linecache.getline(frame.f_code.co_filename, frame.f_lineno).strip()
+        except (ValueError, AttributeError):
+            return False
+        return any(p.match(line) for p in patterns)
+    inside_class._vesselnet_quick = True
+    K._inside_class = inside_class
+
+
+_quick_class_check()
 
 
 def init(arch: str | None = None, *, threads: int | None = None, quiet: bool = True) -> str:
