@@ -79,3 +79,29 @@ def test_local_pwv_agrees_with_the_ensemble_summary(b4):
     assert pwv["aorta"] == pytest.approx(row["aorta_mid:PWV_m_s"], rel=0.01)
     assert pwv["iliac_1"] == pytest.approx(row["iliac_mid:PWV_m_s"], rel=0.01)
     assert all(3.0 < c < 15.0 for c in pwv.values())
+
+
+def test_figure_helper_draws_the_same_files_as_the_run_itself_and_falls_back(b4, tmp_path,
+                                                                              monkeypatch):
+    from vesselnet.app.figure_worker import FigureHelper, run_figures
+    here, helped = tmp_path / "here", tmp_path / "helped"
+    b4.save(here)
+    b4.save(helped)
+    drawn = run_figures(b4, here)
+    assert [p.name for p in drawn] == ["waveforms.png", "network.png"]
+    assert FigureHelper().draw(b4, helped) == "helper"
+    for p in drawn:                 # the same figure from the saved files, byte for byte
+        assert (helped / p.name).read_bytes() == p.read_bytes()
+    # a helper that cannot draw (its folder has no results): the figures are drawn here
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    helper = FigureHelper()
+    assert helper.draw(b4, empty) == "here"
+    assert (empty / "waveforms.png").read_bytes() == (here / "waveforms.png").read_bytes()
+    idle = FigureHelper()           # a helper never asked to draw (a failed run) stops
+    proc = idle.proc
+    idle.close()
+    assert proc.returncode is not None and idle.proc is None
+    monkeypatch.setenv("VESSELNET_FIGURE_HELPER", "0")
+    off = FigureHelper()
+    assert off.proc is None and off.draw(b4, tmp_path / "here") == "here"

@@ -117,8 +117,7 @@ def _run(args):
 
     from ..network import load_network
     from ..run.simulate import simulate
-    from .netplot import network_picture
-    from .plot import heart, waveforms
+    from .figure_worker import FigureHelper
     opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
                 sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx)
     if args.resume:
@@ -135,19 +134,21 @@ def _run(args):
         every = args.checkpoint_every
     t0 = time.perf_counter()
     ck = out / CHECKPOINT if every else None
+    figures = FigureHelper()             # imports matplotlib on another core meanwhile
     try:
         res = simulate(net, arch=args.arch, progress=not args.quiet, checkpoint=ck,
                        checkpoint_every=every or 1, resume=bool(args.resume), **opts)
     except KeyboardInterrupt:
+        figures.close()
         where = (f"; the last checkpoint is in {out}/ (vesselnet run --resume {out})"
                  if ck is not None and ck.exists() else "")
         print(f"vesselnet: interrupted{where}", file=sys.stderr)
         return 130
+    except BaseException:
+        figures.close()
+        raise
     res.save(out)
-    if res.labels:
-        waveforms(res, out / "waveforms.png")
-        network_picture(res, out / "network.png")
-    heart(res, out / "heart.png")
+    figures.draw(res, out)
     s = res.summary
     print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s), "
           f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
