@@ -17,6 +17,9 @@ import os as _os
 
 # keep stdout for results (--json prints one JSON object): no Taichi banner on import
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+# no background thread at ti.init that asks Taichi's server for a newer version (a network
+# request once a week, and a file read at every start)
+_os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
 from . import backend  # noqa: E402,F401 (before any kernel module: its Taichi start-up mends)
 from . import units  # noqa: E402
