@@ -1,15 +1,17 @@
 """The figures of `vesselnet run`, drawn by a helper process that gets ready during the run.
 
-Importing matplotlib and laying out the first figure take about 0.3 s, as long as the
-whole simulation of a small network.  `vesselnet run` starts this module as a second
-process before it simulates: on a second core it imports matplotlib and the figure code
-while the run computes, then waits for the results folder's path on stdin, draws the
-figures of :func:`run_figures` from the saved files and exits.  The run waits for it
-(the figures exist when the command returns) and draws them itself when the helper could
-not be started or failed, so a missing helper costs time, never figures.
+Importing matplotlib and drawing the first figure (fonts, renderer) take about 0.3 s, as
+long as the whole simulation of a small network.  `vesselnet run` starts this module as a
+second process before it simulates: on a second core it imports matplotlib and the figure
+code and draws a throw-away figure while the run computes, then waits for the results
+folder's path on stdin, draws the figures of :func:`figure_jobs` from the saved files (two
+at a time, on two processes) and exits.  The run waits for it (the figures exist when the
+command returns) and draws them itself when the helper could not be started or failed,
+so a missing helper costs time, never figures.
 """
 from __future__ import annotations
 
+import io
 import os
 import subprocess
 import sys
@@ -18,21 +20,50 @@ from pathlib import Path
 HELPER_TIMEOUT_S = 300          # drawing takes well under a second; a hung helper is killed
 
 
-def run_figures(res, out) -> list[Path]:
-    """The figures of a run: waveforms.png and network.png (a run with vessels) and
-    heart.png (a run with a heart); returns their paths."""
+def figure_jobs(res, out) -> list:
+    """The figures of a run, as (path, draw) pairs: waveforms.png and network.png (a run
+    with vessels), heart.png (drawn only for a run with a heart chamber: else draw gives
+    None)."""
     from .netplot import network_picture
     from .plot import heart, waveforms
     out = Path(out)
-    done = []
+    jobs = []
     if res.labels:
-        done.append(waveforms(res, out / "waveforms.png"))
-        network_picture(res, out / "network.png")
-        done.append(out / "network.png")
-    pv = heart(res, out / "heart.png")
-    if pv is not None:
-        done.append(pv)
+        jobs.append((out / "waveforms.png", lambda p: waveforms(res, p)))
+        jobs.append((out / "network.png", lambda p: network_picture(res, p)))
+    jobs.append((out / "heart.png", lambda p: heart(res, p)))
+    return jobs
+
+
+def run_figures(res, out) -> list[Path]:
+    """Draw the figures of a run into out; returns their paths."""
+    done = []
+    for path, draw in figure_jobs(res, out):
+        if draw(path) is not None:
+            done.append(path)
     return done
+
+
+def _draw_split(jobs) -> int:
+    """Draw jobs on two processes (fork: the network picture beside the waveforms);
+    0 when all were drawn."""
+    if len(jobs) < 2 or not hasattr(os, "fork"):
+        for path, draw in jobs:
+            draw(path)
+        return 0
+    pid = os.fork()
+    if pid == 0:                                   # the child: every second figure
+        code = 1
+        try:
+            for path, draw in jobs[1::2]:
+                draw(path)
+            code = 0
+        finally:
+            os._exit(code)
+    for path, draw in jobs[0::2]:
+        draw(path)
+    _, status = os.waitpid(pid, 0)
+    return 0 if status == 0 else 1
 
 
 class FigureHelper:
@@ -76,15 +107,21 @@ def main() -> int:
     """The helper: get ready, then draw the figures of the folder named on stdin."""
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot  # noqa: F401 (imported now, while the run computes)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(2, 1))       # fonts and renderer loaded now, too
+    ax.plot([0, 1], [0, 1], label="x")
+    ax.set(xlabel="t", title="warm-up")
+    ax.legend()
+    fig.savefig(io.BytesIO(), format="png")
+    plt.close(fig)
 
     from ..run.results import Results
     from . import netplot, plot  # noqa: F401
     line = sys.stdin.readline().strip()
     if not line:                       # the run ended without results
         return 0
-    run_figures(Results.load(line), line)
-    return 0
+    return _draw_split(figure_jobs(Results.load(line), line))
 
 
 if __name__ == "__main__":
