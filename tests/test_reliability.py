@@ -174,6 +174,24 @@ def test_worker_control_follows_the_machine():
     assert idle.current == 1
 
 
+def test_worker_control_is_not_misled_by_the_thread_start_of_its_first_short_launch():
+    """Two workers twice as fast per step, but each launch of two waits 15 ms for its second
+    thread (as the OS may make it): the first launch, 32 steps to size the next, would make
+    two workers look slower than one; the controller keeps two from the start and spends
+    only its short trials on one."""
+    ctl = WorkerControl([2, 1])
+    spent = {1: 0.0, 2: 0.0}
+    for _ in range(6):
+        nw, steps, trial = ctl.plan(10 ** 9)
+        sec = steps * {1: 2e-4, 2: 1e-4}[nw] + (0.015 if nw == 2 else 0.0)
+        spent[nw] += sec
+        ctl.record(nw, steps, sec, trial)
+        if not trial:
+            assert nw == 2
+    assert ctl.current == 2 and ctl.trials >= 1
+    assert spent[1] / (spent[1] + spent[2]) < 0.2
+
+
 def test_sampling_in_many_short_launches_equals_one_long_launch(monkeypatch):
     import vesselnet.solver.solver as S
     net = vn.load_network("boileau_b4_aortic_bifurcation")

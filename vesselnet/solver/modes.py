@@ -95,7 +95,9 @@ class WorkerControl:
     count, rarer while they keep confirming the choice (1 in 2 up to 1 in MAX_INTERVAL
     launches), and at once when the current cost jumps (the machine became busy).
     """
-    FIRST_STEPS = 32         # steps of a launch whose cost is not known yet
+    FIRST_STEPS = 32         # steps of a launch whose cost is not known yet: it only sizes
+                             # the next one (the up to ~15 ms its threads may take to start
+                             # would weigh in a short launch as it never does in a long one)
     TRIAL = 0.25             # a trial launch is this fraction of target_s
     MAX_INTERVAL = 64        # launches between trials at most
     JUMP = 1.3               # a cost this much above its average triggers a trial
@@ -109,17 +111,23 @@ class WorkerControl:
         self.wait = 1            # launches until the next trial
         self.trials = 0
         self.launches = {n: 0 for n in self.counts}
+        self.sizing = {n: None for n in self.counts}   # cost per step of a sizing launch
+        self._sizing_launch = False
 
     def plan(self, cap: int):
         """(workers, max_steps, trial) of the next launch; cap: the most steps wanted."""
         others = [n for n in self.counts if n != self.current]
         trial = bool(others) and self.cost[self.current] is not None and self.wait <= 0
         nw = others[0] if trial else self.current
-        est = self.cost[nw] if self.cost[nw] is not None else self.cost[self.current]
+        est = next((c for c in (self.cost[nw], self.cost[self.current], self.sizing[nw])
+                    if c is not None), None)
+        self._sizing_launch = est is None and self.FIRST_STEPS < cap
         if est is None:
             steps = self.FIRST_STEPS
         else:
-            steps = int(self.target_s * (self.TRIAL if trial else 1.0) / max(est, 1e-9))
+            # a trial, and the first measured launch of a count, are short ones
+            short = trial or self.cost[nw] is None
+            steps = int(self.target_s * (self.TRIAL if short else 1.0) / max(est, 1e-9))
         return nw, max(1, min(steps, cap)), trial
 
     def record(self, nw: int, steps: int, seconds: float, trial: bool) -> None:
@@ -128,6 +136,9 @@ class WorkerControl:
         if steps < 1:
             return
         per = seconds / steps
+        if self._sizing_launch and steps >= self.FIRST_STEPS:
+            self.sizing[nw] = per          # sizes the next launch, decides nothing
+            return
         old = self.cost[nw]
         self.cost[nw] = per if old is None else 0.5 * (old + per)
         if trial:
