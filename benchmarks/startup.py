@@ -2,7 +2,7 @@
 
     python benchmarks/startup.py [--rounds 5] [--against DIR ...] [--json]
 
-Each round runs `python -m vesselnet run boileau_b2_carotid --cycles 5 --quiet` (the
+Each round runs `vesselnet run networks/boileau_b2_carotid.json --cycles 5 --quiet` (the
 command of the start-up target: import, network, kernels from Taichi's offline cache, 5
 cycles of 63 cells, results and figures) as a fresh process from an empty temporary
 directory, with this checkout first on PYTHONPATH; with --against, the same command with
@@ -27,8 +27,20 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-RUN = ["-m", "vesselnet", "run", "boileau_b2_carotid", "--cycles", "5", "--quiet"]
+NETWORK = str(ROOT / "networks" / "boileau_b2_carotid.json")
+RUN = ["run", NETWORK, "--cycles", "5", "--quiet"]
 IMPORT = ["-c", "import vesselnet"]
+
+
+def command(checkout: Path, args: list[str]) -> list[str]:
+    """python arguments: args as they are, or (RUN) the command line's main of that
+    checkout, as the `vesselnet` script calls it (vesselnet.app.cli, vesselnet.cli in
+    checkouts before the app layer)."""
+    if args is not RUN:
+        return args
+    mod = "vesselnet.app.cli" if (checkout / "vesselnet" / "app" / "cli.py").exists() \
+        else "vesselnet.cli"
+    return ["-c", f"import sys; from {mod} import main; sys.exit(main(sys.argv[1:]))", *args]
 
 
 def timed(checkout: Path, args: list[str]) -> float:
@@ -36,8 +48,8 @@ def timed(checkout: Path, args: list[str]) -> float:
     env = dict(os.environ, PYTHONPATH=str(checkout))
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        done = subprocess.run([sys.executable, *args, *(["--out", tmp + "/out"]
-                                                        if args is RUN else [])],
+        done = subprocess.run([sys.executable, *command(checkout, args),
+                               *(["--out", tmp + "/out"] if args is RUN else [])],
                               cwd=tmp, env=env, capture_output=True, text=True)
         wall = time.perf_counter() - t0
     if done.returncode != 0:
@@ -61,7 +73,7 @@ def main(argv=None) -> int:
         for c in checkouts:
             runs[str(c)].append(timed(c, RUN))
             imports[str(c)].append(timed(c, IMPORT))
-    out = {"command": "python " + " ".join(RUN), "rounds": args.rounds,
+    out = {"command": f"vesselnet run {NETWORK} --cycles 5 --quiet", "rounds": args.rounds,
            "checkouts": {c: {"run_s": [round(x, 3) for x in runs[c]],
                              "run_median_s": round(statistics.median(runs[c]), 3),
                              "import_s": [round(x, 3) for x in imports[c]],
