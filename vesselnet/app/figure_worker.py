@@ -125,4 +125,14 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        code = main()
+    except BaseException:                  # noqa: BLE001 (reported, then the exit below)
+        import traceback
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # the figures are written and closed and Taichi was never started here: nothing is left
+    # to clean up, and the interpreter's teardown of matplotlib and taichi took 0.13 s
+    os._exit(code)
