@@ -56,18 +56,33 @@ def _source_lines(func, file, getsourcelines):
     if file not in _BLOCKS:
         blocks = {}
         try:
-            for node in ast.walk(ast.parse("".join(lines))):
-                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                    first = min([d.lineno for d in node.decorator_list] + [node.lineno])
-                    blocks[first] = node.end_lineno
+            todo = list(ast.parse("".join(lines)).body)
         except (SyntaxError, ValueError):
-            pass
+            todo = []
+        while todo:                      # statements only: a def is never inside an expression
+            node = todo.pop()
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                first = min([d.lineno for d in node.decorator_list] + [node.lineno])
+                blocks[first] = node.end_lineno
+            for _, value in ast.iter_fields(node):
+                if isinstance(value, list):
+                    todo.extend(v for v in value if isinstance(v, (ast.stmt, ast.excepthandler)))
         _BLOCKS[file] = blocks
     code = getattr(func, "__code__", None)
     end = _BLOCKS[file].get(code.co_firstlineno) if code is not None else None
     if end is None:
         return getsourcelines(func)
     return lines[code.co_firstlineno - 1:end], code.co_firstlineno
+
+
+_WHITESPACE = str.maketrans("\t\n\x0b\x0c\r", "     ")
+
+
+def _filled(line: str) -> str:
+    """textwrap.fill(line, tabsize=4, width=9999), Taichi's normalisation of a source line,
+    for a line shorter than the width: tabs expanded, other whitespace made spaces, the
+    trailing whitespace dropped (an all-blank line becomes empty)."""
+    return line.expandtabs(4).translate(_WHITESPACE).rstrip(" ")
 
 
 def _cached_function_sources() -> None:
@@ -96,7 +111,7 @@ def _cached_function_sources() -> None:
         if hit is None:
             file = getsourcefile(self.func)
             src, start_lineno = _source_lines(self.func, file, getsourcelines)
-            src = [textwrap.fill(line, tabsize=4, width=9999) for line in src]
+            src = [_filled(line) for line in src]
             hit = sources[self.func] = (file, src, start_lineno, textwrap.dedent("\n".join(src)))
         file, src, start_lineno, text = hit
         tree = ast.parse(text)
