@@ -74,9 +74,11 @@ class FigureHelper:
         if os.environ.get("VESSELNET_FIGURE_HELPER", "1") == "0":
             return
         try:
+            # its output is not read: a helper that fails exits non-zero, and the run then
+            # draws the figures itself, where any error shows
             self.proc = subprocess.Popen([sys.executable, "-m", __name__],
                                          stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                         stderr=subprocess.PIPE, text=True)
+                                         stderr=subprocess.DEVNULL, text=True)
         except OSError:
             self.proc = None
 
