@@ -105,3 +105,15 @@ def test_figure_helper_draws_the_same_files_as_the_run_itself_and_falls_back(b4,
     monkeypatch.setenv("VESSELNET_FIGURE_HELPER", "0")
     off = FigureHelper()
     assert off.proc is None and off.draw(b4, tmp_path / "here") == "here"
+
+
+def test_only_short_runs_get_a_figure_helper():
+    from vesselnet.app.figure_worker import HELPER_MAX_CELL_CYCLES, worth_a_helper
+    b2 = vn.load_network("boileau_b2_carotid")               # 63 cells at its own mesh
+    cells = b2.summary()["cells"]
+    assert worth_a_helper(b2, 5) and cells * 5 <= HELPER_MAX_CELL_CYCLES
+    n = HELPER_MAX_CELL_CYCLES // cells
+    assert worth_a_helper(b2, n) and not worth_a_helper(b2, n + 1)
+    adan = vn.load_network("adan56")                         # openBF's mesh, 8,859 cells
+    assert not worth_a_helper(adan, 2)
+    assert worth_a_helper(adan, 5, dx=0.02)                  # about 470 cells

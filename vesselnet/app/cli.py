@@ -117,7 +117,7 @@ def _run(args):
 
     from ..network import load_network
     from ..run.simulate import simulate
-    from .figure_worker import FigureHelper
+    from .figure_worker import FigureHelper, worth_a_helper
     opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
                 sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx)
     if args.resume:
@@ -134,7 +134,9 @@ def _run(args):
         every = args.checkpoint_every
     t0 = time.perf_counter()
     ck = out / CHECKPOINT if every else None
-    figures = FigureHelper()             # imports matplotlib on another core meanwhile
+    cycles = opts["cycles"] or net.data.get("simulation", {}).get("cycles", 10)
+    # a short run: a helper imports matplotlib on another core meanwhile
+    figures = FigureHelper(worth_a_helper(net, cycles, opts["dx"]))
     try:
         res = simulate(net, arch=args.arch, progress=not args.quiet, checkpoint=ck,
                        checkpoint_every=every or 1, resume=bool(args.resume), **opts)

@@ -7,7 +7,8 @@ code and draws a throw-away figure while the run computes, then waits for the re
 folder's path on stdin, draws the figures of :func:`figure_jobs` from the saved files (two
 at a time, on two processes) and exits.  The run waits for it (the figures exist when the
 command returns) and draws them itself when the helper could not be started or failed,
-so a missing helper costs time, never figures.
+so a missing helper costs time, never figures.  Long runs (see worth_a_helper) draw their
+figures themselves: the 0.3 s would not show, the helper's memory would.
 """
 from __future__ import annotations
 
@@ -18,6 +19,20 @@ import sys
 from pathlib import Path
 
 HELPER_TIMEOUT_S = 300          # drawing takes well under a second; a hung helper is killed
+# a helper for runs up to this many cell-cycles (about 10 s here): it holds ~130 MB while
+# it waits, which a long run should not carry for the 0.3 s it would save at its end
+HELPER_MAX_CELL_CYCLES = 10_000
+
+
+def worth_a_helper(network, cycles: int, dx=None) -> bool:
+    """Whether a run of `cycles` cycles of network (at mesh size dx [m], or the file's
+    mesh) is short enough for the figure helper to pay."""
+    vessels = network.validate()._validated["vessels"]
+    if dx:
+        cells = sum(max(1, round(float(v["length"]) / dx)) for v in vessels)
+    else:
+        cells = sum(int(v["ncells"]) for v in vessels)
+    return cells * max(int(cycles), 1) <= HELPER_MAX_CELL_CYCLES
 
 
 def figure_jobs(res, out) -> list:
@@ -69,9 +84,9 @@ def _draw_split(jobs) -> int:
 class FigureHelper:
     """A helper process started now; draw(res, out) has it draw the figures of out."""
 
-    def __init__(self):
+    def __init__(self, enabled: bool = True):
         self.proc = None
-        if os.environ.get("VESSELNET_FIGURE_HELPER", "1") == "0":
+        if not enabled or os.environ.get("VESSELNET_FIGURE_HELPER", "1") == "0":
             return
         try:
             # its output is not read: a helper that fails exits non-zero, and the run then
