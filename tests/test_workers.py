@@ -53,3 +53,18 @@ def test_probe_sees_concurrent_workers_and_catches_a_shared_thread():
         K.probe_workers(sync, nw, 2_000_000)
         flags = sync.to_numpy()[K.SYNC_STRIDE::K.SYNC_STRIDE][:nw]
         assert bool((flags == 1).all()) == all_together, (nw, flags)
+
+
+def test_workers_reports_the_controllers_choice_not_its_last_trial():
+    backend.init()
+    if backend.cpu_threads() < 2 or backend.current_arch() != "cpu":
+        pytest.skip("needs two CPU threads")
+    s = vn.load_network(NET / "adan56.json").build_solver(dx=0.01)   # 931 cells: 2 by default
+    ctl = s._control
+    assert ctl is not None and s.workers == ctl.current == 2
+    plan = ctl.plan
+    ctl.plan = lambda cap: (1, min(cap, 20), True)       # every launch a trial of one worker
+    ctl.record = lambda nw, steps, seconds, trial: None  # ... that decides nothing
+    s.run(s.t + 0.005)
+    assert s._part_nw == 1 and s.workers == 2             # ran on 1, the choice is still 2
+    ctl.plan = plan

@@ -123,16 +123,16 @@ class Solver:
             LN.check_topology(sh, flat.src, packed.bf, packed.ends, packed.node_i, flat.par)
         self._variant = L.make_cfg(WENO_VARIANTS[weno], self.lanes)
         ncells_k = sh.P * sh.nc if sh else flat.ncells
-        self.mode, self.workers = choose_mode(mode, workers, ncells=ncells_k, lanes=self.lanes)
+        self.mode, self._workers = choose_mode(mode, workers, ncells=ncells_k, lanes=self.lanes)
         self._dev = DeviceArrays(flat, packed, sh, lanes=self.lanes, weno_eps=weno_eps)
         # the default workers adapt to the machine while running (modes.WorkerControl);
         # workers given explicitly stay as they are
-        counts = [self.workers, 1] if workers is None and self.workers > 1 else [self.workers]
+        counts = [self._workers, 1] if workers is None and self._workers > 1 else [self._workers]
         self._control = WorkerControl(counts) if len(counts) > 1 else None
         ends_k = [len(nd.ends) for nd in self.nodes[:self._dev.nnodes]]
         self._parts = {nw: partition(nw, ncells_k, ends_k) for nw in counts}
         self._part_nw = None
-        self._use_workers(self.workers)
+        self._use_workers(self._workers)
         self._warm = set()           # fused kernels launched once (compiled) already
         self._buf = None
         self._launch(K.compute_dt, self._dev.st, self._dev.par, self._dev.src, self._dev.scal,
@@ -188,12 +188,18 @@ class Solver:
         hostio.write(self._dev.ints, ints)
         return ints
 
+    @property
+    def workers(self) -> int:
+        """The fused workers the solver runs on: with the default workers the count the
+        controller has chosen (its short trial launches of the other count aside), else
+        the count asked for."""
+        return self._control.current if self._control else self._workers
+
     def _use_workers(self, nw: int) -> None:
         """Launch the fused kernels on nw workers from now on (their share of the work)."""
         if nw != self._part_nw:
             hostio.write(self._dev.part, self._parts[nw])
             self._part_nw = nw
-        self.workers = nw
 
     def _fused_launch(self, kernel, args_before, args_after, cap: int):
         """One launch of a fused kernel(..., max_steps, nw): up to `cap` steps, on the
