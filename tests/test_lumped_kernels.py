@@ -287,3 +287,30 @@ def test_results_folder_of_a_heart_run_shows_the_heart(tmp_path):
     assert main(["view", str(out)]) == 0
     page = (out / "index.html").read_text()
     assert 'id="heart"' in page and "stroke volume [mL]" in page
+
+
+def test_only_an_ideal_valve_at_a_vessel_end_keeps_an_ensemble_out_of_lanes():
+    """An ideal valve between two compartments runs in lanes (each row its member's run
+    alone, bit for bit); one at a vessel end (a switch between two star-state laws) runs
+    flat."""
+    var = [{"name": f"v{k}", "contractility": 0.9 + 0.05 * k} for k in range(8)]
+    d = tube_loop().to_dict()
+    mv = next(e for e in d["lumped"]["elements"] if e["id"] == "MV")     # LA -> LV
+    mv.update(law="ideal")
+    mv.pop("Rmax")
+    net = vn.Network.from_dict(d)
+    assert not net.ideal_valve_at_vessel_end()
+    lane = vn.simulate_ensemble(net, var, cycles=1)
+    assert lane.summary["lanes"] == [8]
+    alone = vn.simulate_ensemble(net, [var[7]], cycles=1, lanes=0).rows[0]
+    for key, val in lane.rows[7].items():
+        if key in ("member", "name", "batch") or not isinstance(val, float):
+            continue
+        assert val == alone[key] or (np.isnan(val) and np.isnan(alone[key])), key
+    d = tube_loop().to_dict()
+    av = next(e for e in d["lumped"]["elements"] if e["id"] == "AV")     # LV -> aorta
+    av.update(law="ideal")
+    av.pop("Rmax")
+    net = vn.Network.from_dict(d)
+    assert net.ideal_valve_at_vessel_end()
+    assert vn.simulate_ensemble(net, var[:8], cycles=1).summary["lanes"] == [0]

@@ -234,6 +234,14 @@ class Network:
                 "cells": int(sum(v["ncells"] for v in val["vessels"])),
                 "period": val["period"]}
 
+    def ideal_valve_at_vessel_end(self) -> bool:
+        """Whether an ideal valve joins a vessel end: its star state is a switch between two
+        laws per member, which runs without SIMD lanes (the only lumped item that does)."""
+        lp = self.validate()._validated.get("lumped")
+        return bool(lp) and any(e.kind == "valve" and e.law == "ideal"
+                                and (e.a in lp["attached"] or e.b in lp["attached"])
+                                for e in lp["elements"])
+
     # ---------------------------------------------------------------- solver
     def build_solver(self, *, cfl: float | None = None, dx: float | None = None,
                      arch: str | None = None, mode: str = "auto", **kw) -> Solver:

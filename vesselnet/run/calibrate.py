@@ -63,14 +63,6 @@ def _with_probes(network: Network, targets: dict) -> Network:
     return Network.from_dict(d, path=network.path)
 
 
-def _ideal_coupled(net: Network) -> bool:
-    """Has the network an ideal valve at a vessel end (which runs without lanes)?"""
-    lp = net.validate()._validated.get("lumped")
-    return bool(lp) and any(e.kind == "valve" and e.law == "ideal"
-                            and (e.a in lp["attached"] or e.b in lp["attached"])
-                            for e in lp["elements"])
-
-
 def _outputs(row: dict, targets: dict) -> np.ndarray:
     return np.array([row[f"{name}:{QUANTITIES[q]}"] for name, tq in targets.items() for q in tq])
 
@@ -106,7 +98,7 @@ def calibrate(network: Network, targets: dict, *, co_L_min: float | None = None,
         # in lanes each member's numbers are its solo run's (but with an ideal valve at a
         # vessel end, which runs flat)
         ens = simulate_ensemble(net, variants, cycles=cycles, dx=dx, progress=progress,
-                                lanes=0 if _ideal_coupled(net) else LANES)
+                                lanes=0 if net.ideal_valve_at_vessel_end() else LANES)
         rows = ens.rows
         if any(r["status"] != "ok" for r in rows):
             bad = next(r for r in rows if r["status"] != "ok")

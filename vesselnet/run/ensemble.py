@@ -9,7 +9,8 @@ their own CFL time step (within a factor dt_spread = 1.25 by default), so a stif
 does not slow the others down.  Each member keeps its own inflow period.
 
 Networks with a lumped part (a heart) run in lanes too: every member has its own 0D
-states and parameters (an ideal valve at a vessel end runs flat).
+states and parameters (only an ideal valve at a vessel end runs flat, see
+Network.ideal_valve_at_vessel_end).
 
 On the CPU, a batch of at least LANES members with the same cells per vessel runs in SIMD
 lanes (Solver(lanes=LANES)): LANES members share each cell's arithmetic, padded with
@@ -157,13 +158,11 @@ def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "au
                 groups.append(sorted(cur))
                 cur = [int(k)]
         groups.append(sorted(cur))
-    lumped = "lumped" in network.data
     if lanes == "auto":
         from .. import backend
         backend.init(arch)
-        ideal = lumped and any(e.get("law") == "ideal" for e in network.data["lumped"].get("elements", [])
-                               if e["type"] == "valve")
-        auto = LANES if backend.current_arch() == "cpu" and mode != "parallel" and not ideal else 0
+        auto = (LANES if backend.current_arch() == "cpu" and mode != "parallel"
+                and not network.ideal_valve_at_vessel_end() else 0)
     elif isinstance(lanes, (int, np.integer)) and (lanes == 0 or lanes >= 2):
         auto = int(lanes)
     else:
