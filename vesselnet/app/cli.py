@@ -116,7 +116,7 @@ def _run(args):
     from pathlib import Path
 
     from ..network import load_network
-    from ..run.simulate import simulate
+    from ..run.simulate import cycles_asked, simulate
     from .figure_worker import FigureHelper, worth_a_helper
     opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
                 sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx)
@@ -134,9 +134,8 @@ def _run(args):
         every = args.checkpoint_every
     t0 = time.perf_counter()
     ck = out / CHECKPOINT if every else None
-    cycles = opts["cycles"] or net.data.get("simulation", {}).get("cycles", 10)
     # a short run: a helper imports matplotlib on another core meanwhile
-    figures = FigureHelper(worth_a_helper(net, cycles, opts["dx"]))
+    figures = FigureHelper(worth_a_helper(net, cycles_asked(net, opts["cycles"]), opts["dx"]))
     try:
         res = simulate(net, arch=args.arch, progress=not args.quiet, checkpoint=ck,
                        checkpoint_every=every or 1, resume=bool(args.resume), **opts)

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..network import Network
 from .ensemble import LANES, simulate_ensemble
+from .simulate import cycles_asked
 from .variants import scaled
 
 STEP = 0.05             # relative perturbation of a parameter for the derivatives
@@ -75,7 +76,7 @@ def calibrate(network: Network, targets: dict, *, co_L_min: float | None = None,
     if not targets:
         raise ValueError("calibrate needs at least one pressure target")
     net = _with_probes(network, targets)
-    cycles = int(cycles or net.data.get("simulation", {}).get("cycles", 10))
+    cycles = cycles_asked(net, cycles or None)
     sv = 1.0
     if co_L_min is not None:
         flow_inlets = [n for n in net.data["inlets"] if n.get("type", "flow") == "flow"]

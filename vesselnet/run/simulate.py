@@ -41,6 +41,12 @@ def _warn_stiff_lumped(network, dt: float) -> None:
                       f"(--dx) or raise that element's resistance", RunWarning, stacklevel=3)
 
 
+def cycles_asked(network: Network, cycles: int | None = None) -> int:
+    """The cycles of a run: `cycles`, else the file's simulation.cycles, else 10."""
+    return int(cycles if cycles is not None else
+               network.data.get("simulation", {}).get("cycles", 10))
+
+
 def simulate(network, *, cycles: int | None = None, until_periodic: bool = False,
              tol_mmHg: float | None = None, sample_rate: float | None = None,
              snapshots: bool = False, cfl: float | None = None, dx: float | None = None,
@@ -69,7 +75,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     if not isinstance(network, Network):
         network = load_network(network)
     sim = network.data.get("simulation", {})
-    cycles = int(cycles if cycles is not None else sim.get("cycles", 10))
+    cycles = cycles_asked(network, cycles)
     if cycles < 1:
         raise ValueError(f"cycles must be >= 1, got {cycles}")
     if not (isinstance(checkpoint_every, (int, np.integer)) and checkpoint_every >= 1):
