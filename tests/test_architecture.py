@@ -8,7 +8,7 @@ import vesselnet as vn
 
 PKG = Path(vn.__file__).parent
 # bottom to top; a module may import its own layer and the ones before it
-LAYERS = ["units", "files", "limits", "bundled", "backend", "model", "reference", "kernels", "solver", "network",
+LAYERS = ["units", "files", "names", "limits", "bundled", "backend", "model", "reference", "kernels", "solver", "network",
           "run", "app"]
 MAX_LINES = 500
 
@@ -94,3 +94,65 @@ def test_public_api_is_documented_and_typed():
                 if untyped and sig.return_annotation is inspect.Signature.empty:
                     missing.append(f"{label}: no type hints")
     assert not missing, "\n".join(missing)
+
+
+def _module_name(path):
+    """'run.cohort' for vesselnet/run/cohort.py, 'network' for a package's __init__."""
+    parts = list(path.relative_to(PKG).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _module_imports(path, known):
+    """The package's modules that the module at `path` imports, at its top or inside a
+    function (a lazy import closes a circle as surely as a top-level one)."""
+    rel = path.relative_to(PKG)
+    here = list(rel.parent.parts)                 # the package the module sits in
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = here[:len(here) - (node.level - 1)] if node.level > 1 else here
+            mod = base + (node.module.split(".") if node.module else [])
+            for alias in node.names:              # from . import x: x may be a module
+                cand = ".".join(mod + [alias.name])
+                out.add(cand if cand in known else ".".join(mod))
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith("vesselnet."):
+                    out.add(alias.name.removeprefix("vesselnet."))
+    return {m for m in out if m in known and m != _module_name(path)}
+
+
+def import_cycles(pkg=PKG):
+    """The circles of imports between the package's modules (each a list of names)."""
+    import networkx as nx
+    paths = list(pkg.rglob("*.py"))
+    known = {_module_name(p) for p in paths}
+    G = nx.DiGraph()
+    for p in paths:
+        for target in _module_imports(p, known):
+            src = _module_name(p)
+            # a package's __init__ that re-exports its modules is not a circle with them
+            if not (target.startswith(src + ".") or src == ""):
+                G.add_edge(src, target)
+    return [c for c in nx.simple_cycles(G)]
+
+
+def test_no_module_imports_itself_in_a_circle():
+    cycles = import_cycles()
+    assert not cycles, "\n".join(" -> ".join(c + [c[0]]) for c in cycles)
+
+
+def test_the_circle_check_sees_a_lazy_circle():
+    # run/ensemble.py importing run/cohort.py inside a function (as it once did) is caught
+    probe = PKG / "run" / "_probe_circle.py"
+    try:
+        probe.write_text("def f():\n    from .cohort import sweep\n")
+        known = {_module_name(p) for p in PKG.rglob("*.py")}
+        assert _module_imports(probe, known) == {"run.cohort"}
+        back = PKG / "run" / "_probe_back.py"
+        back.write_text("from ._probe_circle import f\n")
+        probe.write_text("def f():\n    from ._probe_back import f\n")
+        assert any(set(c) == {"run._probe_circle", "run._probe_back"} for c in import_cycles())
+    finally:
+        probe.unlink()
+        (PKG / "run" / "_probe_back.py").unlink(missing_ok=True)

@@ -27,7 +27,7 @@ from .model import tubelaw, wall  # noqa: E402
 from .model.nodes import Node  # noqa: E402
 from .model.vessel import Vessel, cell_average  # noqa: E402
 from .network import Network, NetworkError, load_network  # noqa: E402
-from .run.ensemble import simulate_ensemble  # noqa: E402
+from .run.cohort import simulate_ensemble  # noqa: E402
 from .run.results import Results  # noqa: E402
 from .run.simulate import simulate  # noqa: E402
 from .solver import RunInfo, SimulationError, Solver  # noqa: E402

@@ -32,7 +32,12 @@ def regazzoni(beats: int = 10) -> dict:
         return {"error": "the circulation package is not installed (pip install circulation)"}
     logging.getLogger("circulation").setLevel(logging.WARNING)
     T = res.summary["period_s"]
-    r = Regazzoni2020().solve(T=beats * T, dt=CIRC_DT, dt_eval=CIRC_DT_EVAL)
+    import tempfile
+    from pathlib import Path
+    # the package writes its output files into a folder (results-regazzoni/ in the working
+    # folder by default): a temporary one, gone after the comparison
+    with tempfile.TemporaryDirectory(prefix="vesselnet-circulation-") as tmp:
+        r = Regazzoni2020(outdir=Path(tmp)).solve(T=beats * T, dt=CIRC_DT, dt_eval=CIRC_DT_EVAL)
     # the package stores the state after step i, at time (i + 1) dt, under times_eval[k]
     t_ref = np.asarray(r["time"], float)
     t_ref = np.where(t_ref > 0, t_ref - CIRC_DT_EVAL + CIRC_DT, 0.0)

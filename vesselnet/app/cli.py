@@ -22,7 +22,7 @@ import json
 import sys
 import warnings
 
-from .cli_cohort import add_cohort_parsers
+from .cli_cohort import add_cohort_parsers, files_dir_option
 
 
 def _info(args):
@@ -77,7 +77,7 @@ def _riemann(args):
 def _check(args):
     from ..model import tubelaw
     from ..network import load_network
-    net = load_network(args.network)
+    net = load_network(args.network, files_dir=args.files_dir)
     lp = net.validate()._validated.get("lumped")
     solver = net.build_solver(dx=args.dx) if net.data["vessels"] else None
     print(f"{args.network}: network {net.name!r} is valid")
@@ -129,8 +129,8 @@ def _run(args):
     else:
         if not args.network:
             raise ValueError("run needs a network file (or a bundled network's name), or --resume DIR")
-        net = load_network(args.network)
-        out = Path(args.out) if args.out else Path("results") / net.name
+        net = load_network(args.network, files_dir=args.files_dir)
+        out = Path(args.out) if args.out else default_out(net.name)
         every = args.checkpoint_every
     t0 = time.perf_counter()
     ck = out / CHECKPOINT if every else None
@@ -179,6 +179,17 @@ def _run(args):
 
 
 CHECKPOINT = "checkpoint.npz"
+RESULTS = "results"
+
+
+def default_out(name):
+    """results/<a slug of the network's name>: never outside results/, whatever the name
+    (the schema already refuses names that are paths; this holds for any string)."""
+    from pathlib import Path
+
+    from ..names import slug
+    return Path(RESULTS) / slug(name)
+
 
 
 def resume_options(path, args):
@@ -205,6 +216,7 @@ def resume_options(path, args):
 def _plot(args):
     from pathlib import Path
 
+    from ..names import slug
     from ..run.results import Results
     from .netplot import network_picture
     from .plot import heart, spacetime, waveforms
@@ -226,7 +238,7 @@ def _plot(args):
         network_picture(res, path, args.color)
         print(path)
     if args.vessel:
-        print(spacetime(res, args.vessel, out / f"spacetime_{args.vessel}_{args.quantity}.png",
+        print(spacetime(res, args.vessel, out / f"spacetime_{slug(args.vessel)}_{args.quantity}.png",
                         args.quantity))
     return 0
 
@@ -309,7 +321,10 @@ def main(argv=None) -> int:
     p.add_argument("--sample-rate", type=float, default=None, help="samples per second (default 1000)")
     p.add_argument("--snapshots", action="store_true", help="record every cell (space-time plots)")
     p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
-    p.add_argument("--out", default=None, help="output folder (default results/NAME)")
+    p.add_argument("--out", default=None,
+                   help="output folder (default results/NAME, NAME the network's name as a "
+                        "folder name)")
+    files_dir_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
                    help="write the whole state to OUT/checkpoint.npz every N cycles")
@@ -320,6 +335,7 @@ def main(argv=None) -> int:
     p.add_argument("network")
     p.add_argument("--dx", type=float, default=None)
     p.add_argument("-v", "--verbose", action="store_true", help="one line per vessel")
+    files_dir_option(p)
     p.set_defaults(func=_check)
     p = sub.add_parser("plot", help="figures of a results folder")
     p.add_argument("results", help="folder written by 'vesselnet run' (or by 'vesselnet sweep': "

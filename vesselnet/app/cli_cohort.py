@@ -9,9 +9,9 @@ def _sweep(args):
     from pathlib import Path
 
     from ..network import load_network
-    from ..run.ensemble import simulate_ensemble
+    from ..run.cohort import simulate_ensemble
     from ..run.variants import read_variants
-    net = load_network(args.network)
+    net = load_network(args.network, files_dir=args.files_dir)
     variants = read_variants(args.variants)
     lanes = args.lanes
     if lanes != "auto":
@@ -65,9 +65,10 @@ def _calibrate(args):
     from pathlib import Path
 
     from ..files import write_atomic
+    from ..names import slug
     from ..network import load_network
     from ..run.calibrate import calibrate, parse_target
-    net = load_network(args.network)
+    net = load_network(args.network, files_dir=args.files_dir)
     targets = {}
     if args.targets:
         try:
@@ -85,14 +86,14 @@ def _calibrate(args):
     for text in args.target or []:
         name, t = parse_target(text)
         targets[name] = t
-    out = Path(args.o) if args.o else Path(f"{net.name}_calibrated.json")
+    out = Path(args.o) if args.o else Path(f"{slug(net.name)}_calibrated.json")
 
     def show(rnd, base, err):
         print(f"  round {rnd}: R x {base['R']:.4f}" + (f", C x {base['C']:.4f}" if "C" in base else "")
               + f": errors {', '.join(f'{e:+.2f}' for e in err)} mmHg", flush=True)
     cal, rep = calibrate(net, targets, co_L_min=args.co, cycles=args.cycles, dx=args.dx,
                          tol_mmHg=args.tol, on_round=None if args.quiet else show)
-    cal.save(out)
+    cal.save(out, self_contained=True)       # its waveform files travel inside it
     write_atomic(out.with_suffix(".report.json"), json.dumps(rep, indent=1))
     print(f"{net.name}: {rep['note']}\n  calibrated network in {out} (rounds in "
           f"{out.with_suffix('.report.json')})")
@@ -121,10 +122,18 @@ def _analyze(args):
     return 0
 
 
+def files_dir_option(p) -> None:
+    """--files-dir: the folder a network's waveform files must lie in."""
+    p.add_argument("--files-dir", default=None, metavar="DIR",
+                   help="folder the network's waveform files must lie in (default: the "
+                        "network file's own folder; files are always named relative to it)")
+
+
 def add_cohort_parsers(sub) -> None:
     """The sweep, calibrate, design and analyze subcommands."""
     p = sub.add_parser("sweep", help="run many variants of a network together")
     p.add_argument("network")
+    files_dir_option(p)
     p.add_argument("variants", help="CSV: columns among stiffness, radius, length, R, C, period, "
                                     "stroke_volume, tau_r, contractility, aortic_valve_R, "
                                     "venous_C (scale factors) and name")
@@ -151,6 +160,7 @@ def add_cohort_parsers(sub) -> None:
     p = sub.add_parser("calibrate", help="scale terminal resistances and compliances to hit "
                                          "measured pressures")
     p.add_argument("network")
+    files_dir_option(p)
     p.add_argument("--target", action="append",
                    help="'PROBE: SYS/DIA' or 'PROBE: mean P' in mmHg (a probe name or a vessel "
                         "id); repeat for several")

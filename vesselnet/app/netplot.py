@@ -136,6 +136,8 @@ def network_picture(res: Results, path, quantity: str = "pulse_pressure") -> dic
     """Draw the network coloured by `quantity` into `path` (PNG); returns the values."""
     import matplotlib
     matplotlib.use("Agg")
+    if "text.parse_math" in matplotlib.rcParams:
+        matplotlib.rcParams["text.parse_math"] = False     # names are drawn as they are
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
 

@@ -61,31 +61,69 @@ def page_data(res: Results) -> dict:
             "frames": {q: [_round(data[q][k] * UNITS[q][0]) for k in frames] for q in ("P", "Q", "A")},
             "wave": wave})
     summ = res.summary or {}
-    change = (summ.get("change_mmHg") or [None])[-1]
+    change = summ.get("change_mmHg")
+    change = change[-1] if isinstance(change, list) and change else None
     return {"name": res.network.get("name", "network"), "t": _round(res.t[frames]),
             "wave_t": _round(res.t[waves]), "units": {q: u for q, (_, u) in UNITS.items()},
             "vessels": vessels, "snapshots": bool(res.snapshots),
-            "summary": {"cycles": summ.get("cycles"), "periodic": summ.get("periodic"),
-                        "last change [mmHg]": None if change is None else float(f"{change:.3g}"),
-                        "cells": summ.get("cells"), "vessels": len(vessels),
-                        "wall time [s]": None if summ.get("wall_s") is None
-                        else round(float(summ["wall_s"]), 2),
+            "summary": {"cycles": _figure(summ.get("cycles")),
+                        "periodic": summ.get("periodic") if isinstance(summ.get("periodic"), bool)
+                        else None,
+                        "last change [mmHg]": _figure(change, 3),
+                        "cells": _figure(summ.get("cells")), "vessels": len(vessels),
+                        "wall time [s]": _figure(summ.get("wall_s"), 3),
                         **_heart_summary(summ)}}
+
+
+def _figure(value, digits: int = 6):
+    """A number of summary.json for the page (to `digits` significant digits), or None for
+    anything else: the page shows figures, whatever an edited file holds."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        return None
+    return value if isinstance(value, int) else float(f"{value:.{digits}g}")
 
 
 def _heart_summary(summ: dict) -> dict:
     """The left ventricle's figures of a run with a heart, for the page's summary line."""
-    lv = (summ.get("heart") or {}).get("LV")
-    if not lv:
+    heart = summ.get("heart")
+    lv = heart.get("LV") if isinstance(heart, dict) else None
+    if not isinstance(lv, dict):
         return {}
-    return {"stroke volume [mL]": round(lv["SV_mL"], 1), "ejection fraction": round(lv["EF"], 2),
-            "cardiac output [L/min]": round(lv["CO_L_min"], 2)}
+    return {"stroke volume [mL]": _figure(lv.get("SV_mL"), 4), "ejection fraction": _figure(lv.get("EF"), 2),
+            "cardiac output [L/min]": _figure(lv.get("CO_L_min"), 3)}
+
+
+def script_json(obj) -> str:
+    """JSON to sit inside a <script> element: every <, > and & written as a \\u escape (so no
+    string can close the element or open a comment), and no character beyond ASCII (so
+    U+2028 and U+2029 cannot end a line of the script either)."""
+    try:
+        text = json.dumps(obj, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
+    except ValueError:
+        raise ValueError("the results hold NaN or infinite values: no page for them") from None
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def _csp_hash(text: str) -> str:
+    """'sha256-...' of an inline element's text, for the Content-Security-Policy."""
+    import base64
+    import hashlib
+    return "'sha256-" + base64.b64encode(hashlib.sha256(text.encode()).digest()).decode() + "'"
 
 
 def write_page(res: Results, path) -> Path:
     """Write the self-contained results page to `path` (with the heart figure of the folder,
-    heart.png, inlined when the run had a heart)."""
-    html = TEMPLATE.replace("/*DATA*/null", json.dumps(page_data(res), separators=(",", ":")))
+    heart.png, inlined when the run had a heart).
+
+    Names and numbers reach the page only as data: the JSON inside the script is escaped
+    (script_json) and the script puts it into the page as text (textContent, never
+    innerHTML); a Content-Security-Policy lets nothing run but the page's own script and
+    style (by their hashes), loads nothing from anywhere, and images only from the page."""
+    script = SCRIPT.replace("/*DATA*/null", script_json(page_data(res)))
+    csp = (f"default-src 'none'; script-src {_csp_hash(script)}; style-src {_csp_hash(STYLE)}; "
+           f"img-src data:; base-uri 'none'; form-action 'none'")
+    html = (TEMPLATE.replace("<!--CSP-->", csp).replace("<!--STYLE-->", STYLE)
+            .replace("<!--SCRIPT-->", script))
     heart = Path(path).parent / "heart.png"
     if heart.exists():
         import base64
@@ -96,19 +134,23 @@ def write_page(res: Results, path) -> Path:
     return Path(path)
 
 
-TEMPLATE = r"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>vesselnet results</title>
-<style>
+STYLE = """
 body{font-family:sans-serif;margin:12px;color:#222}
 #summary span{margin-right:18px} #net{border:1px solid #ccc;background:#fafafa}
 #controls{margin:6px 0} #wave{border:1px solid #ccc} .vessel{cursor:pointer}
-#legend{font-size:12px} #selftest{display:none}
-</style></head><body>
+#legend{font-size:12px} #selftest{display:none} #slider{width:360px}
+"""
+
+TEMPLATE = r"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<meta http-equiv="Content-Security-Policy" content="<!--CSP-->">
+<title>vesselnet results</title>
+<style><!--STYLE--></style></head><body>
 <h2 id="title"></h2>
 <div id="summary"></div>
 <div id="controls">
  <button id="play">play</button>
- <input id="slider" type="range" min="0" value="0" style="width:360px">
+ <input id="slider" type="range" min="0" value="0">
  <span id="time"></span>
  quantity <select id="quantity"><option>P</option><option>Q</option><option>A</option></select>
  <span id="legend"></span>
@@ -117,15 +159,23 @@ body{font-family:sans-serif;margin:12px;color:#222}
 <svg id="wave" width="640" height="260" viewBox="0 0 640 260"></svg>
 <!--HEART-->
 <pre id="selftest"></pre>
-<script>
+<script><!--SCRIPT--></script></body></html>
+"""
+
+SCRIPT = r"""
 const D = /*DATA*/null;
 const NS = "http://www.w3.org/2000/svg";
 const net = document.getElementById("net"), wave = document.getElementById("wave");
 const slider = document.getElementById("slider"), qsel = document.getElementById("quantity");
 document.getElementById("title").textContent = D.name + ": the last cardiac cycle" +
   (D.snapshots ? "" : " (recorded points only: run with --snapshots for every cell)");
-document.getElementById("summary").innerHTML = Object.entries(D.summary)
-  .map(([k, v]) => "<span><b>" + k + "</b> " + v + "</span>").join("");
+// names and numbers go in as text, never as markup
+const summary = document.getElementById("summary");
+Object.entries(D.summary).forEach(([k, v]) => {
+  const span = document.createElement("span"), b = document.createElement("b");
+  b.textContent = k; span.appendChild(b); span.appendChild(document.createTextNode(" " + v));
+  summary.appendChild(span);
+});
 slider.max = D.t.length - 1;
 // viridis at five stops
 const STOPS = [[68,1,84],[59,82,139],[33,145,140],[94,201,98],[253,231,37]];
@@ -214,10 +264,10 @@ if (location.hash === "#selftest") {
   g[0].dispatchEvent(new MouseEvent("click", {bubbles: true}));
   const pl = wave.querySelector("polyline.wave-P");
   document.getElementById("selftest").textContent = JSON.stringify({
+    title: document.title, scripts: document.scripts.length, images: document.images.length,
     vessels: g.length, lines: net.querySelectorAll("line").length,
     slider_changes_colours: before !== after,
     wave_title: (wave.querySelector("#wave-title") || {}).textContent || "",
     wave_points: pl ? pl.getAttribute("points").split(" ").length : 0});
 }
-</script></body></html>
 """

@@ -9,8 +9,12 @@ from ..units import MMHG
 
 
 def _plt():
+    """pyplot on the Agg backend, with every text drawn as it is: a name is never read as
+    mathematics (a $ in it would be, with matplotlib's defaults)."""
     import matplotlib
     matplotlib.use("Agg")
+    if "text.parse_math" in matplotlib.rcParams:
+        matplotlib.rcParams["text.parse_math"] = False
     import matplotlib.pyplot as plt
     return plt
 

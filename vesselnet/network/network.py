@@ -20,10 +20,11 @@ from ..files import write_atomic
 from ..model.nodes import Node
 from ..solver import Solver
 from ..units import MU_BLOOD, RHO_BLOOD
-from .errors import NetworkError
+from .errors import NetworkError, where
 from .lumped import lumped_nodes
 from .schema import FORMAT, VERSION
-from .validate import validate
+from .validate import files_base, validate
+from .waveforms import inlined
 from .vessels import make_vessel
 
 
@@ -42,13 +43,14 @@ class Network:
     """
 
     def __init__(self, name: str = "network", *, rho: float = RHO_BLOOD, mu: float = MU_BLOOD,
-                 source: str | None = None, path=None):
+                 source: str | None = None, path=None, files_dir=None):
         self.data = {"format": FORMAT, "version": VERSION, "name": name,
                      "blood": {"rho": rho, "mu": mu}, "vessels": [], "inlets": [], "outlets": [],
                      "junctions": [], "probes": []}
         if source is not None:
             self.data["source"] = source
         self.path = path
+        self.files_dir = files_dir
         self._validated = None
 
     # ---------------------------------------------------------------- building
@@ -135,17 +137,27 @@ class Network:
         return self._add("probes", pr)
 
     @classmethod
-    def from_dict(cls, data: dict, path=None) -> "Network":
+    def from_dict(cls, data: dict, path=None, files_dir=None) -> "Network":
         """A validated network from a dict of the file format (`path`: the file it came from,
-        named in error messages; relative waveform files are found beside it)."""
+        named in error messages; its waveform files are found beside it and must stay in
+        its folder, or in `files_dir` when given)."""
+        if not isinstance(data, dict):
+            raise NetworkError(f"{where(path)}a network file must hold a JSON object, got "
+                               f"{type(data).__name__}")
         net = cls.__new__(cls)
         net.data = copy.deepcopy(data)
         for key in ("vessels", "inlets", "outlets", "junctions", "probes"):
             net.data.setdefault(key, [])
         net.path = path
+        net.files_dir = files_dir
         net._validated = None
         net.validate()
         return net
+
+    def derived(self, data: dict) -> "Network":
+        """A network from a changed copy of this one's description (a variant, a
+        calibration): same file, same folder for its waveform files."""
+        return Network.from_dict(data, path=self.path, files_dir=self.files_dir)
 
     @classmethod
     def from_graph(cls, G, *, inlets, outlets, name: str = "network", rho: float = RHO_BLOOD,
@@ -162,20 +174,30 @@ class Network:
         net.data["probes"] = [dict(p) for p in probes]
         return net
 
-    def to_dict(self) -> dict:
-        """A copy of the description, in the file format."""
-        return copy.deepcopy(self.data)
+    def to_dict(self, self_contained: bool = False) -> dict:
+        """A copy of the description, in the file format; `self_contained`: with every
+        waveform file replaced by its samples (what results folders, checkpoints and sweep
+        workers get, so that they need no file of the user's)."""
+        data = copy.deepcopy(self.data)
+        if self_contained:
+            base, root = files_base(self.path, self.files_dir)
+            W = where(self.path)
+            for k, inl in enumerate(data["inlets"]):
+                inl["waveform"] = inlined(inl.get("waveform"), inl.get("type", "flow"),
+                                          f"{W}inlets[{k}] (node {inl['node']!r})", base, root)
+        return data
 
-    def save(self, path) -> None:
-        """Write the description as a network JSON file (atomically)."""
-        write_atomic(path, json.dumps(self.data, indent=1))
+    def save(self, path, self_contained: bool = False) -> None:
+        """Write the description as a network JSON file (atomically); `self_contained`:
+        with its waveform files' samples inside (to_dict)."""
+        write_atomic(path, json.dumps(self.to_dict(self_contained), indent=1))
 
     # ---------------------------------------------------------------- validation
     def validate(self) -> "Network":
         """Check the description (raises NetworkError naming the item and field); cached
         until the network changes."""
         if self._validated is None:
-            self._validated = validate(self.data, self.path)
+            self._validated = validate(self.data, self.path, self.files_dir)
         return self
 
     @property
@@ -290,19 +312,28 @@ class Network:
         return vessels, joins, nodes
 
 
-def load_network(path) -> Network:
+def load_network(path, files_dir=None) -> Network:
     """Read and validate a network file, or a bundled network by name ("adan56"); raises
-    NetworkError naming the file and field."""
+    NetworkError naming the file and field.  The files it refers to (waveforms) must lie in
+    its folder, or in `files_dir` when given."""
     path = resolve_network(path)
     if not path.exists():
         raise NetworkError(f"{path}: no such file")
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise NetworkError(f"{path}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise NetworkError(f"{path}: not UTF-8 text (byte {exc.start}); a network file is "
+                           f"JSON") from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise NetworkError(f"{path}: invalid JSON at line {exc.lineno} column {exc.colno}: "
                            f"{exc.msg}") from None
-    return Network.from_dict(data, path=path)
+    except RecursionError:
+        raise NetworkError(f"{path}: JSON nested too deeply to be a network") from None
+    try:
+        return Network.from_dict(data, path=path, files_dir=files_dir)
+    except RecursionError:
+        raise NetworkError(f"{path}: JSON nested too deeply to be a network") from None

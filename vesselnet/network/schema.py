@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+from ..names import NAME_PATTERN, NAME_RULE, is_name, shown
 from .errors import NetworkError, where
 
 FORMAT = "vesselnet-network"
@@ -13,6 +14,9 @@ VERSION = 2
 VERSIONS = (1, 2)
 
 _num = {"type": "number"}
+# every user-given name follows one rule (vesselnet/names.py); nodes may also be integers
+_name = {"type": "string", "pattern": NAME_PATTERN}
+_node = {"type": ["string", "integer"], "pattern": NAME_PATTERN}
 _pos = {"type": "number", "exclusiveMinimum": 0}
 _nonneg = {"type": "number", "minimum": 0}
 _wall_schema = {
@@ -61,7 +65,7 @@ _lumped_schema = {
             "items": {
                 "type": "object", "required": ["id", "type"],
                 "properties": {
-                    "id": {"type": "string", "minLength": 1},
+                    "id": _name,
                     "type": {"enum": ["compliance", "chamber"]},
                     "C": _num, "V0": _num, "V": _num, "p": _num,
                     "EA": _num, "EB": _num, "tC": _num, "TC": _num, "TR": _num,
@@ -75,10 +79,10 @@ _lumped_schema = {
             "items": {
                 "type": "object", "required": ["id", "type", "from", "to"],
                 "properties": {
-                    "id": {"type": "string", "minLength": 1},
+                    "id": _name,
                     "type": {"enum": ["resistor", "rl", "valve", "link"]},
-                    "from": {"type": "string", "minLength": 1},
-                    "to": {"type": "string", "minLength": 1},
+                    "from": _name,
+                    "to": _name,
                     "R": _num, "L": _num, "Rmin": _num, "Rmax": _num, "Q": _num,
                     "law": {"enum": ["smooth", "diode", "ideal"]},
                     "steepness": _num,
@@ -97,13 +101,13 @@ SCHEMA = {
     "properties": {
         "format": {"const": FORMAT},
         "version": {"enum": list(VERSIONS)},
-        "name": {"type": "string"},
+        "name": _name,
         "source": {"type": ["string", "object"]},
         "blood": {"type": "object",
                   "properties": {"rho": _pos, "mu": _nonneg},
                   "additionalProperties": False},
         "defaults": {"type": "object"},
-        "coordinates": {"type": "object",
+        "coordinates": {"type": "object", "propertyNames": _name,
                         "additionalProperties": {"type": "array", "items": _num,
                                                  "minItems": 2, "maxItems": 3}},
         "initial": {"type": "object", "properties": {"p": _num, "q": _num},
@@ -114,9 +118,9 @@ SCHEMA = {
                 "type": "object",
                 "required": ["id", "from", "to", "length"],
                 "properties": {
-                    "id": {"type": "string", "minLength": 1},
-                    "from": {"type": ["string", "integer"]},
-                    "to": {"type": ["string", "integer"]},
+                    "id": _name,
+                    "from": _node,
+                    "to": _node,
                     "length": _pos,
                     "radius": _pos, "radius_distal": _pos,
                     "area": _pos, "area_distal": _pos,
@@ -141,7 +145,7 @@ SCHEMA = {
                 "type": "object",
                 "required": ["node", "period"],
                 "properties": {
-                    "node": {"type": ["string", "integer"]},
+                    "node": _node,
                     "type": {"enum": ["flow", "pressure"]},
                     "period": _pos,
                     "waveform": _waveform_schema,
@@ -156,12 +160,12 @@ SCHEMA = {
                 "type": "object",
                 "required": ["node", "type"],
                 "properties": {
-                    "node": {"type": ["string", "integer"]},
+                    "node": _node,
                     "type": {"enum": ["rcr", "resistance", "reflection"]},
                     "R1": _pos, "R2": _pos, "C": _pos, "R": _pos,
                     "Rt": {"type": "number", "minimum": -1, "maximum": 1},
                     "p_out": _num,
-                    "to": {"type": "string", "minLength": 1},
+                    "to": _name,
                     "comment": {"type": "string"},
                 },
                 "additionalProperties": False,
@@ -171,7 +175,7 @@ SCHEMA = {
             "type": "array",
             "items": {
                 "type": "object", "required": ["node"],
-                "properties": {"node": {"type": ["string", "integer"]},
+                "properties": {"node": _node,
                                "pressure": {"enum": ["total", "static"]},
                                "coupling": {"enum": ["riemann", "face"]}},
                 "additionalProperties": False,
@@ -181,7 +185,7 @@ SCHEMA = {
             "type": "array",
             "items": {
                 "type": "object", "required": ["vessel", "s"],
-                "properties": {"name": {"type": "string"}, "vessel": {"type": "string"},
+                "properties": {"name": _name, "vessel": _name,
                                "s": {"type": "number", "minimum": 0, "maximum": 1}},
                 "additionalProperties": False,
             },
@@ -217,7 +221,9 @@ def item_path(data, keys) -> str:
             try:
                 item = node[p]
                 if isinstance(item, dict) and ("id" in item or "node" in item):
-                    label += f" ({item.get('id', item.get('node'))})"
+                    name = item.get("id", item.get("node"))
+                    if is_name(name):          # a bad name is shown once, as the value
+                        label += f" ({name})"
             except (IndexError, KeyError, TypeError):
                 pass
             parts.append(label)
@@ -241,6 +247,11 @@ def non_finite(data, keys=()):
         if found is not None:
             return found
     return None
+
+
+def _bad_key(obj) -> str:
+    """The first key of an object that breaks the name rule."""
+    return next((k for k in obj if not is_name(k)), "")
 
 
 def schema_check(data, path):
@@ -268,4 +279,8 @@ def schema_check(data, path):
             msg = msg.replace("is a required property", "is missing (required)")
         elif err.validator == "additionalProperties":
             msg = "unknown field: " + msg.split("(")[-1].rstrip(")")
+        elif err.validator == "pattern" or err.validator == "propertyNames":
+            bad = err.instance if err.validator == "pattern" else _bad_key(err.instance)
+            at = at if err.validator == "pattern" else f"{at} key"
+            msg = f"{shown(bad)} is not a valid name ({NAME_RULE})"
         raise NetworkError(f"{where(path)}{at}: {msg}")

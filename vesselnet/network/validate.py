@@ -37,9 +37,19 @@ def _pieces(vessels):
     return list(pieces.values())
 
 
-def validate(data, path) -> dict:
+def files_base(path, files_dir=None) -> tuple:
+    """(the folder a network's file references are relative to, the folder they must stay
+    inside): the network file's folder (the working folder for a network built in Python),
+    and `files_dir` when the user names one."""
+    base = Path(path).parent if path else Path(".")
+    return base, Path(files_dir) if files_dir is not None else base
+
+
+def validate(data, path, files_dir=None) -> dict:
     """The validated pieces of a description: vessels (defaults filled in, meshed), nodes
-    with their roles and ends, and the period; NetworkError naming the first problem."""
+    with their roles and ends, and the period; NetworkError naming the first problem.
+    Waveform files resolve against the network file's folder and must stay inside it (or
+    inside `files_dir`)."""
     schema_check(data, path)
     W = where(path)
     defaults = data.get("defaults", {})
@@ -97,11 +107,12 @@ def validate(data, path) -> dict:
         return n
 
     periods = []
-    base = Path(path).parent if path else Path(".")
+    base, root = files_base(path, files_dir)
     for k, inl in enumerate(data["inlets"]):
         n = node_ref("inlets", k, inl)
         typ = inl.get("type", "flow")
-        t, val = waveform(inl.get("waveform"), typ, inl["period"], f"{W}inlets[{k}] (node {n!r})", base)
+        t, val = waveform(inl.get("waveform"), typ, inl["period"], f"{W}inlets[{k}] (node {n!r})",
+                          base, root)
         nodes[n]["role"] = "inlet"
         nodes[n]["inlet"] = {"type": typ, "period": float(inl["period"]), "t": t, "v": val}
         periods.append(float(inl["period"]))

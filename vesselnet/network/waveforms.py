@@ -15,11 +15,41 @@ T_UNITS = {"s": 1.0, "ms": MS}
 Q_UNITS = {"m3/s": 1.0, "mL/s": ML_PER_S, "L/min": L_PER_MIN}
 P_UNITS = {"Pa": 1.0, "mmHg": MMHG}
 FOURIER_SAMPLES = 1000     # samples of one period of a Fourier-series waveform
+MAX_FILE_BYTES = 50 * 10**6  # a waveform file beyond this is not a waveform
 
 
-def waveform(wf, typ, period, where, base):
-    """(t [s], value [SI]) samples of one period, from inline samples, a CSV file or a
-    Fourier series."""
+def waveform_file(name, where, base, root) -> Path:
+    """The file a waveform refers to: `name` relative to the network file's folder `base`,
+    which must stay inside the folder `root` (the network's folder unless the user named
+    another) after symbolic links are followed; NetworkError otherwise.  A network from
+    another lab must not make vesselnet read /etc/passwd or ~/.ssh."""
+    rel = Path(name)
+    if rel.is_absolute() or rel.drive:
+        raise NetworkError(f"{where}: waveform file {name!r} is an absolute path; give it "
+                           f"relative to the network file's folder")
+    fpath = Path(base) / rel
+    real, top = fpath.resolve(), Path(root).resolve()
+    if real != top and top not in real.parents:
+        raise NetworkError(f"{where}: waveform file {name!r} leaves the folder {str(top)!r} "
+                           f"(it resolves to {str(real)!r}); network files may only refer to "
+                           f"files inside it")
+    return fpath
+
+
+def inlined(wf, typ, where, base, root) -> dict:
+    """The waveform with a `file` replaced by its samples (same units, same numbers), so
+    that a results folder or a checkpoint holds everything its network needs."""
+    if not isinstance(wf, dict) or "file" not in wf:
+        return wf
+    t, v = read_csv(waveform_file(wf["file"], where, base, root), where)
+    out = {k: val for k, val in wf.items() if k != "file"}
+    out["t"], out["q" if typ == "flow" else "p"] = t.tolist(), v.tolist()
+    return out
+
+
+def waveform(wf, typ, period, where, base, root=None):
+    """(t [s], value [SI]) samples of one period, from inline samples, a CSV file (relative
+    to `base`, inside `root`: waveform_file) or a Fourier series."""
     if wf is None:
         raise NetworkError(f"{where}: waveform is missing")
     key = "q" if typ == "flow" else "p"
@@ -45,9 +75,7 @@ def waveform(wf, typ, period, where, base):
         v = fo["a0"] + np.sum(a[:, None] * np.cos(w) + b[:, None] * np.sin(w), axis=0)
         return t, v * vscale
     if sources[0] == "file":
-        fpath = Path(wf["file"])
-        if not fpath.is_absolute():
-            fpath = base / fpath
+        fpath = waveform_file(wf["file"], where, base, base if root is None else root)
         t, v = read_csv(fpath, where)
     else:
         if "t" not in wf or key not in wf:
@@ -69,10 +97,22 @@ def waveform(wf, typ, period, where, base):
 
 def read_csv(fpath, where):
     """Two numeric columns (t, value); an optional header line; comments start with #."""
-    if not fpath.exists():
-        raise NetworkError(f"{where}: waveform file {str(fpath)!r} does not exist")
+    if not fpath.is_file():
+        raise NetworkError(f"{where}: waveform file {str(fpath)!r} does not exist"
+                           + (" (it is a folder)" if fpath.is_dir() else ""))
+    size = fpath.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise NetworkError(f"{where}: waveform file {str(fpath)!r} is {size / 1e6:.0f} MB; a "
+                           f"waveform file holds at most {MAX_FILE_BYTES // 10**6} MB")
+    try:
+        return _read_rows(fpath, where)
+    except UnicodeDecodeError:
+        raise NetworkError(f"{where}: waveform file {str(fpath)!r} is not a text file") from None
+
+
+def _read_rows(fpath, where):
     rows = []
-    with open(fpath, newline="") as fh:
+    with open(fpath, newline="", encoding="utf-8") as fh:
         sample = fh.read(2048)
         fh.seek(0)
         delim = "," if "," in sample else None

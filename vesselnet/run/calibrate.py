@@ -22,7 +22,8 @@ import re
 import numpy as np
 
 from ..network import Network
-from .ensemble import LANES, simulate_ensemble
+from .cohort import simulate_ensemble
+from .ensemble import LANES
 from .simulate import cycles_asked
 from .variants import scaled
 
@@ -61,7 +62,7 @@ def _with_probes(network: Network, targets: dict) -> Network:
                              f"{', '.join(sorted(names)) or 'none'}; or a vessel id such as "
                              f"{', '.join(sorted(ids)[:5])})")
         probes.append({"name": name, "vessel": name, "s": 0.5})
-    return Network.from_dict(d, path=network.path)
+    return network.derived(d)
 
 
 def _outputs(row: dict, targets: dict) -> np.ndarray:
@@ -140,4 +141,4 @@ def calibrate(network: Network, targets: dict, *, co_L_min: float | None = None,
     d["source"] = {"calibration": note, **(src if isinstance(src, dict) else
                                           {"original": src} if src else {})}
     report.update(factors=factors, rounds_needed=len(report["rounds"]), note=note)
-    return Network.from_dict(d, path=network.path), report
+    return network.derived(d), report

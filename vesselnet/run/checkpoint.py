@@ -40,15 +40,31 @@ def read_checkpoint(path) -> dict:
             prev = z["prev"]
     except (OSError, KeyError, ValueError) as exc:
         raise ValueError(f"{path}: not a vesselnet checkpoint ({exc})") from None
-    if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT or meta.get("version") != VERSION:
         raise ValueError(f"{path}: not a vesselnet checkpoint of version {VERSION}")
+    for key, kind in META_FIELDS.items():
+        if not isinstance(meta.get(key), kind) or isinstance(meta.get(key), bool) and kind is int:
+            raise ValueError(f"{path}: the checkpoint's record lacks a valid {key!r} (edited or "
+                             f"damaged; run again without --resume)")
+    for name, arr in [("prev", prev), *state.items()]:
+        if arr.dtype.kind not in "fiu" or arr.dtype.kind == "f" and not np.isfinite(arr).all():
+            raise ValueError(f"{path}: the checkpoint's array {name!r} holds "
+                             f"{'non-numbers' if arr.dtype.kind not in 'fiu' else 'NaN or infinity'}"
+                             f" (edited or damaged; run again without --resume)")
     return {"state": state, "prev": prev, "meta": meta}
 
 
-def check_resumable(ck: dict, network, options: dict, path) -> None:
-    """ValueError unless the checkpoint was made by the same network and options."""
+# the record's fields that a resumed run reads, and their types
+META_FIELDS = {"network": dict, "options": dict, "cycles_done": int, "cycles_asked": int,
+               "until_periodic": bool, "tol_mmHg": (int, float), "checkpoint_every": int,
+               "history": list, "converged": bool, "steps": int, "wall_s": (int, float)}
+
+
+def check_resumable(ck: dict, network: dict, options: dict, path) -> None:
+    """ValueError unless the checkpoint was made by the same network (its self-contained
+    description, Network.to_dict(self_contained=True)) and options."""
     m = ck["meta"]
-    if m["network"] != network.to_dict():
+    if m["network"] != network:
         raise ValueError(f"{path}: the checkpoint was made with another network; resume with "
                          f"the network it records (vesselnet run --resume DIR)")
     diff = {k: (m["options"].get(k), v) for k, v in options.items() if m["options"].get(k) != v}

@@ -1,5 +1,7 @@
-"""Cohorts on Dask distributed: the batches of an ensemble as tasks, results streamed to a
-folder as they finish, a sweep that resumes.
+"""Cohorts: simulate_ensemble runs the variants of a network in this process or, given a
+Dask client, as tasks on its workers; sweep streams the results to a folder as they finish
+and resumes.  The engine underneath, shared by both, is run/ensemble.py (which imports
+nothing of this module).
 
 The plan (run/ensemble.plan: members grouped by time step, lanes) is made once by the
 client; a lane group is cut into chunks of whole vectors, and each chunk is one task that
@@ -30,8 +32,8 @@ import os
 from pathlib import Path
 
 from ..files import write_atomic
-from ..network import Network
-from .ensemble import LANES, assemble, plan, run_group
+from ..network import Network, load_network
+from .ensemble import LANES, EnsembleResults, assemble, plan, run_group
 from .progress import progress_bar
 from .variants import scaled
 
@@ -82,10 +84,41 @@ def close_client(client) -> None:
         cluster.close()
 
 
+def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate: float = 1000.0,
+                      dx: float | None = None, cfl: float | None = None, mode: str = "auto",
+                      arch: str | None = None, waveforms: bool = False, progress: bool = False,
+                      dt_spread: float | None = 1.25, lanes="auto", client=None
+                      ) -> EnsembleResults:
+    """Run the variants of `network` (a Network or a path) together; see the module doc.
+
+    variants : list of dicts {scaling: factor, "name": optional label}.
+    dt_spread : members are grouped by their own CFL time step so that within a group
+        the largest is at most dt_spread times the smallest; each group is one batch (so
+        a stiff member does not slow the whole ensemble down).  None: one batch.
+    lanes : members per SIMD vector ("auto": LANES on the CPU for batches of at least LANES
+        members of one mesh, else 0 = none; an integer >= 2 forces it, 0 turns it off).
+    client : a dask.distributed Client: the batches run as tasks on its workers
+        (run/cohort.py), with the same rows as in-process.
+    Returns EnsembleResults with one summary row per member (in the order of variants)."""
+    if not isinstance(network, Network):
+        network = load_network(network)
+    pl = plan(network, variants, dx=dx, cfl=cfl, mode=mode, arch=arch, dt_spread=dt_spread,
+              lanes=lanes)
+    opts = dict(cycles=cycles, sample_rate=sample_rate, cfl=pl["cfl"], mode=mode, arch=arch,
+                waveforms=waveforms)
+    if client is not None:
+        outs = run_plan(client, network, variants, pl, dx=dx, progress=progress, **opts)
+    else:
+        members = dict(enumerate(pl["members"]))
+        parts = dict(enumerate(pl["parts"]))
+        outs = [run_group(network, variants, members, parts, g, nl, progress=progress, **opts)
+                for g, nl in pl["groups"]]
+    return assemble(variants, outs, cycles)
+
+
 def _warm(data: dict, path, dx) -> float:
     """Load the ensemble kernels in this worker (a tiny lane batch); returns its seconds."""
     import time
-    from .ensemble import simulate_ensemble
     t0 = time.perf_counter()
     net = Network.from_dict(data, path=path)
     simulate_ensemble(net, [{}] * LANES, cycles=1, dx=dx, sample_rate=100.0)
@@ -96,7 +129,7 @@ def warm_workers(client, network: Network, dx=None) -> dict:
     """Every worker loads the kernels once (from Taichi's offline cache, or compiles them
     the first time on a machine), so that the sweep's first tasks do not wait for it;
     returns {worker: seconds}."""
-    return client.run(_warm, network.to_dict(), network.path, dx)
+    return client.run(_warm, network.to_dict(self_contained=True), network.path, dx)
 
 
 def member_key(k: int, variant: dict) -> str:
@@ -135,7 +168,7 @@ def run_plan(client, network: Network, variants: list, pl: dict, *, dx=None,
     distributed = _dask()
     tasks = chunks(pl, size)
     done = dict(done or {})
-    data = network.to_dict()
+    data = network.to_dict(self_contained=True)     # the workers need none of the user's files
     bar = progress_bar(len(variants), progress, f"{len(variants)} members")
     if bar is not None:
         bar.unit = "member"

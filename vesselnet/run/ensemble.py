@@ -44,7 +44,7 @@ import numpy as np
 
 from ..files import write_atomic
 from ..model import tubelaw
-from ..network import Network, load_network
+from ..network import Network
 from ..solver import SimulationError, Solver, hostio
 from ..solver.timestep import cfl_time_step
 from .progress import progress_bar
@@ -243,39 +243,6 @@ def assemble(variants: list, outs: list, cycles: int) -> EnsembleResults:
                "lanes": [p["lanes"] for p in batches],
                "failed": len(failed)}
     return EnsembleResults(rows, probes, summary, wf or None)
-
-
-def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate: float = 1000.0,
-                      dx: float | None = None, cfl: float | None = None, mode: str = "auto",
-                      arch: str | None = None, waveforms: bool = False, progress: bool = False,
-                      dt_spread: float | None = 1.25, lanes="auto", client=None
-                      ) -> EnsembleResults:
-    """Run the variants of `network` (a Network or a path) together; see the module doc.
-
-    variants : list of dicts {scaling: factor, "name": optional label}.
-    dt_spread : members are grouped by their own CFL time step so that within a group
-        the largest is at most dt_spread times the smallest; each group is one batch (so
-        a stiff member does not slow the whole ensemble down).  None: one batch.
-    lanes : members per SIMD vector ("auto": LANES on the CPU for batches of at least LANES
-        members of one mesh, else 0 = none; an integer >= 2 forces it, 0 turns it off).
-    client : a dask.distributed Client: the batches run as tasks on its workers
-        (run/cohort.py), with the same rows as in-process.
-    Returns EnsembleResults with one summary row per member (in the order of variants)."""
-    if not isinstance(network, Network):
-        network = load_network(network)
-    pl = plan(network, variants, dx=dx, cfl=cfl, mode=mode, arch=arch, dt_spread=dt_spread,
-              lanes=lanes)
-    opts = dict(cycles=cycles, sample_rate=sample_rate, cfl=pl["cfl"], mode=mode, arch=arch,
-                waveforms=waveforms)
-    if client is not None:
-        from .cohort import run_plan
-        outs = run_plan(client, network, variants, pl, dx=dx, progress=progress, **opts)
-    else:
-        members = dict(enumerate(pl["members"]))
-        parts = dict(enumerate(pl["parts"]))
-        outs = [run_group(network, variants, members, parts, g, nl, progress=progress, **opts)
-                for g, nl in pl["groups"]]
-    return assemble(variants, outs, cycles)
 
 
 def _run_isolating_failures(group, failed, owner, run):

@@ -100,4 +100,4 @@ def simulate_lumped(network, *, cycles: int, until_periodic: bool, tol: float, f
     t_rel = np.arange(1, ns + 1) * (T / ns)
     empty = np.zeros((0, ns))
     return Results(t=t_rel, labels=[], A=empty, q=empty, p=empty, summary=summary,
-                   network=network.to_dict(), lumped=lumped)
+                   network=network.to_dict(self_contained=True), lumped=lumped)

@@ -13,6 +13,7 @@ Files written by :meth:`Results.save` (all atomically: temp file, then rename):
 """
 from __future__ import annotations
 
+import csv
 import io
 import json
 from pathlib import Path
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..files import write_atomic
+from ..names import check_name
 from .stats import pressure_stats
 
 # positions s in [0, 1] that agree to this are the same recorded point
@@ -129,7 +131,7 @@ class Results:
         out.mkdir(parents=True, exist_ok=True)
         cols = self.table()
         buf = io.StringIO()
-        buf.write(",".join(cols) + "\n")
+        csv.writer(buf, lineterminator="\n").writerow(cols)   # quoted where a header needs it
         np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", fmt="%.10g")
         write_atomic(out / "waveforms.csv", buf.getvalue())
         write_atomic(out / "results.npz", _npz_bytes(
@@ -158,22 +160,57 @@ class Results:
         f = out / "results.npz"
         if not f.exists():
             raise ValueError(f"{out}: no results.npz here (not a vesselnet results folder)")
-        with np.load(f) as z:
-            labels = list(zip(z["vessel"].tolist(), z["s"].tolist(), z["label"].tolist()))
-            t, A, Q, P = z["t"], z["A"], z["Q"], z["P"]
-            lumped = {k.split("/", 1)[1]: z[k] for k in z.files if k.startswith("lumped/")}
-        summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
-        network = json.loads((out / "network.json").read_text()) if (out / "network.json").exists() else {}
+        try:
+            with np.load(f, allow_pickle=False) as z:
+                labels = list(zip(z["vessel"].tolist(), z["s"].tolist(), z["label"].tolist()))
+                t, A, Q, P = z["t"], z["A"], z["Q"], z["P"]
+                lumped = {k.split("/", 1)[1]: z[k] for k in z.files if k.startswith("lumped/")}
+        except (OSError, KeyError, ValueError) as exc:
+            raise ValueError(f"{f}: not a vesselnet results file ({exc})") from None
+        summary = _json_object(out / "summary.json")
+        network = _json_object(out / "network.json")
         snap = None
         if (out / "snapshots.npz").exists():
             snap = {}
-            with np.load(out / "snapshots.npz") as z:
+            with np.load(out / "snapshots.npz", allow_pickle=False) as z:
                 for key in z.files:
                     if "/" in key:
                         v, q = key.rsplit("/", 1)
                         snap.setdefault(v, {})[q] = z[key]
+        _check_names(out, labels, network, lumped, snap)
         return cls(t=t, labels=labels, A=A, q=Q, p=P, summary=summary, network=network,
                    snapshots=snap, lumped=lumped)
+
+
+def _json_object(path) -> dict:
+    """A JSON object from a file of a results folder ({} when the file is not there)."""
+    if not path.exists():
+        return {}
+    try:
+        obj = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: not readable as JSON ({exc})") from None
+    if not isinstance(obj, dict):
+        raise ValueError(f"{path}: must hold a JSON object, got {type(obj).__name__}")
+    return obj
+
+
+def _check_names(out, labels, network, lumped, snap) -> None:
+    """ValueError unless every name in a results folder follows the name rule: a folder
+    that was edited (or made elsewhere) is read back as carefully as a network file."""
+    names = [("results.npz vessel", v) for v, _, _ in labels]
+    names += [("results.npz label", n) for _, _, n in labels]
+    names += [("results.npz lumped series", k.rsplit(":", 1)[0]) for k in lumped]
+    names += [("snapshots.npz vessel", v) for v in (snap or {})]
+    if "name" in network:
+        names.append(("network.json name", network["name"]))
+    vessels = network.get("vessels", [])
+    if not isinstance(vessels, list) or not all(isinstance(v, dict) for v in vessels):
+        raise ValueError(f"{out}/network.json: vessels must be a list of objects")
+    for k, v in enumerate(vessels):
+        names += [(f"network.json vessels[{k}].{f}", v.get(f)) for f in ("id", "from", "to")]
+    for what, value in names:
+        check_name(value, f"{out}: {what}")
 
 
 def _npz_bytes(**arrays) -> bytes:

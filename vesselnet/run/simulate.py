@@ -91,6 +91,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         from .lumped0d import simulate_lumped
         return simulate_lumped(network, cycles=cycles, until_periodic=until_periodic, tol=tol,
                                fs=fs, progress=progress, on_cycle=on_cycle)
+    record = network.to_dict(self_contained=True)    # what results and checkpoints keep
     ns = max(2, int(round(T * fs)))
     options = {"sample_rate": fs, "snapshots": bool(snapshots), "cfl": cfl, "dx": dx,
                "mode": mode, "exact_sampling": bool(exact_sampling)}
@@ -125,7 +126,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     steps0, wall0 = solver.steps, 0.0
     if resume and checkpoint is not None and Path(checkpoint).exists():
         ck = read_checkpoint(checkpoint)
-        check_resumable(ck, network, options, Path(checkpoint))
+        check_resumable(ck, record, options, Path(checkpoint))
         solver.load_state(ck["state"])
         m = ck["meta"]
         history, converged, done = list(m["history"]), bool(m["converged"]), int(m["cycles_done"])
@@ -154,7 +155,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
                 converged = True
             if checkpoint is not None and (done % checkpoint_every == 0 or done == cycles):
                 write_checkpoint(checkpoint, solver.save_state(), prev, {
-                    "network": network.to_dict(), "options": options, "cycles_done": done,
+                    "network": record, "options": options, "cycles_done": done,
                     "cycles_asked": cycles, "until_periodic": bool(until_periodic),
                     "tol_mmHg": tol, "checkpoint_every": int(checkpoint_every),
                     "history": history, "converged": converged, "volumes_mL": volumes,
@@ -208,5 +209,5 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
             k += v["ncells"]
     return Results(t=t_rel, labels=labels, A=prev[:, V_A, :nprobe].T.copy(),
                    q=prev[:, V_Q, :nprobe].T.copy(), p=prev[:, V_P, :nprobe].T.copy(),
-                   summary=summary, network=network.to_dict(), snapshots=snap,
+                   summary=summary, network=record, snapshots=snap,
                    A0={v["name"]: v["A0"].copy() for v in solver.vessels}, lumped=lumped)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..names import check_name
 from ..network import Network
 
 SCALINGS = ("stiffness", "radius", "length", "R", "C", "period", "stroke_volume", "tau_r",
@@ -21,6 +22,8 @@ LUMPED_SCALINGS = {"contractility": ("compartments", "LV", "EA"),
 
 def scaled(network: Network, variant: dict) -> Network:
     """A copy of the network with the variant's scale factors applied (1 = unchanged)."""
+    if "name" in variant:
+        check_name(variant["name"], "variant name")
     bad = set(variant) - set(SCALINGS) - {"name"}
     if bad:
         raise ValueError(f"unknown variant field(s) {sorted(bad)}; use {', '.join(SCALINGS)}")
@@ -81,7 +84,7 @@ def scaled(network: Network, variant: dict) -> Network:
             for key in ("tC", "TC", "TR"):
                 if key in c:
                     c[key] *= f["period"]
-    net = Network.from_dict(d, path=network.path)
+    net = network.derived(d)
     return net
 
 
@@ -103,6 +106,7 @@ def read_variants(path) -> list:
             v = {}
             for key, val in r.items():
                 if key == "name":
+                    check_name(val, f"{path}: line {i}, column name")
                     v["name"] = val
                     continue
                 try:

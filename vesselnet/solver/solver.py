@@ -292,6 +292,9 @@ class Solver:
         """Restore a save_state() of a solver built from the same vessels, nodes and options."""
         for name in self.STATE_ARRAYS:
             arr = getattr(self._dev, name)
+            if name not in state:
+                raise ValueError(f"state {name!r} is missing: the checkpoint is of another "
+                                 f"version or was damaged")
             a = np.asarray(state[name])
             want = tuple(arr.shape) + ((self.lanes,) if self.lanes and name != "ints" else ())
             if a.shape != want:
