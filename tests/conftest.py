@@ -21,10 +21,6 @@ def pytest_addoption(parser):
                      help="run the slow tests too (the whole suite, as .ci/run does)")
 
 
-def pytest_configure(config):
-    config.addinivalue_line("markers", "slow: a long test, run with --all or -m slow")
-
-
 def pytest_collection_modifyitems(config, items):
     """Leave the slow tests out unless --all is given or a -m expression chooses."""
     if config.getoption("--all") or config.option.markexpr:

@@ -39,6 +39,7 @@ def test_pressure_area_law_and_wave_speed_match_the_source(fname):
         assert v["rho"] == rho
 
 
+@pytest.mark.slow
 def test_b1_wave_speed_and_peak_pressure_match_linear_theory():
     r = bench.run_b1(t_end=0.8, xs=(1.0, 2.0, 3.0))
     assert abs(r["c_err"]) < 0.01
@@ -49,7 +50,7 @@ def test_b1_wave_speed_and_peak_pressure_match_linear_theory():
 needs_data = pytest.mark.skipif(bench.data_dir() is None, reason="../shared/data_raw not present")
 
 
-@pytest.mark.parametrize("case", ["B2", "B4"])
+@pytest.mark.parametrize("case", ["B2", pytest.param("B4", marks=pytest.mark.slow)])
 def test_against_boileau_finite_volume_reference(case, tmp_path):
     """Against the reference cycles that ship with vesselnet (networks/reference/)."""
     res = bench.run_case(case, figures=tmp_path)

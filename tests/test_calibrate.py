@@ -11,6 +11,7 @@ from vesselnet.run.variants import scaled
 B2 = "boileau_b2_carotid"
 
 
+@pytest.mark.slow
 def test_resistances_scaled_by_1_3_are_brought_back():
     """The carotid of Boileau's B2 with every terminal resistance x 1.3: calibrating R and C
     to the original systolic/diastolic pressure at the midpoint gives back the original
@@ -29,6 +30,7 @@ def test_resistances_scaled_by_1_3_are_brought_back():
     assert "calibration" in cal.data["source"]
 
 
+@pytest.mark.slow
 def test_cardiac_output_target_sets_the_stroke_volume():
     net = vn.load_network(B2)
     t, q, T = net.inlet_waveform()
@@ -55,6 +57,7 @@ def test_bad_targets_are_named():
                   co_L_min=5.0, cycles=1)
 
 
+@pytest.mark.slow
 def test_calibrate_command(tmp_path, capsys):
     from vesselnet.app.cli import main
     out = tmp_path / "cal.json"

@@ -52,17 +52,18 @@ def client():
 
 def test_dask_sweep_rows_equal_in_process_bit_for_bit(client, tmp_path):
     net = vn.load_network(B4)
-    var = variants(64)
+    var = variants(32)                  # four lane vectors: several tasks per worker
     kw = dict(cycles=2, dx=0.02)
     ref = vn.simulate_ensemble(net, var, **kw)
     from vesselnet.run.cohort import sweep
-    res = sweep(net, var, tmp_path / "sw", client=client, **kw)
+    res = sweep(net, var, tmp_path / "sw", client=client, size=8, **kw)
     same_rows(ref.rows, res.rows)
     assert res.summary["chunks"] >= 4                   # it really ran as several tasks
     assert (tmp_path / "sw" / "summary.csv").exists()
     assert len(list((tmp_path / "sw" / "chunks").glob("c*.json"))) == res.summary["chunks"]
 
 
+@pytest.mark.slow
 def test_killed_worker_loses_and_duplicates_nothing(client, tmp_path):
     """SIGKILL one worker process while the sweep runs: Dask runs its task again on a
     restarted worker; every member's row is there exactly once, equal to in-process."""
@@ -91,6 +92,7 @@ def test_killed_worker_loses_and_duplicates_nothing(client, tmp_path):
     same_rows(vn.simulate_ensemble(net, var, **kw).rows, res.rows)
 
 
+@pytest.mark.slow
 def test_resume_after_killing_the_client_finishes_only_the_rest(tmp_path):
     """Kill the sweep's client process (SIGKILL) once some chunks are written; --resume
     runs only the missing chunks and the final table equals an uninterrupted sweep's."""

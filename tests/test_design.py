@@ -10,6 +10,7 @@ from vesselnet.app.cli import main
 pytest.importorskip("SALib", reason='designs need the optional extra: pip install "vesselnet[cohort]"')
 
 
+@pytest.mark.slow
 def test_sobol_design_sweep_analyze_on_b4(tmp_path, capsys):
     params = tmp_path / "params.json"
     params.write_text(json.dumps({"parameters": {"stiffness": [0.8, 1.2], "R": [0.8, 1.2]}}))

@@ -49,8 +49,9 @@ def test_scaled_network_keeps_stroke_volume_when_period_changes():
 def test_sweep_command_and_bad_variants(tmp_path, capsys):
     var = tmp_path / "v.csv"
     var.write_text("name,stiffness,C\na,1,1\nb,1.1,0.9\n")
+    # in this process: the Dask engine has its own tests (tests/test_cohort.py)
     rc = main(["sweep", str(NET), str(var), "--out", str(tmp_path / "out"), "--cycles", "2",
-               "--dx", "0.03", "--quiet"])
+               "--dx", "0.03", "--workers", "0", "--quiet"])
     assert rc == 0
     lines = (tmp_path / "out" / "summary.csv").read_text().splitlines()
     assert len(lines) == 3 and "midpoint:P_sys_mmHg" in lines[0]

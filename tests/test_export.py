@@ -20,7 +20,8 @@ def _read(path):
 @pytest.mark.parametrize("snapshots", [False, True])
 def test_vtp_frames_hold_the_pressures_of_results_npz(tmp_path, snapshots):
     out = tmp_path / "r"
-    args = ["run", "boileau_b4_aortic_bifurcation", "--cycles", "2", "--quiet", "--out", str(out)]
+    args = ["run", "boileau_b4_aortic_bifurcation", "--cycles", "2", "--dx", "0.01", "--quiet",
+            "--out", str(out)]
     assert main(args + (["--snapshots"] if snapshots else [])) == 0
     assert main(["export", str(out), "--vtk", "--every", "100"]) == 0
     res = vn.Results.load(out)
@@ -69,7 +70,7 @@ def test_vtp_follows_the_networks_own_coordinates(tmp_path):
     f = tmp_path / "b4xyz.json"
     f.write_text(json.dumps(d))
     out = tmp_path / "r"
-    assert main(["run", str(f), "--cycles", "1", "--quiet", "--out", str(out)]) == 0
+    assert main(["run", str(f), "--cycles", "1", "--dx", "0.01", "--quiet", "--out", str(out)]) == 0
     assert main(["export", str(out), "--vtk", "--every", "10000"]) == 0
     poly = _read(sorted((out / "vtk").glob("frame_*.vtp"))[0])
     pts = vtk_to_numpy(poly.GetPoints().GetData())

@@ -93,17 +93,25 @@ def _fuzz(bases, rounds, seed):
     return tried, ok, rejected
 
 
-def test_mutated_networks_load_or_fail_with_one_line():
+# the fast tier tries a twelfth of the mutations (the same seed: the first ones), --all all
+TIERS = [pytest.param(1, id="fast"), pytest.param(12, id="full", marks=pytest.mark.slow)]
+
+
+@pytest.mark.parametrize("share", TIERS)
+def test_mutated_networks_load_or_fail_with_one_line(share):
     bases = {f: json.loads((NETWORKS / f).read_text()) for f in FILES}
-    tried, ok, rejected = _fuzz(bases, ROUNDS, 20261215)
+    rounds = ROUNDS * share // 12
+    tried, ok, rejected = _fuzz(bases, rounds, 20261215)
     print(f"fuzz: {tried} mutated networks, {ok} valid, {rejected} rejected with one line")
-    assert tried == ROUNDS and ok > 100 and rejected > 1000
+    assert tried == rounds and ok > rounds // 30 and rejected > rounds // 3
 
 
-def test_mutated_lumped_networks_load_or_fail_with_one_line():
+@pytest.mark.parametrize("share", TIERS)
+def test_mutated_lumped_networks_load_or_fail_with_one_line(share):
     """The same for version 2 networks: a pure 0D loop and a 1D-0D coupled one."""
     bases = {"regazzoni2020.json": json.loads((NETWORKS / "regazzoni2020.json").read_text()),
              "coupled.json": _coupled()}
-    tried, ok, rejected = _fuzz(bases, 2000, 20261216)
+    rounds = 2000 * share // 12
+    tried, ok, rejected = _fuzz(bases, rounds, 20261216)
     print(f"fuzz (lumped): {tried} mutated networks, {ok} valid, {rejected} rejected with one line")
-    assert tried == 2000 and ok > 100 and rejected > 500
+    assert tried == rounds and ok > rounds // 20 and rejected > rounds // 4

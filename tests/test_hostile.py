@@ -329,7 +329,7 @@ def checkpoints(tmp_path_factory):
     top = tmp_path_factory.mktemp("ck")
     for name in ("boileau_b2_carotid", "boileau_b4_aortic_bifurcation"):
         assert main(["run", name, "--cycles", "1", "--quiet", "--checkpoint-every", "1",
-                     "--out", str(top / name)]) == 0
+                     "--dx", "0.02", "--out", str(top / name)]) == 0
     return top
 
 

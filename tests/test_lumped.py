@@ -17,6 +17,7 @@ def regazzoni():
     return vn.simulate("regazzoni2020", cycles=10)
 
 
+@pytest.mark.slow
 def test_regazzoni_matches_circulation_package():
     """networks/regazzoni2020.json against circulation's Regazzoni2020 (same parameters)
     over the 10th beat (app/bench_closed.regazzoni, what 'vesselnet bench closed-loop'

@@ -113,6 +113,7 @@ def test_coupled_loop_bit_for_bit_across_modes_and_workers():
         assert np.array_equal(other[0], out[0][0]) and np.array_equal(other[1], out[0][1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["adan56_closed_loop", "adan56_closed_loop_veins"])
 def test_closed_loop_adan56_conserves_and_is_physiological(name):
     """20 beats of the bundled closed loops at dx = 1 cm: total blood volume (vessels plus

@@ -23,6 +23,7 @@ def _browser(url, *extra):
 def page(tmp_path_factory):
     out = tmp_path_factory.mktemp("page") / "r"
     assert main(["run", "boileau_b4_aortic_bifurcation", "--cycles", "2", "--snapshots", "--quiet",
+                 "--dx", "0.01",
                  "--out", str(out)]) == 0
     assert main(["view", str(out)]) == 0
     return out

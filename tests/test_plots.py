@@ -13,10 +13,14 @@ ROOT = Path(__file__).resolve().parents[1]
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+DX = 0.01
+
+
 @pytest.fixture(scope="module")
 def b4():
+    # a coarse mesh (1 cm): what these tests assert holds on any mesh
     return vn.simulate("boileau_b4_aortic_bifurcation", until_periodic=True, cycles=30,
-                       tol_mmHg=0.01)
+                       tol_mmHg=0.01, dx=DX)
 
 
 def test_tree_layout_puts_each_vessel_its_length_from_its_start_head_up_legs_down():
@@ -48,7 +52,7 @@ def test_picture_values_are_the_midpoint_statistics_and_conserve_flow(b4, tmp_pa
 
 def test_run_writes_the_network_picture_and_plot_draws_other_quantities(tmp_path, capsys):
     out = tmp_path / "r"
-    assert main(["run", "boileau_b4_aortic_bifurcation", "--cycles", "2", "--quiet",
+    assert main(["run", "boileau_b4_aortic_bifurcation", "--cycles", "2", "--dx", "0.01", "--quiet",
                  "--out", str(out)]) == 0
     for name in ("network.png", "waveforms.png"):
         data = (out / name).read_bytes()
@@ -61,8 +65,9 @@ def test_sweep_folder_figures(tmp_path):
     var = tmp_path / "v.csv"
     var.write_text("name,stiffness,R\na,1,1\nb,1.2,1\nc,1,1.2\nd,0.8,0.9\n")
     out = tmp_path / "sweep"
+    # in this process (the Dask engine writes the same folder: tests/test_cohort.py)
     assert main(["sweep", "boileau_b4_aortic_bifurcation", str(var), "--out", str(out),
-                 "--cycles", "2", "--quiet"]) == 0
+                 "--cycles", "2", "--dx", "0.02", "--workers", "0", "--quiet"]) == 0
     from vesselnet.app.ensplot import read_sweep
     sw = read_sweep(out)
     assert sw["params"] == ["stiffness", "R"] and len(sw["rows"]) == 4
@@ -74,7 +79,8 @@ def test_sweep_folder_figures(tmp_path):
 
 def test_local_pwv_agrees_with_the_ensemble_summary(b4):
     pwv = vessel_values(b4, "pwv")
-    ens = vn.simulate_ensemble("boileau_b4_aortic_bifurcation", [{"name": "base"}], cycles=12)
+    ens = vn.simulate_ensemble("boileau_b4_aortic_bifurcation", [{"name": "base"}], cycles=12,
+                               dx=DX)
     row = ens.rows[0]
     assert pwv["aorta"] == pytest.approx(row["aorta_mid:PWV_m_s"], rel=0.01)
     assert pwv["iliac_1"] == pytest.approx(row["iliac_mid:PWV_m_s"], rel=0.01)

@@ -31,6 +31,7 @@ def _arrays(d):
         return {k: z[k] for k in ("t", "P", "Q", "A")}
 
 
+@pytest.mark.slow
 def test_kill_and_resume_is_bit_identical(tmp_path):
     run = ["run", "adan56", "--dx", "0.02", "--cycles", "8", "--quiet"]
     whole = _cli(*run, "--out", str(tmp_path / "whole"))
@@ -65,16 +66,17 @@ def test_kill_and_resume_is_bit_identical(tmp_path):
 def test_resume_in_python_continues_to_more_cycles(tmp_path):
     net = vn.load_network("boileau_b4_aortic_bifurcation")
     ck = tmp_path / "ck.npz"
-    vn.simulate(net, cycles=3, checkpoint=ck)
-    more = vn.simulate(net, cycles=5, checkpoint=ck, resume=True)
-    whole = vn.simulate(net, cycles=5)
+    vn.simulate(net, cycles=3, checkpoint=ck, dx=0.01)
+    more = vn.simulate(net, cycles=5, checkpoint=ck, resume=True, dx=0.01)
+    whole = vn.simulate(net, cycles=5, dx=0.01)
     assert more.summary["cycles"] == 5
     assert np.array_equal(more.probe("aorta", "P", 0.5)[1], whole.probe("aorta", "P", 0.5)[1])
     assert more.summary["steps"] == whole.summary["steps"]
     with pytest.raises(ValueError, match="sample_rate"):
-        vn.simulate(net, cycles=6, checkpoint=ck, resume=True, sample_rate=500)
+        vn.simulate(net, cycles=6, checkpoint=ck, resume=True, sample_rate=500, dx=0.01)
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_cleanly_and_keeps_the_checkpoint(tmp_path):
     p = _cli("run", "adan56", "--dx", "0.02", "--cycles", "50", "--quiet", "--checkpoint-every",
              "1", "--out", str(tmp_path / "r"))
@@ -195,8 +197,8 @@ def test_worker_control_is_not_misled_by_the_thread_start_of_its_first_short_lau
 def test_sampling_in_many_short_launches_equals_one_long_launch(monkeypatch):
     import vesselnet.solver.solver as S
     net = vn.load_network("boileau_b4_aortic_bifurcation")
-    one = vn.simulate(net, cycles=2, mode="fused")
+    one = vn.simulate(net, cycles=2, mode="fused", dx=0.01)
     monkeypatch.setattr(S, "INTERP_CAP", 7)              # a launch every 7 steps
-    many = vn.simulate(net, cycles=2, mode="fused")
+    many = vn.simulate(net, cycles=2, mode="fused", dx=0.01)
     for q in ("P", "Q", "A"):
         assert np.array_equal(one._data[q], many._data[q])

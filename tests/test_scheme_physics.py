@@ -87,7 +87,8 @@ def test_rp1_blood_at_rest_is_preserved():
     assert np.sqrt(np.sum(st["q"] ** 2) / np.sum((v["A"] * c) ** 2)) <= 1e-14
 
 
-@pytest.mark.parametrize("regime", ["SLS", "KV", "EL"])
+# the Kelvin-Voigt regime is stiff (the longest of the three): in the full tier
+@pytest.mark.parametrize("regime", ["SLS", pytest.param("KV", marks=pytest.mark.slow), "EL"])
 def test_third_order_accuracy(regime):
     sols = {}
     for N in (45, 135, 405):
