@@ -102,12 +102,19 @@ def _check(args):
         label = "coupled" if role == "lumped" else role + "s"
         print(f"  {label:<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))
     print(f"  period    {net.period:g} s")
-    print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl})")
+    own = solver.vessel_time_steps()
+    slowest = min(own, key=own.get)
+    dt = min(own.values())
+    freer = sum(d >= 2 * dt for d in own.values())
+    print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl}), {net.period / solver.dt:.0f} steps "
+          f"per cycle; set by vessel {slowest!r} ({freer} of {len(own)} vessels would allow "
+          f"twice it or more on their own)")
     if args.verbose:
         for v in solver.vessels:
             c = tubelaw.wave_speed(v["A0"], v["A0"], v["K0"], v["m"], v["n"], v["rho"])
             print(f"    {v['name']:<24} L = {v['length'] * 100:7.2f} cm  cells {v['ncells']:4d}  "
-                  f"A0 = {v['A0'].mean() * 1e6:8.3f} mm^2  c0 = {c.mean():6.2f} m/s")
+                  f"A0 = {v['A0'].mean() * 1e6:8.3f} mm^2  c0 = {c.mean():6.2f} m/s  "
+                  f"own dt {own[v['name']]:.3g} s")
     return 0
 
 

@@ -47,6 +47,18 @@ def cycles_asked(network: Network, cycles: int | None = None) -> int:
                network.data.get("simulation", {}).get("cycles", 10))
 
 
+def time_step_report(solver, period: float) -> dict:
+    """Which vessel sets the one global time step, and the steps per cycle each vessel would
+    need on its own (at rest, at the solver's CFL number): how much a step of each vessel's
+    own would save."""
+    own = solver.vessel_time_steps()
+    slowest = min(own, key=own.get)
+    v = solver.vessels[list(own).index(slowest)]
+    return {"limited_by": slowest, "limited_by_length_m": float(v["length"]),
+            "limited_by_cells": int(v["ncells"]), "dt_at_rest_s": own[slowest],
+            "steps_per_cycle_own": {k: int(np.ceil(period / d)) for k, d in own.items()}}
+
+
 def simulate(network, *, cycles: int | None = None, until_periodic: bool = False,
              tol_mmHg: float | None = None, sample_rate: float | None = None,
              snapshots: bool = False, cfl: float | None = None, dx: float | None = None,
@@ -174,6 +186,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         "steps": solver.steps - steps0,
         "steps_per_cycle": (solver.steps - steps0) / max(done, 1),
         "dt_s": solver.dt,
+        "time_step": time_step_report(solver, T),
         "cells": int(sum(v["ncells"] for v in solver.vessels)),
         "vessels": len(solver.vessels),
         "wall_s": wall, "setup_s": setup_s,

@@ -37,6 +37,7 @@ from .layout import build_layout
 from .modes import WorkerControl, choose_mode, partition
 from .nodepack import pack_nodes
 from .sampling import sample_arrays
+from .timestep import vessel_time_steps
 from .topology import check_topology
 
 WENO_VARIANTS = {"z": L.WENO_Z, "js": L.WENO_JS}
@@ -170,6 +171,11 @@ class Solver:
     def dt(self) -> float:
         """The time step the next step will take (before clipping to the end time) [s]."""
         return float(np.min(hostio.read(self._dev.scal)[L.S_DTNEXT]))
+
+    def vessel_time_steps(self) -> dict:
+        """{vessel name: the time step it would allow on its own} [s] in the initial state:
+        the global step is the smallest, so that vessel sets the pace of all the others."""
+        return dict(zip(self._names, vessel_time_steps(self.vessels, self.cfl, self.nu)))
 
     def _set_end(self, t_end: float, split: bool, new_samples: bool = False):
         """The end time of every pack and lane, whether all are there already, whether the

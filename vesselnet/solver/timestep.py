@@ -15,9 +15,16 @@ from .layout import T_BAR
 
 def cfl_time_step(built: list, cfl: float, nu: float = 0.0) -> float:
     """The time step of the state of built vessels (dicts of Vessel.build)."""
-    dt = np.inf
+    return min([np.inf] + vessel_time_steps(built, cfl, nu))
+
+
+def vessel_time_steps(built: list, cfl: float, nu: float = 0.0) -> list:
+    """The time step each built vessel would allow on its own (the rule above over its
+    cells); one global step is their minimum, so the vessel with the smallest sets the pace
+    of every cell of the network."""
+    out = []
     for b in built:
         c = tubelaw.wave_speed(b["A"], b["A0"], b["K0"], b["m"], b["n"], b["rho"])
         hyp = cfl * b["dx"] / (np.abs(b["q"] / b["A"]) + c)
-        dt = min(dt, float(np.min(np.maximum(hyp, nu * (b["dx"] / b["length"]) ** 2 * T_BAR))))
-    return dt
+        out.append(float(np.min(np.maximum(hyp, nu * (b["dx"] / b["length"]) ** 2 * T_BAR))))
+    return out

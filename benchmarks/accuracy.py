@@ -1,0 +1,124 @@
+"""Accuracy against cost: error of a run against a converged run of our own, and its price.
+
+    python benchmarks/accuracy.py [--networks adan56 pwdb116] [--dx 0.04 0.02 0.01 0.005]
+                                  [--ref-dx 0.0025] [--cycles 12] [--threads 1 0] [--quick]
+
+For each network and mesh size dx, the network runs `--cycles` cardiac cycles (12: the
+last one is periodic to well below the errors measured) on each thread count of
+`--threads` (0: the default, every CPU this process may use), each in its own process
+(one ti.init per process). The error of a run is, at every named probe (ADAN56: the 12
+sites of Boileau et al. 2015), the RMS over the last cycle of its pressure minus that of
+the reference run (`--ref-dx`, the finest), divided by the reference's pulse pressure;
+the table gives its median and worst over the probes. Also: cells, steps per cycle, the
+vessel that sets the one global time step and the steps it forces on the others, seconds
+per cycle. Runs of one network alternate between thread counts, so that a machine that
+gets slower or faster during the benchmark shifts both alike; timings are one run each,
+on a noisy 2-core machine: compare within one output.
+
+JSON to benchmarks/output/accuracy.json (--out), a table on stdout.
+"""
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def one(network: str, dx: float, threads: int, cycles: int, out: str) -> None:
+    """In a child process: one run; the probes' last cycle and the run's figures to `out`."""
+    import vesselnet as vn
+    from vesselnet import backend
+    backend.init("cpu", threads=threads or None)
+    net = vn.load_network(network)
+    res = vn.simulate(net, cycles=cycles, dx=dx)
+    s = res.summary
+    names = [n for _, _, n in res.labels if n not in ("inlet", "mid", "outlet")]
+    P = np.array([res.probe(v, "P", ss)[1] for v, ss, n in res.labels if n in names])
+    np.savez(out, P=P, names=np.array(names), t=res.t)
+    Path(out + ".json").write_text(json.dumps({
+        "cells": s["cells"], "steps_per_cycle": s["steps_per_cycle"], "dt_s": s["dt_s"],
+        "wall_s_per_cycle": s["wall_s_per_cycle"], "workers": s["workers"],
+        "threads": backend.cpu_threads(), "limited_by": s["time_step"]["limited_by"],
+        "limited_by_length_m": s["time_step"]["limited_by_length_m"],
+        "median_own_steps_per_cycle": float(np.median(list(
+            s["time_step"]["steps_per_cycle_own"].values())))}))
+
+
+def run_one(network, dx, threads, cycles, tmp):
+    out = str(Path(tmp) / f"{network}_{dx}_{threads}")
+    subprocess.run([sys.executable, __file__, "--one", network, repr(dx), str(threads),
+                    str(cycles), out], check=True)
+    with np.load(out + ".npz") as z:
+        return {"P": z["P"], "names": list(z["names"])}, json.loads(Path(out + ".json").read_text())
+
+
+def errors(P, ref) -> dict:
+    """Median and worst over the probes of RMS(P - P_ref) / pulse pressure of P_ref."""
+    pulse = ref.max(axis=1) - ref.min(axis=1)
+    e = np.sqrt(np.mean((P - ref) ** 2, axis=1)) / pulse
+    return {"median": float(np.median(e)), "worst": float(np.max(e)), "per_probe": e.tolist()}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--one", nargs=5, help=argparse.SUPPRESS)
+    ap.add_argument("--networks", nargs="+", default=["adan56", "pwdb116"])
+    ap.add_argument("--dx", type=float, nargs="+", default=[0.04, 0.02, 0.01, 0.005])
+    ap.add_argument("--ref-dx", type=float, default=0.0025)
+    ap.add_argument("--cycles", type=int, default=12)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 0])
+    ap.add_argument("--quick", action="store_true",
+                    help="ADAN56 only, dx 4, 2, 1 cm against 5 mm, 6 cycles, default threads")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "output" / "accuracy.json"))
+    args = ap.parse_args()
+    if args.one:
+        net, dx, threads, cycles, out = args.one
+        one(net, float(dx), int(threads), int(cycles), out)
+        return
+    if args.quick:
+        args.networks, args.dx, args.ref_dx, args.cycles, args.threads = (
+            ["adan56"], [0.04, 0.02, 0.01], 0.005, 6, [0])
+    import tempfile
+    cpu = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines()
+                if ln.startswith("model name")), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
+    report = {"cpu": cpu, "cpus": os.cpu_count(), "cycles": args.cycles, "networks": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        for network in args.networks:
+            ref, ref_info = run_one(network, args.ref_dx, args.threads[-1], args.cycles, tmp)
+            rows = []
+            for dx in args.dx:
+                row = {"dx_m": dx}
+                for th in args.threads:           # alternating thread counts per mesh
+                    samples, info = run_one(network, dx, th, args.cycles, tmp)
+                    assert samples["names"] == ref["names"]
+                    row.setdefault("error", errors(samples["P"], ref["P"]))
+                    row.update({k: info[k] for k in ("cells", "steps_per_cycle", "dt_s",
+                                                     "limited_by", "limited_by_length_m",
+                                                     "median_own_steps_per_cycle")})
+                    row[f"s_per_cycle_{'default' if th == 0 else th}_threads"] = info["wall_s_per_cycle"]
+                    row[f"workers_{'default' if th == 0 else th}_threads"] = info["workers"]
+                rows.append(row)
+                e = row["error"]
+                times = "  ".join(f"{k.split('_', 3)[-1].replace('_threads', '')} thr "
+                                  f"{v:.3f} s" for k, v in row.items()
+                                  if k.startswith("s_per_cycle_"))
+                print(f"{network:<10} dx {dx * 100:5.2f} cm  {row['cells']:6d} cells  "
+                      f"{row['steps_per_cycle']:7.0f} steps/cycle (set by {row['limited_by']}, "
+                      f"{row['limited_by_length_m'] * 1000:.1f} mm)  P error median "
+                      f"{100 * e['median']:.3f}% worst {100 * e['worst']:.3f}%  {times}",
+                      flush=True)
+            report["networks"][network] = {"reference": {"dx_m": args.ref_dx, **ref_info},
+                                           "probes": ref["names"], "runs": rows}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(report, indent=1))
+    print(f"-> {args.out}")
+
+
+if __name__ == "__main__":
+    main()
