@@ -1,4 +1,4 @@
-"""Command line: ``vesselnet info|run|check|plot|view|export|bench|sweep|calibrate|riemann``.
+"""Command line: ``vesselnet info|run|check|plot|view|export|import|bench|sweep|calibrate|riemann``.
 
   info      versions and backend
   run       simulate a network over cardiac cycles; results and figures in a folder
@@ -6,6 +6,7 @@
   plot      figures of a results folder
   view      a self-contained results page (index.html) of a results folder
   export    ParaView files of a results folder
+  import    a model of another code (openBF) as a vesselnet network file
   bench     validation against Boileau et al. 2015 and the whole-body networks
   sweep     an ensemble of variants of a network, run together
   design    a cohort design (SALib) for sweep; analyze: its sensitivity indices
@@ -285,6 +286,35 @@ def _export(args):
     return 0
 
 
+def _import(args):
+    """vesselnet import openbf MODEL: the model as a vesselnet network file."""
+    import json
+    from pathlib import Path
+
+    from ..files import write_atomic
+    from ..names import slug
+    from ..network import Network
+    from ..network.openbf import load_openbf
+    src = Path(args.model)
+    if not src.is_file():
+        raise ValueError(f"{src}: no such file")
+    data = load_openbf(src, files_dir=args.files_dir)
+    net = Network.from_dict(data, path=src, files_dir=args.files_dir)   # valid as we write it
+    out = Path(args.o) if args.o else Path(f"{slug(net.name)}.json")
+    if out.exists() and not args.force:
+        raise ValueError(f"{out} exists: give another -o or --force to replace it")
+    write_atomic(out, json.dumps(data, indent=1))
+    s = net.summary()
+    kinds = {}
+    for o in data["outlets"]:
+        kinds[o["type"]] = kinds.get(o["type"], 0) + 1
+    print(f"{src}: openBF model {net.name!r}: {s['vessels']} vessels, {s['cells']} cells "
+          f"(openBF's mesh), {len(data['inlets'])} inlet(s), outlets "
+          f"{', '.join(f'{n} {k}' for k, n in sorted(kinds.items()))}; period {s['period']:g} s")
+    print(f"  written to {out} (vesselnet run {out})")
+    return 0
+
+
 def _bench(args):
     from . import bench
     if args.suite == "closed-loop":
@@ -366,6 +396,15 @@ def main(argv=None) -> int:
                    help="every N-th sample of the cycle (default: about 50 frames)")
     p.add_argument("--out", default=None, help="output folder (default RESULTS/vtk)")
     p.set_defaults(func=_export)
+    p = sub.add_parser("import", help="a model of another code as a vesselnet network file")
+    p.add_argument("format", choices=["openbf"], help="openbf: an openBF YAML configuration "
+                   "(or an openBF v0.x CSV table) with its inflow file")
+    p.add_argument("model", help="the model file (.yaml, .yml or .csv)")
+    p.add_argument("-o", default=None, metavar="NET.json",
+                   help="the network file to write (default: NAME.json here)")
+    p.add_argument("--force", action="store_true", help="replace an existing -o file")
+    files_dir_option(p)
+    p.set_defaults(func=_import)
     cases = " ".join(bench_cases())
     p = sub.add_parser("bench", help=f"validation: 'bench boileau [{cases}]', 'bench closed-loop'")
     p.add_argument("suite", choices=["boileau", "closed-loop"],

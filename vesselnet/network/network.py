@@ -22,6 +22,7 @@ from ..solver import Solver
 from ..units import MU_BLOOD, RHO_BLOOD
 from .errors import NetworkError, where
 from .lumped import lumped_nodes
+from .openbf import load_openbf
 from .schema import FORMAT, VERSION
 from .validate import files_base, validate
 from .waveforms import inlined
@@ -312,13 +313,19 @@ class Network:
         return vessels, joins, nodes
 
 
+OPENBF_SUFFIXES = (".yaml", ".yml", ".csv")
+
+
 def load_network(path, files_dir=None) -> Network:
-    """Read and validate a network file, or a bundled network by name ("adan56"); raises
-    NetworkError naming the file and field.  The files it refers to (waveforms) must lie in
+    """Read and validate a network file, or a bundled network by name ("adan56"), or an
+    openBF model (.yaml, .yml, or a v0.x .csv table: network/openbf.py); raises NetworkError naming the file
+    and field.  The files it refers to (waveforms) must lie in
     its folder, or in `files_dir` when given."""
     path = resolve_network(path)
     if not path.exists():
         raise NetworkError(f"{path}: no such file")
+    if path.suffix.lower() in OPENBF_SUFFIXES:         # an openBF model (network/openbf.py)
+        return Network.from_dict(load_openbf(path, files_dir), path=path, files_dir=files_dir)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
