@@ -234,3 +234,42 @@ def test_mutated_openbf_models_load_or_fail_with_one_line(tmp_path):
             assert str(exc) and "\n" not in str(exc), str(exc)
             rejected += 1
     assert ok + rejected == 200 and rejected > 50
+
+
+@pytest.mark.parametrize("bundled", ["adan56", "circle_of_willis", "boileau_b2_carotid",
+                                     "boileau_b4_aortic_bifurcation", "pwdb116"])
+def test_export_then_import_gives_the_same_model(bundled, tmp_path):
+    """Ours -> openBF -> ours: the same lumen, stiffness and reference pressure in every
+    cell (built at one mesh), outlets and inflow (openBF's own mesh rule aside)."""
+    ref = vn.load_network(bundled)
+    assert main(["export", bundled, "--openbf", "--out", str(tmp_path)]) == 0
+    got = vn.load_network(tmp_path / f"{ref.name}.yaml")
+    rb = {v.name: v.build() for v in ref.build_parts(dx=0.01)[0]}
+    gb = {v.name: v.build() for v in got.build_parts(dx=0.01)[0]}
+    assert rb.keys() == gb.keys()
+    for vid, r in rb.items():
+        g = gb[vid]
+        # 1e-7: where a tapered vessel's wall follows openBF's h0 law, the bundled file
+        # holds it to 8 digits and the openBF file names the law (recomputed in full)
+        for key in ("A0", "K0", "Kinf", "p0"):
+            np.testing.assert_allclose(g[key], r[key], rtol=1e-7, err_msg=f"{vid}.{key}")
+        assert got.vessel(vid)["gamma"] == ref.vessel(vid)["gamma"]
+    ro = sorted((o["type"], o.get("R1"), o.get("R2"), o.get("C"), o.get("Rt"))
+                for o in ref.data["outlets"])
+    go = sorted((o["type"], o.get("R1"), o.get("R2"), o.get("C"), o.get("Rt"))
+                for o in got.data["outlets"])
+    assert ro == go
+    (gt, gq, gT), (rt, rq, rT) = got.inlet_waveform(), ref.inlet_waveform()
+    assert gT == pytest.approx(rT, rel=1e-12)
+    np.testing.assert_allclose(gq, rq, rtol=1e-10)
+
+
+@pytest.mark.parametrize("bundled, what", [("regazzoni2020", "lumped (0D) part"),
+                                           ("matthys37", "resistance outlet"),
+                                           ("adan56_sls", "viscoelastic wall"),
+                                           ("adan56_closed_loop_veins", "lumped (0D) part")])
+def test_export_refuses_what_openbf_cannot_run(bundled, what, tmp_path, capsys):
+    assert main(["export", bundled, "--openbf", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert what in err and err.count("\n") == 0, err
+    assert not (tmp_path / "o").exists()

@@ -276,8 +276,11 @@ def _export(args):
 
     from ..run.results import Results
     from .export import export_vtk
+    if args.openbf:
+        return _export_openbf(args)
     if not args.vtk:
-        raise ValueError("export needs a format: --vtk (ParaView .vtp files and a .pvd)")
+        raise ValueError("export needs a format: --vtk (ParaView .vtp files and a .pvd of a "
+                         "results folder) or --openbf (a network as an openBF model)")
     res = Results.load(args.results)
     _need_vessels(res, args.results)
     out = Path(args.out) if args.out else Path(args.results) / "vtk"
@@ -312,6 +315,21 @@ def _import(args):
           f"(openBF's mesh), {len(data['inlets'])} inlet(s), outlets "
           f"{', '.join(f'{n} {k}' for k, n in sorted(kinds.items()))}; period {s['period']:g} s")
     print(f"  written to {out} (vesselnet run {out})")
+    return 0
+
+
+def _export_openbf(args):
+    """vesselnet export NETWORK --openbf: the network as an openBF YAML file and inflow file."""
+    from pathlib import Path
+
+    from ..names import slug
+    from ..network import load_network
+    from ..network.openbf import write_openbf
+    net = load_network(args.results, files_dir=args.files_dir)
+    out = Path(args.out) if args.out else Path(f"{slug(net.name)}_openbf")
+    files = write_openbf(net, out)
+    print(f"{net.name}: openBF model in {files[0]} (inflow {files[1].name}; openBF starts from "
+          f"A = A0 whatever the network's initial state)")
     return 0
 
 
@@ -389,12 +407,19 @@ def main(argv=None) -> int:
     p = sub.add_parser("view", help="a self-contained results page RESULTS/index.html")
     p.add_argument("results", help="folder written by 'vesselnet run' (with --snapshots: every cell)")
     p.set_defaults(func=_view)
-    p = sub.add_parser("export", help="ParaView files of a results folder")
-    p.add_argument("results", help="folder written by 'vesselnet run'")
+    p = sub.add_parser("export", help="ParaView files of a results folder; a network as an "
+                                      "openBF model")
+    p.add_argument("results", help="folder written by 'vesselnet run' (with --openbf: a network "
+                                   "file or a bundled network's name)")
     p.add_argument("--vtk", action="store_true", help="one .vtp per saved time and a .pvd")
+    p.add_argument("--openbf", action="store_true",
+                   help="the network as openBF's YAML and inflow file (elastic arteries, one "
+                        "flow inlet, RCR and reflection outlets)")
+    files_dir_option(p)
     p.add_argument("--every", type=int, default=None,
                    help="every N-th sample of the cycle (default: about 50 frames)")
-    p.add_argument("--out", default=None, help="output folder (default RESULTS/vtk)")
+    p.add_argument("--out", default=None,
+                   help="output folder (default RESULTS/vtk; with --openbf NAME_openbf)")
     p.set_defaults(func=_export)
     p = sub.add_parser("import", help="a model of another code as a vesselnet network file")
     p.add_argument("format", choices=["openbf"], help="openbf: an openBF YAML configuration "

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..names import is_name, shown
+from ..names import is_name, shown, slug
 from .errors import NetworkError
 from .waveforms import read_csv, waveform_file
 
@@ -319,3 +319,109 @@ def load_openbf(path, files_dir=None) -> dict:
     path = Path(path)
     data = read_table(path) if path.suffix.lower() == ".csv" else read_yaml(path)
     return openbf_to_network(data, path, files_dir)
+
+
+# ---------------------------------------------------------------------- the reverse
+def network_to_openbf(net) -> tuple:
+    """(openBF configuration dict, inflow samples [n, 2]: t [s], Q [m^3/s], ending at
+    t = period) of a vesselnet Network that openBF can run: elastic arteries, one flow
+    inlet, RCR and reflection outlets.  ValueError naming what openBF cannot take."""
+    val = net.validate()._validated
+    name = net.name
+    if val.get("lumped") is not None:
+        raise NetworkError(f"network {name!r}: a lumped (0D) part has no openBF form")
+    inlets = [(n, nd) for n, nd in val["nodes"].items() if nd["role"] == "inlet"]
+    if len(inlets) != 1 or inlets[0][1]["inlet"]["type"] != "flow":
+        raise NetworkError(f"network {name!r}: openBF takes one flow inlet (at node 1), this "
+                           f"network has {len(inlets)} inlet(s)"
+                           + ("" if len(inlets) != 1 else " of pressure"))
+    for n, nd in val["nodes"].items():
+        if nd.get("static"):
+            raise NetworkError(f"network {name!r}: junction {n!r}: static-pressure continuity "
+                               f"has no openBF form")
+    # integer nodes, the inlet first, then in the order vessels meet them
+    order = [inlets[0][0]]
+    for v in val["vessels"]:
+        for n in (v["from"], v["to"]):
+            if n not in order:
+                order.append(n)
+    number = {n: k + 1 for k, n in enumerate(order)}
+    vessels, _, _ = net.build_parts()
+    built = {b.name: b.build() for b in vessels}
+    network = []
+    for v in val["vessels"]:
+        b = built[v["id"]]
+        where = f"network {name!r}: vessel {v['id']!r}"
+        if (b["m"], b["n"]) != (0.5, 0.0):
+            raise NetworkError(f"{where}: openBF has the arterial tube law only (m = 1/2, n = 0)")
+        if not np.allclose(b["K0"], b["Kinf"], rtol=1e-12, atol=0):
+            raise NetworkError(f"{where}: a viscoelastic wall has no openBF form (elastic only)")
+        Rp = float(np.sqrt(v["area"] / np.pi)) if "area" in v else float(v["radius"])
+        Rd = (float(np.sqrt(v.get("area_distal", v["area"]) / np.pi)) if "area" in v
+              else float(v.get("radius_distal", v["radius"])))
+        ves = {"label": v["id"], "sn": number[v["from"]], "tn": number[v["to"]],
+               "L": float(v["length"]), "M": int(v["ncells"])}
+        ves.update({"R0": Rp} if Rd == Rp else {"Rp": Rp, "Rd": Rd})
+        h = v.get("thickness")
+        hd = v.get("thickness_distal", h)
+        law = h is not None and "stiffness" not in v and math.isclose(h, h0_law(Rp), rel_tol=1e-7) \
+            and math.isclose(hd, h0_law(Rd), rel_tol=1e-7)
+        if "stiffness" in v or h != hd and not law:
+            if Rd != Rp:
+                raise NetworkError(f"{where}: a tapered vessel whose stiffness is not E h0 / R "
+                                   f"with one h0 (or openBF's h0 law) has no openBF form")
+        # openBF's beta = sqrt(pi/A0) h0 E / (1 - 1/4) equals our K: E from K, h0 and R0
+        h0 = h0_law(Rp) if law or h is None else h
+        if "stiffness" in v:                  # uniform K (untapered): E from K, h0 and R0
+            E = float(b["Kinf"][0]) * (1 - POISSON ** 2) * Rp / h0
+        else:                                 # the same beta with openBF's sigma = 1/2
+            nu = float(v.get("poisson", 0.0))
+            E = float(v["wall"]["E"]) * (1 - POISSON ** 2) / (1 - nu ** 2)
+        ves["E"] = E
+        if not law:
+            ves["h0"] = h0
+        ves.update(Pext=float(v["p0"]), gamma_profile=float(v["gamma"]))
+        nd = val["nodes"][v["to"]]
+        if nd["role"] == "outlet":
+            o = nd["outlet"]
+            if o["type"] == "rcr" and "to" not in o:
+                ves.update(R1=float(o["R1"]), R2=float(o["R2"]), Cc=float(o["C"]),
+                           Pout=float(o.get("p_out", 0.0)))
+            elif o["type"] == "reflection":
+                ves["Rt"] = float(o["Rt"])
+            else:
+                raise NetworkError(f"{where}: its {o['type']} outlet"
+                                   f"{' into a compartment' if 'to' in o else ''} has no openBF "
+                                   f"form (RCR Windkessels and reflections only)")
+        network.append(ves)
+    inl = inlets[0][1]["inlet"]
+    t, q, T = inl["t"], inl["v"], inl["period"]
+    samples = np.column_stack([np.append(t, T), np.append(q, q[0])])   # openBF's period: last t
+    blood = net.data.get("blood", {})
+    sim = net.data.get("simulation", {})
+    cfg = {"project_name": name, "inlet_file": f"{slug_of(name)}_inlet.dat",
+           "write_results": ["P", "Q", "A", "u"],
+           "blood": {"rho": float(blood.get("rho", 1060.0)), "mu": float(blood.get("mu", 0.004))},
+           "solver": {"Ccfl": float(sim.get("cfl", 0.9)), "cycles": int(sim.get("cycles", 10)),
+                      "jump": 100, "convergence_tolerance": float(sim.get("periodic_tol_mmHg", 1.0))},
+           "network": network}
+    return cfg, samples
+
+
+def slug_of(name) -> str:
+    """The file-name form of a network's name (names.slug)."""
+    return slug(name)
+
+
+def write_openbf(net, folder) -> list:
+    """Write folder/<name>.yaml and its inflow file; returns their paths."""
+    import yaml
+
+    from ..files import write_atomic
+    cfg, samples = network_to_openbf(net)
+    folder = Path(folder)
+    yml = folder / f"{slug_of(net.name)}.yaml"
+    dat = folder / cfg["inlet_file"]
+    write_atomic(dat, "".join(f"{t:.12g} {q:.12g}\n" for t, q in samples))
+    write_atomic(yml, yaml.safe_dump(cfg, sort_keys=False))
+    return [yml, dat]
