@@ -14,7 +14,11 @@ from vesselnet.network.errors import NetworkError
 
 @pytest.fixture(scope="module")
 def regazzoni():
-    return vn.simulate("regazzoni2020", cycles=10)
+    # a 1 ms step instead of the file's 0.25 ms (4x faster): what the test asserts holds at
+    # either (stroke volume 69.78032 against 69.78046 mL, drift 1e-15 at both)
+    net = vn.load_network("regazzoni2020")
+    net.data.setdefault("simulation", {})["dt"] = 1e-3
+    return vn.simulate(vn.Network.from_dict(net.data, path=net.path), cycles=10)
 
 
 @pytest.mark.slow
