@@ -50,6 +50,7 @@ def client():
     cluster.close()
 
 
+@pytest.mark.slow
 def test_dask_sweep_rows_equal_in_process_bit_for_bit(client, tmp_path):
     net = vn.load_network(B4)
     var = variants(32)                  # four lane vectors: several tasks per worker
