@@ -124,7 +124,6 @@ def read_table(path) -> dict:
         raise NetworkError(f"{path}: column {unknown[0]!r}: not an openBF column vesselnet knows "
                            f"({', '.join(TABLE_COLUMNS)})")
     head = [TABLE_COLUMNS[c] for c in head]
-    cols = {}
     network = []
     for i, row in enumerate(rows[1:], 2):
         cells = [c.strip() for c in row]
@@ -133,7 +132,7 @@ def read_table(path) -> dict:
         ves = {}
         for k, c in zip(head, cells):
             if c != "":
-                ves[cols.get(k, k)] = c
+                ves[k] = c
         for k in ("R1", "R2", "Cc", "Pext"):      # zeros: no outlet element, no pressure
             if k in ves and float(ves[k]) == 0.0:
                 del ves[k]
@@ -399,18 +398,13 @@ def network_to_openbf(net) -> tuple:
     samples = np.column_stack([np.append(t, T), np.append(q, q[0])])   # openBF's period: last t
     blood = net.data.get("blood", {})
     sim = net.data.get("simulation", {})
-    cfg = {"project_name": name, "inlet_file": f"{slug_of(name)}_inlet.dat",
+    cfg = {"project_name": name, "inlet_file": f"{slug(name)}_inlet.dat",
            "write_results": ["P", "Q", "A", "u"],
            "blood": {"rho": float(blood.get("rho", 1060.0)), "mu": float(blood.get("mu", 0.004))},
            "solver": {"Ccfl": float(sim.get("cfl", 0.9)), "cycles": int(sim.get("cycles", 10)),
                       "jump": 100, "convergence_tolerance": float(sim.get("periodic_tol_mmHg", 1.0))},
            "network": network}
     return cfg, samples
-
-
-def slug_of(name) -> str:
-    """The file-name form of a network's name (names.slug)."""
-    return slug(name)
 
 
 def write_openbf(net, folder) -> list:
@@ -420,7 +414,7 @@ def write_openbf(net, folder) -> list:
     from ..files import write_atomic
     cfg, samples = network_to_openbf(net)
     folder = Path(folder)
-    yml = folder / f"{slug_of(net.name)}.yaml"
+    yml = folder / f"{slug(net.name)}.yaml"
     dat = folder / cfg["inlet_file"]
     write_atomic(dat, "".join(f"{t:.12g} {q:.12g}\n" for t, q in samples))
     write_atomic(yml, yaml.safe_dump(cfg, sort_keys=False))
