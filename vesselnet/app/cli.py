@@ -78,6 +78,7 @@ def _riemann(args):
 def _check(args):
     from ..model import tubelaw
     from ..network import load_network
+    from ..run.simulate import time_step_report
     net = load_network(args.network, files_dir=args.files_dir)
     lp = net.validate()._validated.get("lumped")
     solver = net.build_solver(dx=args.dx) if net.data["vessels"] else None
@@ -104,12 +105,11 @@ def _check(args):
         print(f"  {label:<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))
     print(f"  period    {net.period:g} s")
     own = solver.vessel_time_steps()
-    slowest = min(own, key=own.get)
-    dt = min(own.values())
-    freer = sum(d >= 2 * dt for d in own.values())
+    ts = time_step_report(solver, net.period, own)
+    freer = sum(d >= 2 * ts["dt_at_rest_s"] for d in own.values())
     print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl}), {net.period / solver.dt:.0f} steps "
-          f"per cycle; set by vessel {slowest!r} ({freer} of {len(own)} vessels would allow "
-          f"twice it or more on their own)")
+          f"per cycle; set by vessel {ts['limited_by']!r} ({freer} of {len(own)} vessels would "
+          f"allow twice it or more on their own)")
     if args.verbose:
         for v in solver.vessels:
             c = tubelaw.wave_speed(v["A0"], v["A0"], v["K0"], v["m"], v["n"], v["rho"])

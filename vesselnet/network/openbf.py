@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model import tubelaw
 from ..names import is_name, shown, slug
 from .errors import NetworkError
 from .waveforms import read_csv, waveform_file
@@ -293,8 +294,9 @@ def _outlet(path, ves, o, rho) -> dict:
             return {"node": node, "type": "resistance", "R": o["R1"], "p_out": o.get("Pout", 0.0)}
         Rd = ves.get("radius_distal", ves["radius"])
         h = ves.get("thickness_distal", ves["thickness"])
-        K = ves["wall"]["E"] * h / Rd / (1 - POISSON ** 2)      # beta / sqrt(A0)
-        Z0 = rho * math.sqrt(0.5 * K / rho) / (math.pi * Rd ** 2)
+        A = math.pi * Rd ** 2                  # the tube law's own K and wave speed at A0
+        K = ves["wall"]["E"] / float(tubelaw.wall_factor(A, h)) / (1 - POISSON ** 2)
+        Z0 = rho * float(tubelaw.wave_speed(A, A, K, 0.5, 0.0, rho)) / A
         if not o["R1"] > Z0:
             raise NetworkError(f"{path}: vessel {ves['id']!r}.R1: {o['R1']:g} is below the "
                                f"characteristic impedance {Z0:.4g} of its end: no RC terminal")

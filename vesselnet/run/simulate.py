@@ -47,11 +47,11 @@ def cycles_asked(network: Network, cycles: int | None = None) -> int:
                network.data.get("simulation", {}).get("cycles", 10))
 
 
-def time_step_report(solver, period: float) -> dict:
+def time_step_report(solver, period: float, own: dict | None = None) -> dict:
     """Which vessel sets the one global time step, and the steps per cycle each vessel would
-    need on its own (at rest, at the solver's CFL number): how much a step of each vessel's
-    own would save."""
-    own = solver.vessel_time_steps()
+    need on its own (at rest, at the solver's CFL number; `own`: Solver.vessel_time_steps()
+    when already at hand): how much a step of each vessel's own would save."""
+    own = solver.vessel_time_steps() if own is None else own
     slowest = min(own, key=own.get)
     v = solver.vessels[list(own).index(slowest)]
     return {"limited_by": slowest, "limited_by_length_m": float(v["length"]),
