@@ -93,14 +93,14 @@ def _fuzz(bases, rounds, seed):
     return tried, ok, rejected
 
 
-# the fast tier tries a twelfth of the mutations (the same seed: the first ones), --all all
-TIERS = [pytest.param(1, id="fast"), pytest.param(12, id="full", marks=pytest.mark.slow)]
+# the fast tier tries a 24th of the mutations (the same seed: the first ones), --all all
+TIERS = [pytest.param(1, id="fast"), pytest.param(24, id="full", marks=pytest.mark.slow)]
 
 
 @pytest.mark.parametrize("share", TIERS)
 def test_mutated_networks_load_or_fail_with_one_line(share):
     bases = {f: json.loads((NETWORKS / f).read_text()) for f in FILES}
-    rounds = ROUNDS * share // 12
+    rounds = ROUNDS * share // 24
     tried, ok, rejected = _fuzz(bases, rounds, 20261215)
     print(f"fuzz: {tried} mutated networks, {ok} valid, {rejected} rejected with one line")
     assert tried == rounds and ok > rounds // 30 and rejected > rounds // 3
@@ -111,7 +111,7 @@ def test_mutated_lumped_networks_load_or_fail_with_one_line(share):
     """The same for version 2 networks: a pure 0D loop and a 1D-0D coupled one."""
     bases = {"regazzoni2020.json": json.loads((NETWORKS / "regazzoni2020.json").read_text()),
              "coupled.json": _coupled()}
-    rounds = 2000 * share // 12
+    rounds = 2000 * share // 24
     tried, ok, rejected = _fuzz(bases, rounds, 20261216)
     print(f"fuzz (lumped): {tried} mutated networks, {ok} valid, {rejected} rejected with one line")
     assert tried == rounds and ok > rounds // 20 and rejected > rounds // 4

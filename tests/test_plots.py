@@ -87,6 +87,7 @@ def test_local_pwv_agrees_with_the_ensemble_summary(b4):
     assert all(3.0 < c < 15.0 for c in pwv.values())
 
 
+@pytest.mark.slow     # every short `vesselnet run` of the fast tier goes through the helper too
 def test_figure_helper_draws_the_same_files_as_the_run_itself_and_falls_back(b4, tmp_path,
                                                                               monkeypatch):
     from vesselnet.app.figure_worker import FigureHelper, run_figures
