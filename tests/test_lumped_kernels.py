@@ -19,15 +19,28 @@ def _regazzoni():
     return json.loads(resolve_network("regazzoni2020").read_text())
 
 
-@pytest.mark.parametrize("law", ["smooth", "diode", "ideal"])
+def _inertial(e):
+    """Valve e (in place) as a one-way rl element with Rmin and Blanco's aortic-valve
+    inertance and Bernoulli loss (the closed-loop ADAN86's heart: L = 0.06666e6 Pa s^2/m^3,
+    B = 0.0019998e12 Pa s^2/m^6), in mmHg-mL units."""
+    for key in ("Rmax", "law", "steepness"):
+        e.pop(key, None)
+    e.update(type="rl", R=e.pop("Rmin"), L=0.06666e6 * ML / MMHG,
+             B=0.0019998e12 * ML ** 2 / MMHG, one_way=True, Q=0.0)
+
+
+@pytest.mark.parametrize("law", ["smooth", "diode", "ideal", "inertial"])
 def test_kernel_lumped_pass_equals_numpy_twin(law):
     """Regazzoni's loop inside the kernels beside an idle vessel (no flow in, closed end:
     the 1D part only sets a constant time step) equals the NumPy model stepped with the
-    same time steps, to round-off, over one beat; with each valve law."""
+    same time steps, to round-off, over one beat; with each valve law, and with the valves
+    as one-way rl elements (inertia and Bernoulli loss)."""
     d = _regazzoni()
     d["lumped"]["closed"] = False
     for e in d["lumped"]["elements"]:
-        if e["type"] == "valve":
+        if e["type"] == "valve" and law == "inertial":
+            _inertial(e)
+        elif e["type"] == "valve":
             e["law"] = law
     d["vessels"] = [{"id": "idle", "from": "a", "to": "b", "length": 0.05, "radius": 0.01,
                      "thickness": 1e-3, "wall": {"law": "elastic", "E": 4e5}, "ncells": 10}]
@@ -180,7 +193,12 @@ def test_bad_coupling_input_named():
     bad(lambda d: d["outlets"][0].update(to="nowhere"), r"\.to: unknown compartment 'nowhere'")
     bad(lambda d: d["lumped"]["elements"].append({"id": "Y", "type": "rl", "from": "VEN_SYS",
                                                  "to": "out", "R": 1, "L": 1}),
-        r"\(Y\)\.to: node 'out' already has a outlet|an rl element joins two compartments")
+        r"\(Y\)\.to: node 'out' already has a outlet")
+    bad(lambda d: d["lumped"]["elements"][av].update(B=1.0), r"\(AV\)\.B: only an rl element")
+    bad(lambda d: d["lumped"]["elements"][av].update(type="rl", R=0.01, L=5e-4, B=-1.0),
+        r"\(AV\)\.B: the Bernoulli loss must be >= 0, got -1\.0")
+    bad(lambda d: d["lumped"]["elements"][av].update(type="rl", R=0.01, L=0.0),
+        r"\(AV\)\.L: must be > 0, got 0\.0")
 
 
 def test_ideal_aortic_valve_lets_nothing_back():
@@ -193,6 +211,29 @@ def test_ideal_aortic_valve_lets_nothing_back():
     assert Q.min() > -1e-15 and (abs(Q) < 1e-15).sum() > len(Q) // 3   # closed: Q* = 0 to round-off
     assert Q.max() > 3e-4
     assert abs(res.summary["blood_volume_drift"]) < 1e-12
+
+
+def test_inertial_aortic_valve_at_the_aorta_decelerates_and_shuts():
+    """The aortic valve as a one-way rl element at the aortic root (its flow is the vessel
+    end's): the aorta receives exactly the valve's flow, blood is conserved, the flow never
+    runs backwards and is exactly 0 over diastole; while it flows after the ventricle has
+    fallen below the aorta, it decelerates (L dQ/dt = p_LV - p_ao - (R + B|Q|) Q < 0)."""
+    d = tube_loop().to_dict()
+    av = next(e for e in d["lumped"]["elements"] if e["id"] == "AV")
+    _inertial(av)
+    res = vn.simulate(vn.Network.from_dict(d), cycles=4)
+    assert abs(res.summary["blood_volume_drift"]) < 1e-12
+    t, Q = res.lumped("AV", "Q")
+    _, Qin = res.probe("aorta", "Q", 0.0)
+    np.testing.assert_allclose(Q, Qin, rtol=0, atol=1e-12 * abs(Q).max())
+    # the recorded flow is the vessel end's star flow: the state to Newton round-off
+    assert Q.min() > -1e-15 and (abs(Q) < 1e-15).sum() > len(Q) // 3 and Q.max() > 3e-4
+    _, Plv = res.lumped("LV", "p")
+    _, Pao = res.probe("aorta", "P", 0.0)
+    adverse = (Q > 1e-6) & (Plv < Pao - 0.5 * MMHG)
+    assert adverse.sum() > 3                       # inertia carries flow against the gradient
+    dQ = np.gradient(Q, t)
+    assert np.all(dQ[adverse] < 0.0)
 
 
 def test_closed_loop_resumes_bit_for_bit(tmp_path):

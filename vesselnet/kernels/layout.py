@@ -124,7 +124,9 @@ NF_RES, NF_FAIL = 10, 11
 LF_C, LF_V0, LF_EA, LF_EB, LF_TC0, LF_TCD, LF_TRD = range(12, 19)
 LF_R, LF_L, LF_RMIN, LF_RMAX, LF_K = range(19, 24)
 LF_YK, LF_P, LF_ACC, NF_Q2 = range(24, 28)
-NNF = 28
+# an rl element's Bernoulli loss B [Pa s^2/m^6] and 1.0 when it is one-way (a valve)
+LF_B, LF_ONEWAY = 28, 29
+NNF = 30
 WAVE_T, WAVE_V = 0, 1
 
 # ----------------------------------------------------------------------- configuration

@@ -1,8 +1,9 @@
 """The lumped (0D) part inside the time step: stage values, right-hand sides, final update.
 
 The equations are those of model/lumped.py (its NumPy twin): compartments p = (V - V0)/C
-or p = E(t)(V - V0); elements resistor, rl (L dQ/dt = p_a - p_b - R Q), valve (smooth
-or diode); coupled elements join a vessel end to a compartment, and RCR outlets may drain
+or p = E(t)(V - V0); elements resistor, rl (L dQ/dt = p_a - p_b - (R + B|Q|) Q; one-way: a valve with
+inertia, Q >= 0), valve (smooth or diode); coupled elements (a link, resistor, diode
+valve or rl: its flow is the end's) join a vessel end to a compartment, and RCR outlets may drain
 into one.  Every 0D state y (NF_PC) advances with the explicit BPR(3,4,3) tableau, as an
 RCR capacitor does (kernels/nodes.py), so that volume leaves a vessel end and enters a
 compartment with the same weights:
@@ -20,12 +21,12 @@ import math
 import taichi as ti
 
 from .layout import (END_SIDE, I_NLUMP, I_NNODE, LAW_CHAMBER, LAW_DIODE, LAW_IDEAL, LAW_RL,
-                     LAW_SMOOTH, LF_ACC, LF_C, LF_EA, LF_EB, LF_K, LF_L, LF_P,
+                     LAW_SMOOTH, LF_ACC, LF_B, LF_C, LF_EA, LF_EB, LF_K, LF_L, LF_ONEWAY, LF_P,
                      LF_R, LF_RMAX, LF_RMIN, LF_TC0, LF_TCD, LF_TRD, LF_V0, LF_YK, NF_F, NF_PC,
                      NF_PERIOD, NF_POUT, NF_Q2, NI_END0, NI_LA, NI_LAW, NI_LB, NI_TYPE, NI_VEND,
                      NODE_COMPARTMENT, NODE_COUPLED, NODE_ELEMENT, NODE_RCR, I_NNP, S_DT, S_T, V_A,
                      V_P, V_Q)
-from .lanemath import lanes_of, lanewise
+from .lanemath import lanes_of, lanewise, vabs
 from .lanes import pack_of, zero
 from .tableau import AE, AE_ROW_FINAL, NEXPLICIT, ae_at, ce_at
 
@@ -33,7 +34,25 @@ from .tableau import AE, AE_ROW_FINAL, NEXPLICIT, ae_at, ce_at
 @ti.func
 def _has_state(node_i: ti.template(), nd):
     typ = node_i[NI_TYPE, nd]
-    return typ == NODE_COMPARTMENT or (typ == NODE_ELEMENT and node_i[NI_LAW, nd] == LAW_RL)
+    return typ == NODE_COMPARTMENT or ((typ == NODE_ELEMENT or typ == NODE_COUPLED)
+                                       and node_i[NI_LAW, nd] == LAW_RL)
+
+
+@ti.func
+def _rl_rate(node_f: ti.template(), nd, dp):
+    """dQ/dt of rl element nd at its stage flow for dp = p_a - p_b (model/lumped.py):
+    (dp - (R + B |Q|) Q) / L, and 0 for a one-way element (a valve) that is shut (Q <= 0
+    under dp <= 0)."""
+    Q = node_f[LF_YK, nd]
+    rate = (dp - (node_f[LF_R, nd] + node_f[LF_B, nd] * vabs(Q)) * Q) / node_f[LF_L, nd]
+    shut = (node_f[LF_ONEWAY, nd] > 0.5) & (Q <= 0.0) & (dp <= 0.0)
+    return ti.select(shut, 0.0 * rate, rate)
+
+
+@ti.func
+def _clip(node_f: ti.template(), nd, y):
+    """y, or 0 where a one-way rl element's (a valve's) flow would run backwards."""
+    return ti.select((node_f[LF_ONEWAY, nd] > 0.5) & (y < 0.0), 0.0 * y, y)
 
 
 @ti.func
@@ -83,7 +102,7 @@ def lumped_stage(node_i: ti.template(), node_f: ti.template(), scal: ti.template
                 for jj in ti.static(range(NEXPLICIT)):
                     if jj < k:
                         y += dt * ae_at(k, jj) * node_f[NF_F + jj, nd]
-                node_f[LF_YK, nd] = y
+                node_f[LF_YK, nd] = _clip(node_f, nd, y)
                 if node_i[NI_TYPE, nd] == NODE_COMPARTMENT:
                     node_f[LF_P, nd] = _pressure(node_i, node_f, nd, y, tk)
         for nd in range(ints[I_NNODE]):
@@ -129,7 +148,7 @@ def lumped_rhs(node_i: ti.template(), node_f: ti.template(), ends: ti.template()
                 Q = zero(cfg)
                 if node_i[NI_LAW, nd] == LAW_RL:
                     Q = node_f[LF_YK, nd]
-                    node_f[NF_F + k, nd] = (dp - node_f[LF_R, nd] * Q) / node_f[LF_L, nd]
+                    node_f[NF_F + k, nd] = _rl_rate(node_f, nd, dp)
                 else:
                     Q = _element_flow(node_i, node_f, nd, dp)
                 node_f[LF_P, nd] = Q
@@ -139,7 +158,12 @@ def lumped_rhs(node_i: ti.template(), node_f: ti.template(), ends: ti.template()
                 e = node_i[NI_END0, nd]
                 q_in = ti.cast(ends[END_SIDE, e], ti.f64) * bs[V_Q, e]   # vessel -> compartment
                 node_f[LF_ACC, a] = node_f[LF_ACC, a] + q_in
-                node_f[LF_P, nd] = ti.cast(node_i[NI_LB, nd], ti.f64) * q_in
+                dirv = ti.cast(node_i[NI_LB, nd], ti.f64)
+                node_f[LF_P, nd] = dirv * q_in
+                if node_i[NI_LAW, nd] == LAW_RL:
+                    # p_a - p_b with the vessel end at its star pressure
+                    dp = dirv * (bs[V_P, e] - node_f[LF_P, a])
+                    node_f[NF_F + k, nd] = _rl_rate(node_f, nd, dp)
             elif typ == NODE_RCR and a >= 0:
                 node_f[LF_ACC, a] = node_f[LF_ACC, a] + node_f[NF_Q2, nd]
         for nd in range(nn):
@@ -168,6 +192,7 @@ def lumped_update(node_i: ti.template(), node_f: ti.template(), scal: ti.templat
                     if ti.static(AE[AE_ROW_FINAL][jj] != 0.0):
                         node_f[NF_PC, nd] = (node_f[NF_PC, nd]
                                              + dt * AE[AE_ROW_FINAL][jj] * node_f[NF_F + jj, nd])
+                node_f[NF_PC, nd] = _clip(node_f, nd, node_f[NF_PC, nd])
 
 
 @ti.func

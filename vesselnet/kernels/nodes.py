@@ -30,7 +30,8 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      NF_PERIOD, NF_POUT, NF_R1, NF_R2, NF_RES, NF_RT, NI_END0, NI_NENDS, NI_STATIC,
                      NI_TYPE, NI_WAVE0, NI_WAVEN, NODE_FLOW, NODE_JUNCTION, NODE_PRESSURE, NODE_RCR,
                      NODE_REFLECT, NODE_RESIST, NODE_COMPARTMENT, NODE_ELEMENT, NODE_COUPLED,
-                     NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LAW_IDEAL, LF_P, LF_R, LF_RMIN, LF_RMAX,
+                     NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LAW_IDEAL, LAW_RL, LF_YK, LF_P,
+                     LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
                      S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
@@ -241,13 +242,19 @@ def solve_nodes(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
             c0 = Ib + s * eb[EB_U, e0] - (1.0 + node_f[NF_RT, nd]) * Wout / (2.0 * s)
         if typ == NODE_COUPLED:
             # a vessel end joined to a compartment (at its stage pressure) by a link
-            # (p* = p_c), a resistor or a diode valve (R s Q* - p* + p_c = 0 with R = Rmin,
+            # (p* = p_c), an rl element (its flow), a resistor or a diode valve (R s Q* - p* + p_c = 0 with R = Rmin,
             # then Rmax, or Q* = 0 for an ideal one, where the flow would run backwards:
             # see the outer loop)
             PC = node_f[LF_P, node_i[NI_LA, nd]]
             if node_i[NI_LAW, nd] == LAW_LINK:
                 cP = 1.0
                 c0 = -1.0 * PC
+            elif node_i[NI_LAW, nd] == LAW_RL:
+                # an rl element (or inertial valve) carries its state flow Q_k: the end's
+                # flow out of the vessel is dir Q_k, i.e. s Q* = dir Q_k
+                cQ = zero(cfg) + 1.0
+                c0 = (-1.0 * ti.cast(ends[END_SIDE, e0] * node_i[NI_LB, nd], ti.f64)
+                      * node_f[LF_YK, nd])
             else:
                 R = node_f[LF_R, nd]
                 if node_i[NI_LAW, nd] == LAW_DIODE or node_i[NI_LAW, nd] == LAW_IDEAL:

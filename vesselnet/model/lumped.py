@@ -16,7 +16,12 @@ tc = (t - tC) mod T and tr = (t - tC - TC) mod T,
 An element carries a flow Q [m^3/s] from its `a` end to its `b` end:
 
     resistor   Q = (p_a - p_b) / R
-    rl         L dQ/dt = p_a - p_b - R Q        (Q is a state)
+    rl         L dQ/dt = p_a - p_b - (R + B |Q|) Q       (Q is a state; B: Bernoulli loss)
+               one_way (a valve with inertia, Blanco & Feijoo, Med Eng Phys 35 (2013) 652:
+               the four heart valves of the closed-loop ADAN86): Q >= 0; an adverse
+               gradient decelerates a forward flow, and once Q = 0 under p_a < p_b the
+               valve stays closed (dQ/dt = 0) until p_a exceeds p_b again.  The stage
+               values and the step's result of Q are clipped at 0.
     valve      Q = (p_a - p_b) / R_v(p_a - p_b), with
                smooth: R_v = Rmin (Rmax/Rmin)^H(p_b - p_a),  H(x) = atan(pi k x / 2)/pi + 1/2
                        (Regazzoni et al. 2022, the `circulation` package: k = 200 / mmHg)
@@ -78,6 +83,8 @@ class Element:
     law: str = "smooth"
     steepness: float = VALVE_STEEPNESS
     Q: float = 0.0             # initial flow of an rl element [m^3/s]
+    B: float = 0.0             # Bernoulli loss of an rl element [Pa s^2/m^6]
+    one_way: bool = False      # an rl element driven only by p_a >= p_b (a valve)
 
 
 def activation(t, tC, TC, TR, period):
@@ -121,6 +128,8 @@ class LumpedModel:
         self.ideal = self.is_valve & np.array([e.law == "ideal" for e in es])
         self.R = np.where(self.is_res | (np.array(kind) == "rl"), col(es, "R"), 1.0)
         self.L = col(es, "L")
+        self.B = col(es, "B")
+        self.one_way = np.array([bool(e.one_way) for e in es])
         self.logRmin = np.log(np.where(self.is_valve, col(es, "Rmin"), 1.0))
         self.logRatio = np.log(np.where(self.is_valve & ~self.ideal, col(es, "Rmax"), 1.0)) - self.logRmin
         self.Rmin = np.exp(self.logRmin)
@@ -159,16 +168,25 @@ class LumpedModel:
         Q[self.rl] = y[self.nc:]
         dy = np.empty_like(y)
         dy[:self.nc] = self.M @ Q
-        dy[self.nc:] = (dp[self.rl] - self.R[self.rl] * Q[self.rl]) / self.L[self.rl]
+        r = self.rl
+        rate = (dp[r] - (self.R[r] + self.B[r] * np.abs(Q[r])) * Q[r]) / self.L[r]
+        shut = self.one_way[r] & (Q[r] <= 0.0) & (dp[r] <= 0.0)
+        dy[self.nc:] = np.where(shut, 0.0, rate)
         return p, Q, dy
 
     def step(self, t: float, y: np.ndarray, dt: float) -> np.ndarray:
         """One step of the explicit BPR(3,4,3) tableau (module docstring)."""
         F = []
         for k in EXPLICIT_USED:
-            yk = y + dt * sum(A_EX[k, j] * F[j] for j in range(k)) if k else y
+            yk = self.clip(y + dt * sum(A_EX[k, j] * F[j] for j in range(k))) if k else y
             F.append(self.evaluate(t + C_EX[k] * dt, yk)[2])
-        return y + dt * sum(B_EX[j] * F[j] for j in EXPLICIT_USED if B_EX[j] != 0.0)
+        return self.clip(y + dt * sum(B_EX[j] * F[j] for j in EXPLICIT_USED if B_EX[j] != 0.0))
+
+    def clip(self, y: np.ndarray) -> np.ndarray:
+        """y with the flows of one-way rl elements (valves) clipped at 0."""
+        q = y[self.nc:]
+        y[self.nc:] = np.where(self.one_way[self.rl] & (q < 0.0), 0.0, q)
+        return y
 
     def volume(self, y: np.ndarray) -> float:
         """Total blood volume [m^3] of a state."""

@@ -17,12 +17,13 @@ from .errors import NetworkError
 ML = 1e-6
 # factor to SI of each quantity, per unit system of the section
 UNITS = {
-    "SI": {"p": 1.0, "V": 1.0, "C": 1.0, "R": 1.0, "L": 1.0, "E": 1.0, "Q": 1.0, "k": 1.0},
+    "SI": {"p": 1.0, "V": 1.0, "C": 1.0, "R": 1.0, "L": 1.0, "E": 1.0, "Q": 1.0, "k": 1.0,
+           "B": 1.0},
     "mmHg-mL": {"p": MMHG, "V": ML, "C": ML / MMHG, "R": MMHG / ML, "L": MMHG / ML,
-                "E": MMHG / ML, "Q": ML, "k": 1.0 / MMHG},
+                "E": MMHG / ML, "Q": ML, "k": 1.0 / MMHG, "B": MMHG / ML ** 2},
 }
 FIELD_QUANTITY = {"C": "C", "V0": "V", "V": "V", "p": "p", "EA": "E", "EB": "E", "R": "R",
-                  "L": "L", "Rmin": "R", "Rmax": "R", "Q": "Q", "steepness": "k"}
+                  "L": "L", "Rmin": "R", "Rmax": "R", "Q": "Q", "steepness": "k", "B": "B"}
 
 
 def _si(item, key, units, default=None):
@@ -123,8 +124,12 @@ def validate_lumped(data, nodes, W) -> dict | None:
         if typ == "link" and not at_node:
             raise NetworkError(f"{pre}: a link joins a vessel end to a compartment; use a "
                                f"resistor between two compartments")
-        if typ == "rl" and at_node:
-            raise NetworkError(f"{pre}: an rl element joins two compartments, not a vessel end")
+        if typ != "rl":
+            for key in ("B", "one_way"):
+                if key in e:
+                    raise NetworkError(f"{pre}.{key}: only an rl element has {key}")
+        if e.get("B", 0.0) < 0:
+            raise NetworkError(f"{pre}.B: the Bernoulli loss must be >= 0, got {e['B']!r}")
         law = e.get("law", "diode" if at_node else "smooth")
         need = {"resistor": ("R",), "rl": ("R", "L"), "valve": ("Rmin",) if law == "ideal"
                 else ("Rmin", "Rmax"), "link": ()}[typ]
@@ -140,7 +145,8 @@ def validate_lumped(data, nodes, W) -> dict | None:
         el = Element(e["id"], typ, a, b, R=_si(e, "R", units, 0.0), L=_si(e, "L", units, 0.0),
                      Rmin=_si(e, "Rmin", units, 0.0), Rmax=_si(e, "Rmax", units, 0.0), law=law,
                      steepness=_si(e, "steepness", units, None) or VALVE_STEEPNESS,
-                     Q=_si(e, "Q", units, 0.0))
+                     Q=_si(e, "Q", units, 0.0), B=_si(e, "B", units, 0.0),
+                     one_way=bool(e.get("one_way", False)))
         for ref in at_node:
             attached[ref] = len(elems)
             nodes[ref]["role"] = "lumped"
@@ -196,7 +202,8 @@ def lumped_nodes(lp: dict, nodes: list, coupled: dict, prefix: str = "") -> None
     by_node = {name: pos for pos, (name, _e) in coupled.items()}
     for e in lp["elements"]:
         law = {"law": e.law if e.kind == "valve" else e.kind, "R": e.R, "L": e.L,
-               "Rmin": e.Rmin, "Rmax": e.Rmax, "k": e.steepness, "y0": e.Q}
+               "Rmin": e.Rmin, "Rmax": e.Rmax, "k": e.steepness, "y0": e.Q, "B": e.B,
+               "one_way": e.one_way}
         if e.a in by_node or e.b in by_node:
             pos = by_node.get(e.a, by_node.get(e.b))
             comp = e.b if e.a in by_node else e.a

@@ -122,8 +122,9 @@ class Network:
 
     def add_element(self, id: str, type: str, from_: str, to: str, **fields) -> "Network":
         """A 0D element carrying flow from `from_` to `to` (compartment ids, or a node with
-        one vessel end): type "resistor" (R), "rl" (R, L, initial Q), "valve" (Rmin, Rmax,
-        law "smooth" or "diode") or "link"."""
+        one vessel end): type "resistor" (R), "rl" (R, L, initial Q; B, one_way=True for a
+        valve with inertia), "valve" (Rmin, Rmax, law "smooth", "diode" or "ideal") or
+        "link"."""
         if "lumped" not in self.data:
             self.set_lumped()
         self.data["lumped"]["elements"].append({"id": id, "type": type, "from": from_, "to": to,

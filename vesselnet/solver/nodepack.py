@@ -18,7 +18,8 @@ LAW_CODES = {"compliance": L.LAW_COMPLIANCE, "chamber": L.LAW_CHAMBER,
 # lumped parameters -> their node_f rows (the state y0 goes to NF_PC)
 LUMP_ROWS = {"C": L.LF_C, "V0": L.LF_V0, "EA": L.LF_EA, "EB": L.LF_EB, "tC": L.LF_TC0,
              "TC": L.LF_TCD, "TR": L.LF_TRD, "period": L.NF_PERIOD, "R": L.LF_R, "L": L.LF_L,
-             "Rmin": L.LF_RMIN, "Rmax": L.LF_RMAX, "k": L.LF_K, "y0": L.NF_PC}
+             "Rmin": L.LF_RMIN, "Rmax": L.LF_RMAX, "k": L.LF_K, "y0": L.NF_PC,
+             "B": L.LF_B, "one_way": L.LF_ONEWAY}
 
 
 @dataclass
@@ -95,7 +96,7 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
             node_i[L.NI_LB, k] = lp.get("b", lp.get("dir", 0))
             for key, row in LUMP_ROWS.items():
                 if key in lp:
-                    node_f[row, k] = lp[key]
+                    node_f[row, k] = float(lp[key])
     if skip_ghosts:
         for k in range(e):
             if ends[L.END_SIDE, k] != 0:
