@@ -41,6 +41,9 @@ CASES = {
     "adan56_coarse": ("adan56.json", 0.01, None),
     # the same tree driven by a heart in a closed loop (0.8 s beats): per beat against the above
     "adan56_closed_loop_coarse": ("adan56_closed_loop.json", 0.01, None),
+    # the closed-loop ADAN86, arteries and veins in 1D (1 s beats): per simulated second
+    # against the open ADAN56 above
+    "adan86_closed_loop_coarse": ("adan86_closed_loop.json", 0.01, None),
     "pwdb116": ("pwdb116.json", 0.01, None),
 }
 QUICK = ("B2_carotid", "B4_bifurcation", "matthys37")
@@ -142,7 +145,8 @@ def one_case(name, wall):
     rate = real_cells * steps * STAGES / wall_s
     st = stencil_rate(cells, solver.workers)
     return {"cells": real_cells, "cells_with_ghosts": cells, "vessels": len(solver.vessels),
-            "mode": solver.mode, "workers": solver.workers, "steps_per_cycle": steps * T / measure, "stages": STAGES,
+            "mode": solver.mode, "workers": solver.workers, "period_s": T,
+            "steps_per_cycle": steps * T / measure, "stages": STAGES,
             "wall_s_per_cycle": wall_s * T / measure, "measured_s": measure,
             "cell_stage_updates_per_s": rate, "compile_s": compile_s,
             "stencil_updates_per_s": st, "fraction_of_stencil": rate / st,
@@ -265,6 +269,12 @@ def main():
         if a in result["cases"] and b in result["cases"]:
             result["cases"][a]["per_beat_vs_open_loop"] = (result["cases"][a]["wall_s_per_cycle"]
                                                            / result["cases"][b]["wall_s_per_cycle"])
+    for wall in ("elastic", "sls"):
+        a, b = f"adan86_closed_loop_coarse_{wall}", f"adan56_coarse_{wall}"
+        if a in result["cases"] and b in result["cases"]:
+            per_s = {k: result["cases"][k]["wall_s_per_cycle"] / result["cases"][k]["period_s"]
+                     for k in (a, b)}
+            result["cases"][a]["per_simulated_s_vs_open_adan56"] = per_s[a] / per_s[b]
     result["stencil_updates_per_s"] = max(c["stencil_updates_per_s"] for c in result["cases"].values())
     members = 16 if args.quick else 256
     # one member alone as a user runs it (default mode: fused on every thread), and on one thread

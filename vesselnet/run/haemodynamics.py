@@ -14,8 +14,8 @@ Where the figures come from:
   and the ejection time (inflow above 1% of its peak).
 * pressure sites: the aorta is the root vessel's inlet (the vessel at the first inlet, or
   where the aortic valve enters); brachial, radial, femoral and common carotid are the
-  first vessel whose id holds that word (case-insensitive, spaces and hyphens as
-  underscores), the right side first (an id with _R, R_, or right), at its midpoint.
+  first artery whose id holds that word (case-insensitive, spaces and hyphens as
+  underscores; veins such as femoral_vein_R42 are skipped), the right side first (an id with _R, R_, or right), at its midpoint.
 * mean right-atrial and left-atrial pressure: chambers RA and LA; pulmonary arterial
   pressure: the compartment the valve from RV fills.
 * SVR = (MAP_aorta - mean RA) / CO and PVR = (mean PA - mean LA) / CO [mmHg s/mL]
@@ -171,8 +171,9 @@ def haemodynamics(res) -> dict:
     if root is not None:
         P["aorta"] = res.probe(root, "P", 0.0)[1] / MMHG
     sites = {"aorta": root}
+    arteries = [v["id"] for v in vessels if v.get("kind", "artery") != "vein"]
     for word in SITES:
-        vid = _site_vessel(ids, word)
+        vid = _site_vessel(arteries, word)
         sites[word] = vid
         if vid is not None:
             P[word] = res.probe(vid, "P", 0.5)[1] / MMHG
