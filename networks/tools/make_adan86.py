@@ -55,7 +55,6 @@ Decisions (each also written into the file's `source.decisions`):
 """
 from __future__ import annotations
 
-import json
 import math
 import re
 import sys
