@@ -69,6 +69,8 @@ def _calibrate(args):
     from ..network import load_network
     from ..run.calibrate import calibrate, parse_target
     net = load_network(args.network, files_dir=args.files_dir)
+    if args.healthy:
+        return _calibrate_healthy(args, net)
     targets = {}
     if args.targets:
         try:
@@ -98,6 +100,38 @@ def _calibrate(args):
     print(f"{net.name}: {rep['note']}\n  calibrated network in {out} (rounds in "
           f"{out.with_suffix('.report.json')})")
     return 0
+
+
+def _calibrate_healthy(args, net):
+    """calibrate --healthy: the closed loop fitted to a healthy adult (run/calibrate_loop.py)."""
+    import json
+    from pathlib import Path
+
+    from ..files import write_atomic
+    from ..names import slug
+    from ..run.calibrate_loop import BANDS, calibrate_healthy
+    if args.target or args.targets or args.co is not None:
+        raise ValueError("calibrate --healthy fits its own targets (docs/haemodynamics.md); "
+                         "--target, --targets and --co are for the Windkessel calibration")
+    out = Path(args.o) if args.o else Path(f"{slug(net.name)}_healthy.json")
+
+    def show(k, x, rep, met):
+        if args.quiet:
+            return
+        if rep is None:
+            print(f"  run {k}: failed ({met})", flush=True)
+            return
+        print(f"  run {k}: {sum(met.values())} of {len(BANDS)} in their bands", flush=True)
+    d, rep = calibrate_healthy(net, dx=args.dx, max_runs=args.runs, on_run=show)
+    write_atomic(out, json.dumps(d, indent=1))
+    write_atomic(out.with_suffix(".report.json"), json.dumps(
+        {k: v for k, v in rep.items() if k != "report"} | {"figures": rep["report"]}, indent=1,
+        default=str))
+    print(f"{net.name}: {rep['met']} of {rep['of']} figures in their bands after "
+          f"{len(rep['runs'])} runs\n  calibrated network in {out} (runs and figures in "
+          f"{out.with_suffix('.report.json')}); check it with vesselnet run {out} "
+          f"--until-periodic, then vesselnet report")
+    return 0 if rep["met"] == rep["of"] else 1
 
 
 def _design(args):
@@ -172,6 +206,11 @@ def add_cohort_parsers(sub) -> None:
     p.add_argument("--cycles", type=int, default=None, help="cycles per run (default: the file's, else 10)")
     p.add_argument("--dx", type=float, default=None)
     p.add_argument("--tol", type=float, default=0.5, help="target tolerance [mmHg] (0.5)")
+    p.add_argument("--healthy", action="store_true",
+                   help="a closed loop with a heart: fit heart, blood volume, beds and lungs "
+                        "to a healthy adult at rest (docs/haemodynamics.md)")
+    p.add_argument("--runs", type=int, default=120,
+                   help="with --healthy: at most this many closed-loop runs (120)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_calibrate)
     p = sub.add_parser("design", help="a cohort design (SALib): the variants CSV for sweep")

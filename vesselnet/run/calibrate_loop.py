@@ -1,0 +1,277 @@
+"""Closed-loop calibration to a healthy adult at rest (`vesselnet calibrate NET --healthy`).
+
+The network needs a heart (chambers LV, RV, LA, RA with the valve from RV filling a
+pulmonary compartment) and RCR beds.  The fit moves twelve parameters, each a factor on
+the source network's value searched in log space (bounded within 1/8 and 8), except the
+filling pressure:
+
+    systole        the ventricles' contraction time TC (a longer contraction shortens
+                   relaxation, never the filling: SYSTOLE_MAX, MIN_RELAX)
+    R_sys, C_sys   every bed's resistances (R1, R2) and its compliance C
+    lv_EA, lv_EB, lv_V0   the left ventricle's active and passive elastance and its
+                   unstressed volume
+    rv_EA          the right ventricle's active elastance
+    ra_EB, la_EB   the atria's passive elastance
+    R_pul, C_pul   the pulmonary resistances (every element from the valve's compartment
+                   to LA) and arterial compliances (the compartments nearer the valve than
+                   LA in resistance)
+    P_fill         the blood volume: the loop starts at rest with the arteries and their
+                   beds' capacitors at 80 mmHg and every vein, compartment and chamber at
+                   P_fill [mmHg], so that no first beat ejects into an empty aorta
+
+to the centres of the bands of BANDS (the normal adult of issue 20, docs/haemodynamics.md:
+cardiac output, brachial pressures, mean right and left atrial pressures, pulmonary
+arterial pressures, LV end-diastolic volume, ejection fraction, ejection time), at a heart
+rate of 75/min (the chambers' timings scale with the beat).  Each residual is
+(value - centre) / half-width; a small weight on every log factor keeps the smallest
+change that fits.  Levenberg-Marquardt with finite-difference derivatives, one closed-loop
+run until periodic per evaluation (run/haemodynamics.py reads its last beat); it stops
+when every figure lies within MARGIN of its band's half-width from the centre, or after
+max_runs runs.
+"""
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from ..solver.errors import SimulationError
+from ..units import MMHG
+from .haemodynamics import haemodynamics
+from .simulate import simulate
+
+HEART_RATE = 75.0                 # beats per minute of the calibrated loop
+BANDS = {                         # the issue's normal adult (docs/haemodynamics.md)
+    "CO_L_min": (5.0, 6.0), "P_brachial_sys_mmHg": (115.0, 125.0),
+    "P_brachial_dia_mmHg": (75.0, 85.0), "P_RA_mean_mmHg": (2.0, 6.0),
+    "P_PA_sys_mmHg": (20.0, 30.0), "P_PA_dia_mmHg": (8.0, 12.0),
+    "P_LA_mean_mmHg": (6.0, 12.0), "LV_EDV_mL": (110.0, 150.0), "EF": (0.55, 0.65),
+    "ejection_s": (0.25, 0.35),
+}
+# the arteries start at a diastolic pressure: a strong ventricle's first ejection into an
+# empty aorta would drive a jet towards u = c, where a junction has no subsonic solution
+P_ARTERIAL_START = 80.0 * MMHG
+FAILED = 30.0                     # the residual of a figure a run could not give
+# a ventricle's contraction and relaxation together take at most this part of a beat (the
+# rest is diastasis, when it fills), and relaxation at least MIN_RELAX of it: a longer
+# contraction (for the ejection time) shortens relaxation, not filling
+SYSTOLE_MAX = 0.65
+MIN_RELAX = 0.1
+
+
+# the figures fitted: the centres of the bands, each residual (value - centre) / half-width
+FIT = ("CO_L_min", "P_brachial_sys_mmHg", "P_brachial_dia_mmHg", "P_RA_mean_mmHg",
+       "P_PA_sys_mmHg", "P_PA_dia_mmHg", "P_LA_mean_mmHg", "LV_EDV_mL", "EF", "ejection_s")
+# the parameters: log factors on the source's values (P_fill: the filling pressure [mmHg])
+PARAMETERS = ("systole", "R_sys", "C_sys", "lv_EA", "lv_EB", "lv_V0", "rv_EA", "ra_EB",
+              "la_EB", "R_pul", "C_pul", "P_fill")
+REGULARISE = 0.05      # weight of log(factor) in the fit: the smallest change that fits
+FD_STEP = 0.05         # log step of the finite differences (P_fill: 0.5 mmHg)
+MAX_LOG_STEP = 0.4     # largest change of a log factor (P_fill: 2 mmHg) in one step
+LOG_BOUND = math.log(8.0)   # every factor within 1/8 and 8 of the source's
+MARGIN = 0.7           # the fit stops when every figure is this far inside its band (a
+                       # fraction of the half-width), so that a finer mesh keeps it inside
+
+
+def _comps(d):
+    return {c["id"]: c for c in d["lumped"]["compartments"]}
+
+
+def pulmonary_parts(d) -> tuple:
+    """(the pulmonary elements: those between compartments on the way from the valve out
+    of RV to LA; the pulmonary arterial compartments: those nearer the valve than LA in
+    resistance, i.e. whose least resistance from the valve's compartment is under half of
+    LA's)."""
+    import networkx as nx
+    els = d["lumped"]["elements"]
+    comps = _comps(d)
+    start = next(e["to"] for e in els if e.get("from") == "RV")
+    heart = {"LA", "LV", "RA", "RV"}
+    G = nx.DiGraph()
+    path = []
+    for e in els:
+        if e["from"] in comps and e["to"] in comps and e["from"] not in heart:
+            G.add_edge(e["from"], e["to"], R=float(e.get("R", 0.0)))
+    reach = nx.single_source_dijkstra_path_length(G, start, weight="R")
+    for e in els:
+        if e["from"] in reach and e["from"] not in heart and e["to"] in comps:
+            path.append(e)
+    half = 0.5 * reach["LA"]
+    return path, sorted(c for c, r in reach.items() if c not in heart and r < half)
+
+
+def variant(d0: dict, x: dict) -> dict:
+    """The source network d0 with parameters x (factors on the source's values; P_fill an
+    absolute pressure [mmHg]) and the heart rate HEART_RATE."""
+    d = copy.deepcopy(d0)
+    lp = d["lumped"]
+    unit = MMHG if lp.get("units") == "mmHg-mL" else 1.0     # Pa per unit of pressure
+    comps = _comps(d)
+    T0 = float(lp["period"])
+    T = 60.0 / HEART_RATE
+    lp["period"] = T
+    for c in comps.values():
+        if c["type"] == "chamber":
+            for key in ("tC", "TC", "TR"):
+                c[key] *= T / T0
+    for cid in ("LV", "RV"):
+        c = comps[cid]
+        c["TC"] *= x["systole"]
+        c["TR"] = max(MIN_RELAX * T, min(c["TR"], SYSTOLE_MAX * T - c["TC"]))
+    comps["LV"]["EA"] *= x["lv_EA"]
+    comps["LV"]["EB"] *= x["lv_EB"]
+    comps["LV"]["V0"] = comps["LV"].get("V0", 0.0) * x["lv_V0"]
+    comps["RV"]["EA"] *= x["rv_EA"]
+    comps["RA"]["EB"] *= x["ra_EB"]
+    comps["LA"]["EB"] *= x["la_EB"]
+    for o in d["outlets"]:
+        if o["type"] == "rcr":
+            o["R1"] *= x["R_sys"]
+            o["R2"] *= x["R_sys"]
+            o["C"] *= x["C_sys"]
+    elements, arterial = pulmonary_parts(d)
+    for e in elements:
+        if e["type"] in ("resistor", "rl") and not e.get("one_way"):
+            e["R"] *= x["R_pul"]
+    for cid in arterial:
+        comps[cid]["C"] *= x["C_pul"]
+    # at rest: the arteries (and their beds' capacitors) at P_ARTERIAL_START, every other
+    # part at P_fill
+    P = x["P_fill"] * MMHG
+    d.setdefault("initial", {})["p"] = P
+    for v in d["vessels"]:
+        v.pop("p_init", None)
+        if v.get("kind", "artery") == "artery":
+            v["p_init"] = P_ARTERIAL_START
+    for c in comps.values():
+        if c["type"] == "compliance":
+            c.pop("V", None)
+            c["p"] = P / unit
+        else:
+            c["V"] = c.get("V0", 0.0) + (P / unit) / c["EB"]
+    for e in lp["elements"]:
+        if e["type"] == "rl":
+            e["Q"] = 0.0
+    return d
+
+
+def _in_bands(rep: dict) -> dict:
+    out = {}
+    for k, (lo, hi) in BANDS.items():
+        v = rep[k]["value"]
+        out[k] = v is not None and lo <= v <= hi
+    return out
+
+
+def _residuals(rep: dict) -> np.ndarray:
+    out = []
+    for k in FIT:
+        lo, hi = BANDS[k]
+        v = rep[k]["value"]
+        out.append(FAILED if v is None else (v - 0.5 * (lo + hi)) / (0.5 * (hi - lo)))
+    return np.array(out)
+
+
+def _to_x(z: np.ndarray) -> dict:
+    """Parameters from the fit's unknowns (log factors; P_fill in mmHg)."""
+    return {k: (float(v) if k == "P_fill" else math.exp(float(v))) for k, v in zip(PARAMETERS, z)}
+
+
+def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int = 30,
+                      tol_mmHg: float = 0.5, start: dict | None = None, on_run=None) -> tuple:
+    """(the calibrated network dict, a report {runs, parameters, report, met, of}): a
+    Levenberg-Marquardt fit of the log factors (module docstring) with finite-difference
+    derivatives, one closed-loop run until periodic per evaluation; `start`: parameters
+    to begin from (default: the source's, P_fill 7 mmHg)."""
+    from ..network import Network
+    d0 = network.to_dict() if isinstance(network, Network) else copy.deepcopy(network)
+    x0 = {k: 1.0 for k in PARAMETERS}
+    x0["P_fill"] = 7.0
+    x0.update(start or {})
+    z = np.array([x0[k] if k == "P_fill" else math.log(x0[k]) for k in PARAMETERS])
+    scale = np.array([1.0 / 4.0 if k == "P_fill" else 1.0 for k in PARAMETERS])
+    runs = []
+
+    def evaluate(zz):
+        x = _to_x(zz)
+        try:
+            res = simulate(Network.from_dict(variant(d0, x)), cycles=max_beats,
+                           until_periodic=True, tol_mmHg=tol_mmHg, dx=dx)
+        except SimulationError as exc:
+            runs.append({"parameters": x, "failed": str(exc)})
+            if on_run is not None:
+                on_run(len(runs), x, None, str(exc))
+            return None, None
+        rep = haemodynamics(res)
+        r = _residuals(rep)
+        met = _in_bands(rep)
+        runs.append({"parameters": x, "met": sum(met.values()), "cost": float(r @ r),
+                     "periodic": res.summary["periodic"],
+                     "figures": {k: rep[k]["value"] for k in FIT}})
+        if on_run is not None:
+            on_run(len(runs), x, rep, met)
+        return r, rep
+
+    def cost(r, zz):
+        reg = REGULARISE * np.where([k == "P_fill" for k in PARAMETERS], 0.0, zz)
+        return float(r @ r + reg @ reg)
+
+    r, rep = evaluate(z)
+    if r is None:
+        raise SimulationError(f"the start point fails: {runs[-1]['failed']}")
+    best = (cost(r, z), z.copy(), r, rep)
+    mu = 1.0
+    while len(runs) < max_runs and not np.all(np.abs(best[2]) <= MARGIN):
+        _c, z, r, rep = best
+        # finite-difference Jacobian (a failed column is left at 0 this round)
+        J = np.zeros((len(FIT), len(PARAMETERS)))
+        for j, k in enumerate(PARAMETERS):
+            h = 0.5 if k == "P_fill" else FD_STEP
+            zj = z.copy()
+            zj[j] += h
+            rj, repj = evaluate(zj)
+            if rj is not None:
+                J[:, j] = (rj - r) / h
+                if cost(rj, zj) < best[0]:
+                    best = (cost(rj, zj), zj.copy(), rj, repj)
+            if len(runs) >= max_runs:
+                break
+        improved = False
+        for _try in range(4):
+            if len(runs) >= max_runs:
+                break
+            reg = np.where([k == "P_fill" for k in PARAMETERS], 0.0, REGULARISE)
+            A = J.T @ J + np.diag(reg ** 2) + mu * np.diag(1.0 / scale ** 2) * 1e-2
+            g = J.T @ r + reg ** 2 * z
+            step = -np.linalg.solve(A, g)
+            step *= min(1.0, MAX_LOG_STEP / max(np.max(np.abs(step * scale)), 1e-12))
+            zn = np.clip(z + step, -LOG_BOUND, LOG_BOUND)
+            zn[PARAMETERS.index("P_fill")] = max(1.0, z[PARAMETERS.index("P_fill")]
+                                                  + step[PARAMETERS.index("P_fill")])
+            rn, repn = evaluate(zn)
+            if rn is not None and cost(rn, zn) < best[0]:
+                best = (cost(rn, zn), zn.copy(), rn, repn)
+                mu = max(mu / 3.0, 1e-3)
+                improved = True
+                break
+            mu *= 4.0
+        if not improved and best[1] is z:
+            break
+    _c, z, r, rep = best
+    x = _to_x(z)
+    d = variant(d0, x)
+    d["name"] = f"{d0.get('name', 'network')}_healthy"
+    d.setdefault("source", {})
+    if isinstance(d["source"], dict):
+        d["source"]["calibration"] = {
+            "tool": "vesselnet calibrate --healthy (vesselnet/run/calibrate_loop.py)",
+            "heart_rate_per_min": HEART_RATE, "dx_m": dx, "runs": len(runs),
+            "parameters": {k: round(v, 6) for k, v in x.items()},
+            "parameters_meaning": "factors on the source network's values; P_fill the "
+                                  "pressure [mmHg] the veins, compartments and chambers start "
+                                  "at (the arteries at 80 mmHg)",
+            "targets": {k: list(v) for k, v in BANDS.items()}}
+    met = _in_bands(rep)
+    return d, {"runs": runs, "parameters": x, "report": rep, "met": sum(met.values()),
+               "of": len(BANDS)}
