@@ -136,38 +136,58 @@ def network_to_svzerod(net, cycles: int = 10, steps_per_cycle: int = 500,
             "boundary_conditions": bcs, "junctions": junctions, "vessels": out_vessels}
 
 
+# a vessel outlet joined to a compartment: a resistance this small [Pa s/m^3] (0.00075
+# mmHg s/mL: 0.02 mmHg at 30 mL/s) to the compartment's mean pressure
+OUTLET_R = 1e5
+
+
 def open_tree(res):
-    """The arterial tree of a closed-loop run as an open network for svZeroDSolver, driven
-    the way the run drove it: the aortic valve's recorded flow (the element from LV) as
-    the inflow at the node it feeds, and every Windkessel that drains into a compartment
-    draining at that compartment's mean pressure instead (a Results of a closed loop).
-    Without a lumped part, the run's own network."""
+    """The 1D part of a closed-loop run as an open network for svZeroDSolver, driven the
+    way the run drove it (a Results of a closed loop): every lumped element that feeds a
+    vessel's inlet (the aortic valve; the venules into 1D veins) becomes a flow inlet with
+    the element's recorded flow over the last beat; a vessel outlet joined to a compartment
+    (1D veins into the right atrium) a resistance outlet of OUTLET_R at the compartment's
+    mean pressure; every Windkessel that drains into a compartment drains at that
+    compartment's mean pressure instead.  Without a lumped part, the run's own network."""
     from .network import Network
     d = copy.deepcopy(res.network)
     lp = d.get("lumped")
     if not lp:
         return Network.from_dict(d)
-    av = next((e for e in lp.get("elements", []) if e.get("from") == "LV"), None)
-    vessel_nodes = {v["from"] for v in d["vessels"]} | {v["to"] for v in d["vessels"]}
-    if av is None or av.get("to") not in vessel_nodes:
-        raise NetworkError(f"{d.get('name')}: a closed loop exports to svZeroDSolver through "
-                           f"the valve from LV into a vessel; this one has none")
+    starts = {v["from"] for v in d["vessels"]}
+    ends = {v["to"] for v in d["vessels"]}
     comps = {c["id"] for c in lp.get("compartments", [])}
     if any(v["from"] in comps or v["to"] in comps for v in d["vessels"]):
-        raise NetworkError(f"{d.get('name')}: 1D vessels joined to compartments (1D veins) "
-                           f"are not exported to svZeroDSolver; only the arterial tree is")
-    t, Q = res.lumped(av["id"], "Q")
+        raise NetworkError(f"{d.get('name')}: vessels that start or end at a compartment are "
+                           f"not exported to svZeroDSolver")
+    av = next((e for e in lp.get("elements", []) if e.get("from") == "LV"), None)
+    if av is None or av.get("to") not in starts:
+        raise NetworkError(f"{d.get('name')}: a closed loop exports to svZeroDSolver through "
+                           f"the valve from LV into a vessel; this one has none")
     T = float(res.summary.get("period_s") or lp.get("period"))
-    t = np.asarray(t) - (t[-1] - T)                  # the last beat, in (0, T]
-    d["inlets"] = [{"node": av["to"], "type": "flow", "period": T,
-                    "waveform": {"t": np.concatenate([[0.0], t]).tolist(),
-                                 "q": np.concatenate([[Q[-1]], Q]).tolist()}}]
+    mean_p = lambda comp: float(np.mean(res.lumped(comp, "p")[1]))
+    d["inlets"] = []
+    for e in lp.get("elements", []):
+        if e["from"] in comps and e["to"] in starts:
+            t, Q = res.lumped(e["id"], "Q")
+            t = np.asarray(t) - (t[-1] - T)              # the last beat, in (0, T]
+            d["inlets"].append({"node": e["to"], "type": "flow", "period": T,
+                                "waveform": {"t": np.concatenate([[0.0], t]).tolist(),
+                                             "q": np.concatenate([[Q[-1]], Q]).tolist()}})
+        elif e["to"] in comps and e["from"] in ends:
+            d["outlets"].append({"node": e["from"], "type": "resistance", "R": OUTLET_R,
+                                 "p_out": mean_p(e["to"])})
+        elif (e["from"] in starts | ends) or (e["to"] in starts | ends):
+            raise NetworkError(f"{d.get('name')}: lumped element {e['id']!r} joins a vessel end "
+                               f"the way svZeroDSolver's export does not take (only into a "
+                               f"vessel's inlet or out of its outlet)")
     for o in d["outlets"]:
         if "to" in o:
-            o["p_out"] = float(np.mean(res.lumped(o.pop("to"), "p")[1]))
+            o["p_out"] = mean_p(o.pop("to"))
     d.pop("lumped")
     d["version"] = 1
     d["name"] = (str(d.get("name", "network")) + "_tree")[:100]
+    d.setdefault("simulation", {})["plausibility_warnings"] = False
     return Network.from_dict(d)
 
 

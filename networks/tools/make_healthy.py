@@ -1,0 +1,65 @@
+"""Write the calibrated healthy-adult variants of the bundled closed loops:
+networks/adan56_closed_loop_healthy.json and networks/adan86_closed_loop_healthy.json.
+
+Each is its source network with the parameters that `vesselnet calibrate NET --healthy`
+found (vesselnet/run/calibrate_loop.py: factors on the source's values, the filling
+pressure in mmHg), applied by the same `variant` function, at 75 beats per minute.  The
+fits ran at dx = FIT_DX; the files run at dx = 1 cm (every vessel's cell count dropped in
+favour of simulation.dx), where tests/test_calibrate_loop.py checks every band.  To fit
+again: vesselnet calibrate adan56_closed_loop --healthy --dx 0.02 --runs 150 (and the same
+for adan86_closed_loop), then copy the parameters of its report here.  Run from the
+repository root:
+
+    python networks/tools/make_healthy.py
+"""
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from vesselnet.run.calibrate_loop import BANDS, HEART_RATE, variant  # noqa: E402
+
+# source network: (fit mesh [m], runs of the fit, parameters found)
+FITS = {
+    "adan56_closed_loop": (0.02, 97, {
+        "systole": 1.630991, "R_sys": 0.777010, "C_sys": 1.141245, "lv_EA": 1.137342,
+        "lv_EB": 0.530754, "lv_V0": 0.781283, "rv_EA": 8.0, "ra_EB": 0.349402,
+        "la_EB": 0.942871, "R_pul": 1.931530, "C_pul": 0.146802, "P_fill": 7.120701}),
+}
+RUN_DX = 0.01
+
+
+def healthy(name: str) -> dict:
+    dx, runs, x = FITS[name]
+    d0 = json.loads((ROOT / "networks" / f"{name}.json").read_text())
+    d = variant(d0, x)
+    d["name"] = f"{name}_healthy"
+    for v in d["vessels"]:
+        v.pop("ncells", None)
+        v.pop("dx", None)
+    d.setdefault("simulation", {})["dx"] = RUN_DX
+    d["source"]["calibration"] = {
+        "tool": "vesselnet calibrate --healthy (vesselnet/run/calibrate_loop.py); written by "
+                "networks/tools/make_healthy.py",
+        "from": f"networks/{name}.json (the source parameters)",
+        "heart_rate_per_min": HEART_RATE, "fit_dx_m": dx, "dx_m": RUN_DX, "runs": runs,
+        "parameters": x,
+        "parameters_meaning": "factors on the source network's values (systole: the "
+                              "ventricles' contraction time; R_sys, C_sys: every bed's "
+                              "resistances and compliance; lv_EA, lv_EB, lv_V0, rv_EA, ra_EB, "
+                              "la_EB: the chambers; R_pul, C_pul: pulmonary resistances and "
+                              "arterial compliances); P_fill: the pressure [mmHg] veins, "
+                              "compartments and chambers start at (the arteries at 80 mmHg)",
+        "targets": {k: list(v) for k, v in BANDS.items()},
+        "ranges": "docs/haemodynamics.md"}
+    return d
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT / "networks" / "tools"))
+    from common import write_network
+    for name in FITS:
+        write_network(healthy(name), f"{name}_healthy")
+        print(f"wrote networks/{name}_healthy.json")
