@@ -111,3 +111,28 @@ def test_closed_loop_tree_driven_by_its_recorded_root_flow_agrees_with_the_1d_lo
     assert [b["bc_type"] for b in cfg["boundary_conditions"]].count("FLOW") == 1
     dp, dq = _worst(res, vn.Network.from_dict(res.network), cfg)
     assert dp < 0.01 and dq < 0.03
+
+
+@pytest.mark.slow
+def test_closed_loop_with_1d_veins_agrees_with_svzerod(tmp_path):
+    """The closed-loop ADAN86 (115 arteries, 65 veins in 1D): its arterial tree driven by the
+    aortic valve's recorded flow, its venous tree by the venules' recorded flows into the
+    veins and draining at the right atrium's mean pressure.  Arteries: beat-mean pressure
+    within 1.5%, flow within 3%; veins: flow within 3%, pressure within 0.5 mmHg (their
+    means are 3-6 mmHg, and the 1D junctions keep total pressure, whose dynamic part at
+    venous speeds is a few tenths of a mmHg; the 0D junctions keep static pressure)."""
+    net = vn.load_network("adan86_closed_loop")
+    res = vn.simulate(net, cycles=30, until_periodic=True, tol_mmHg=0.5, dx=0.01)
+    cfg = _from_results(res, net, tmp_path, 40)     # the venous compliances need 40 beats
+    kinds = {v["id"]: v["kind"] for v in res.network["vessels"]}
+    assert [b["bc_type"] for b in cfg["boundary_conditions"]].count("FLOW") == 1 + 22
+    ids = list(kinds)
+    m0 = beat_means(svzerod.simulate(cfg), ids)
+    qin = abs(res.probe(ids[0], "Q", 0.0)[1].mean())
+    for v in ids:
+        p1, q1 = res.probe(v, "P", 0.0)[1].mean(), res.probe(v, "Q", 0.0)[1].mean()
+        assert abs(q1 - m0[v][1]) < 0.03 * max(abs(q1), 0.01 * qin), v
+        if kinds[v] == "artery":
+            assert abs(p1 - m0[v][0]) < 0.015 * p1, v
+        else:
+            assert abs(p1 - m0[v][0]) < 0.5 * 133.322, v

@@ -6,8 +6,8 @@ found (vesselnet/run/calibrate_loop.py: factors on the source's values, the fill
 pressure in mmHg), applied by the same `variant` function, at 75 beats per minute.  The
 fits ran at dx = FIT_DX; the files run at dx = 1 cm (every vessel's cell count dropped in
 favour of simulation.dx), where tests/test_calibrate_loop.py checks every band.  To fit
-again: vesselnet calibrate adan56_closed_loop --healthy --dx 0.02 --runs 150 (and the same
-for adan86_closed_loop), then copy the parameters of its report here.  Run from the
+again: vesselnet calibrate adan56_closed_loop --healthy --dx 0.02 (adan86_closed_loop:
+--dx 0.04), then copy the parameters of its report here.  Run from the
 repository root:
 
     python networks/tools/make_healthy.py
@@ -23,10 +23,10 @@ from vesselnet.run.calibrate_loop import BANDS, HEART_RATE, variant  # noqa: E40
 
 # source network: (fit mesh [m], runs of the fit, parameters found)
 FITS = {
-    "adan56_closed_loop": (0.02, 97, {
-        "systole": 1.630991, "R_sys": 0.777010, "C_sys": 1.141245, "lv_EA": 1.137342,
-        "lv_EB": 0.530754, "lv_V0": 0.781283, "rv_EA": 8.0, "ra_EB": 0.349402,
-        "la_EB": 0.942871, "R_pul": 1.931530, "C_pul": 0.146802, "P_fill": 7.120701}),
+    "adan56_closed_loop": (0.02, 25, {
+        "systole": 1.585549, "R_sys": 0.756613, "C_sys": 0.94835, "lv_EA": 0.846724,
+        "lv_EB": 0.494798, "lv_V0": 0.668645, "rv_EA": 8.0, "ra_EB": 0.906647,
+        "la_EB": 0.954429, "R_pul": 1.793445, "C_pul": 0.165477, "P_fill": 8.359886}),
 }
 RUN_DX = 0.01
 

@@ -25,7 +25,9 @@ arterial pressures, LV end-diastolic volume, ejection fraction, ejection time), 
 rate of 75/min (the chambers' timings scale with the beat).  Each residual is
 (value - centre) / half-width; a small weight on every log factor keeps the smallest
 change that fits.  Levenberg-Marquardt with finite-difference derivatives, one closed-loop
-run until periodic per evaluation (run/haemodynamics.py reads its last beat); it stops
+run until periodic per evaluation (run/haemodynamics.py reads its last beat), the
+Jacobian by finite differences once and then by Broyden's update after every step (again
+by differences when a step fails to improve); it stops
 when every figure lies within MARGIN of its band's half-width from the centre, or after
 max_runs runs.
 """
@@ -222,23 +224,29 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
         raise SimulationError(f"the start point fails: {runs[-1]['failed']}")
     best = (cost(r, z), z.copy(), r, rep)
     mu = 1.0
+    J, fresh = None, True
     while len(runs) < max_runs and not np.all(np.abs(best[2]) <= MARGIN):
         _c, z, r, rep = best
-        # finite-difference Jacobian (a failed column is left at 0 this round)
-        J = np.zeros((len(FIT), len(PARAMETERS)))
-        for j, k in enumerate(PARAMETERS):
-            h = 0.5 if k == "P_fill" else FD_STEP
-            zj = z.copy()
-            zj[j] += h
-            rj, repj = evaluate(zj)
-            if rj is not None:
-                J[:, j] = (rj - r) / h
-                if cost(rj, zj) < best[0]:
-                    best = (cost(rj, zj), zj.copy(), rj, repj)
-            if len(runs) >= max_runs:
-                break
+        if J is None:
+            # finite-difference Jacobian (a failed column is left at 0 this round)
+            J = np.zeros((len(FIT), len(PARAMETERS)))
+            for j, k in enumerate(PARAMETERS):
+                h = 0.5 if k == "P_fill" else FD_STEP
+                zj = z.copy()
+                zj[j] += h
+                rj, repj = evaluate(zj)
+                if rj is not None:
+                    J[:, j] = (rj - r) / h
+                    if cost(rj, zj) < best[0]:
+                        best = (cost(rj, zj), zj.copy(), rj, repj)
+                if len(runs) >= max_runs:
+                    break
+            _c, z, r, rep = best
+            fresh = True
+        else:
+            fresh = False
         improved = False
-        for _try in range(4):
+        for _try in range(3):
             if len(runs) >= max_runs:
                 break
             reg = np.where([k == "P_fill" for k in PARAMETERS], 0.0, REGULARISE)
@@ -250,14 +258,20 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
             zn[PARAMETERS.index("P_fill")] = max(1.0, z[PARAMETERS.index("P_fill")]
                                                   + step[PARAMETERS.index("P_fill")])
             rn, repn = evaluate(zn)
+            if rn is not None:
+                # Broyden's update: the Jacobian learns from every step it takes
+                sv = zn - z
+                J += np.outer(rn - r - J @ sv, sv) / (sv @ sv)
             if rn is not None and cost(rn, zn) < best[0]:
                 best = (cost(rn, zn), zn.copy(), rn, repn)
                 mu = max(mu / 3.0, 1e-3)
                 improved = True
                 break
             mu *= 4.0
-        if not improved and best[1] is z:
-            break
+        if not improved:
+            if fresh:
+                break                    # a fresh Jacobian found no better point
+            J = None                     # the updated one is worn out: differences again
     _c, z, r, rep = best
     x = _to_x(z)
     d = variant(d0, x)
