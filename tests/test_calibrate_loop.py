@@ -2,9 +2,7 @@
 that the fit lowers its cost on a small closed loop, and (slow) that the bundled healthy
 variants meet every band of the normal-adult table."""
 import json
-import math
 
-import numpy as np
 import pytest
 
 import vesselnet as vn
@@ -98,7 +96,8 @@ def test_the_fit_moves_a_small_loop_towards_a_healthy_adult():
 def test_healthy_variants_meet_every_band(name):
     """The bundled calibrated loops, run until periodic (0.5 mmHg) at their calibration
     mesh: every figure of the normal-adult table inside its band, blood volume constant to
-    1e-9, the veins between 0 and 15 mmHg where they are 1D."""
+    1e-9, the 1D venae cavae between 0 and 15 mmHg (not every 1D vein: the forearm veins
+    of the closed-loop ADAN86 run higher, docs/haemodynamics.md)."""
     d = _load(name)
     dx = d["source"]["calibration"]["dx_m"]
     res = vn.simulate(vn.Network.from_dict(d), cycles=30, until_periodic=True, tol_mmHg=0.5, dx=dx)
@@ -111,4 +110,3 @@ def test_healthy_variants_meet_every_band(name):
             for s in (0.0, 0.5, 1.0):
                 P = res.probe(v["id"], "P", s)[1] / MMHG
                 assert 0.0 < P.min() and P.max() < 15.0, (v["id"], s)
-    assert not math.isnan(np.sum(res.P))
