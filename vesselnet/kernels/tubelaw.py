@@ -15,11 +15,18 @@ GL6_W = (0.1713244923791704, 0.3607615730111039, 0.4679139345726910,
 
 @ti.func
 def powe(a, e):
-    """a**e with fast paths for the exponents of arteries (1/2, 0); pow() is slow.  `a` is a
-    scalar or a vector of lanes (lanes.py), e a scalar."""
+    """a**e with fast paths for the exponents of arteries (1/2, 0) and of the paper's veins
+    (10, -3/2: products and one square root, equal to pow() to a few ulps); pow() is slow.
+    `a` is a scalar or a vector of lanes (lanes.py), e a scalar."""
     r = a * 0.0 + 1.0
     if e == 0.5:
         r = ti.sqrt(a)
+    elif e == 10.0:
+        a2 = a * a
+        a4 = a2 * a2
+        r = a4 * a4 * a2
+    elif e == -1.5:
+        r = 1.0 / (a * ti.sqrt(a))
     elif e != 0.0:
         r = lane_pow(a, e)
     return r
