@@ -96,8 +96,7 @@ def test_the_fit_moves_a_small_loop_towards_a_healthy_adult():
 def test_healthy_variants_meet_every_band(name):
     """The bundled calibrated loops, run until periodic (0.5 mmHg) at their calibration
     mesh: every figure of the normal-adult table inside its band, blood volume constant to
-    1e-9, the 1D venae cavae between 0 and 15 mmHg (not every 1D vein: the forearm veins
-    of the closed-loop ADAN86 run higher, docs/haemodynamics.md)."""
+    1e-9, every 1D vein (its ends and midpoint over the last beat) between 0 and 15 mmHg."""
     d = _load(name)
     dx = d["source"]["calibration"]["dx_m"]
     res = vn.simulate(vn.Network.from_dict(d), cycles=30, until_periodic=True, tol_mmHg=0.5, dx=dx)
@@ -105,8 +104,10 @@ def test_healthy_variants_meet_every_band(name):
     rep = haemodynamics(res)
     for k, (lo, hi) in BANDS.items():
         assert lo <= rep[k]["value"] <= hi, (k, rep[k]["value"])
+    T = res.summary["period_s"]
     for v in d["vessels"]:
-        if v.get("kind") == "vein" and "vena_cava" in v["id"]:
+        if v.get("kind") == "vein":
             for s in (0.0, 0.5, 1.0):
-                P = res.probe(v["id"], "P", s)[1] / MMHG
+                t, P = res.probe(v["id"], "P", s)
+                P = P[t >= t[-1] - T + 1e-9] / MMHG
                 assert 0.0 < P.min() and P.max() < 15.0, (v["id"], s)

@@ -27,17 +27,29 @@ FITS = {
         "systole": 1.585549, "R_sys": 0.756613, "C_sys": 0.94835, "lv_EA": 0.846724,
         "lv_EB": 0.494798, "lv_V0": 0.668645, "rv_EA": 8.0, "ra_EB": 0.906647,
         "la_EB": 0.954429, "R_pul": 1.793445, "C_pul": 0.165477, "P_fill": 8.359886}),
-    "adan86_closed_loop": (0.04, 25, {
-        "systole": 2.067230, "R_sys": 0.845930, "C_sys": 1.760871, "lv_EA": 0.788332,
-        "lv_EB": 0.980085, "lv_V0": 1.150206, "rv_EA": 4.124677, "ra_EB": 2.384191,
-        "la_EB": 2.592784, "R_pul": 0.283803, "C_pul": 0.639500, "P_fill": 7.025370}),
+    "adan86_closed_loop": (0.04, 55, {
+        "systole": 2.048584, "R_sys": 0.891055, "C_sys": 1.537431, "lv_EA": 0.782349,
+        "lv_EB": 1.025495, "lv_V0": 0.777002, "rv_EA": 2.923349, "ra_EB": 1.405628,
+        "la_EB": 2.338471, "R_pul": 0.257351, "C_pul": 0.612893, "P_fill": 7.122300}),
 }
 RUN_DX = 0.01
+# 1D veins widened by the fit (calibrate_loop.widen_veins: radius and thickness factors,
+# so that no vein needs more than 12 mmHg at its distal end to carry its return)
+VEINS_WIDENED = {
+    "adan86_closed_loop": {
+        "ulnar_vein_T7_R110": 1.9348, "radial_vein_T3_R120": 2.4322,
+        "ulnar_vein_T7_L144": 1.9259, "radial_vein_T3_L154": 2.4522,
+        "anterior_tibial_vein_T4_R50": 1.1047, "anterior_tibial_vein_T4_L80": 1.1046},
+}
 
 
 def healthy(name: str) -> dict:
     dx, runs, x = FITS[name]
     d0 = json.loads((ROOT / "networks" / f"{name}.json").read_text())
+    widened = VEINS_WIDENED.get(name, {})
+    for v in d0["vessels"]:
+        for key in ("radius", "thickness"):
+            v[key] *= widened.get(v["id"], 1.0)
     d = variant(d0, x)
     d["name"] = f"{name}_healthy"
     for v in d["vessels"]:
@@ -49,13 +61,17 @@ def healthy(name: str) -> dict:
                 "networks/tools/make_healthy.py",
         "from": f"networks/{name}.json (the source parameters)",
         "heart_rate_per_min": HEART_RATE, "fit_dx_m": dx, "dx_m": RUN_DX, "runs": runs,
-        "parameters": x,
+        "parameters": x, "veins_widened": widened,
         "parameters_meaning": "factors on the source network's values (systole: the "
                               "ventricles' contraction time; R_sys, C_sys: every bed's "
                               "resistances and compliance; lv_EA, lv_EB, lv_V0, rv_EA, ra_EB, "
                               "la_EB: the chambers; R_pul, C_pul: pulmonary resistances and "
                               "arterial compliances); P_fill: the pressure [mmHg] veins, "
-                              "compartments and chambers start at (the arteries at 80 mmHg)",
+                              "compartments and chambers start at (the arteries at 80 mmHg); "
+                              "veins_widened: radius and wall-thickness factors of the 1D "
+                              "veins whose distal pressure the fit found above 12 mmHg (the "
+                              "reduced venous network's single forearm veins stand for the "
+                              "paired deep and the superficial veins it leaves out)",
         "targets": {k: list(v) for k, v in BANDS.items()},
         "ranges": "docs/haemodynamics.md"}
     return d

@@ -72,6 +72,9 @@ REGULARISE = 0.05      # weight of log(factor) in the fit: the smallest change t
 FD_STEP = 0.05         # log step of the finite differences (P_fill: 0.5 mmHg)
 MAX_LOG_STEP = 0.4     # largest change of a log factor (P_fill: 2 mmHg) in one step
 LOG_BOUND = math.log(8.0)   # every factor within 1/8 and 8 of the source's
+VEIN_LIMIT = 12.0      # [mmHg] the highest mean distal pressure of a 1D vein (widen_veins)
+VEIN_FLOOR = 0.5       # [mmHg] the lowest pressure of a 1D vein: below it, a residual of
+                       # (VEIN_FLOOR - lowest) / 1 mmHg joins the fit
 MARGIN = 0.7           # the fit stops when every figure is this far inside its band (a
                        # fraction of the half-width), so that a finer mesh keeps it inside
 
@@ -175,30 +178,41 @@ def _residuals(rep: dict) -> np.ndarray:
     return np.array(out)
 
 
+def _vein_floor_residual(res, d: dict) -> float:
+    """How far [mmHg] the lowest pressure of the 1D veins (each vein's ends and midpoint
+    over the last beat) falls below VEIN_FLOOR; 0 above it or without 1D veins."""
+    T = float(res.summary.get("period_s") or d["lumped"]["period"])
+    lowest = np.inf
+    for v in d["vessels"]:
+        if v.get("kind") == "vein":
+            for s in (0.0, 0.5, 1.0):
+                t, P = res.probe(v["id"], "P", s)
+                lowest = min(lowest, float(np.min(P[t >= t[-1] - T + 1e-9])) / MMHG)
+    return max(0.0, VEIN_FLOOR - lowest) if np.isfinite(lowest) else 0.0
+
+
 def _to_x(z: np.ndarray) -> dict:
     """Parameters from the fit's unknowns (log factors; P_fill in mmHg)."""
     return {k: (float(v) if k == "P_fill" else math.exp(float(v))) for k, v in zip(PARAMETERS, z)}
 
 
-def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int = 30,
-                      tol_mmHg: float = 0.5, start: dict | None = None, on_run=None) -> tuple:
-    """(the calibrated network dict, a report {runs, parameters, report, met, of}): a
-    Levenberg-Marquardt fit of the log factors (module docstring) with finite-difference
-    derivatives, one closed-loop run until periodic per evaluation; `start`: parameters
-    to begin from (default: the source's, P_fill 7 mmHg)."""
+def _fit(d0: dict, *, dx, max_runs: int, max_beats: int, tol_mmHg: float, start, on_run,
+         runs: list) -> tuple:
+    """(parameters, report) of the Levenberg-Marquardt fit (module docstring) of network
+    d0's log factors, appending every run to `runs`."""
     from ..network import Network
-    d0 = network.to_dict() if isinstance(network, Network) else copy.deepcopy(network)
+    limit = len(runs) + max_runs
     x0 = {k: 1.0 for k in PARAMETERS}
     x0["P_fill"] = 7.0
     x0.update(start or {})
     z = np.array([x0[k] if k == "P_fill" else math.log(x0[k]) for k in PARAMETERS])
     scale = np.array([1.0 / 4.0 if k == "P_fill" else 1.0 for k in PARAMETERS])
-    runs = []
 
     def evaluate(zz):
         x = _to_x(zz)
+        d = variant(d0, x)
         try:
-            res = simulate(Network.from_dict(variant(d0, x)), cycles=max_beats,
+            res = simulate(Network.from_dict(d), cycles=max_beats,
                            until_periodic=True, tol_mmHg=tol_mmHg, dx=dx)
         except SimulationError as exc:
             runs.append({"parameters": x, "failed": str(exc)})
@@ -206,7 +220,7 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
                 on_run(len(runs), x, None, str(exc))
             return None, None
         rep = haemodynamics(res)
-        r = _residuals(rep)
+        r = np.append(_residuals(rep), _vein_floor_residual(res, d))
         met = _in_bands(rep)
         runs.append({"parameters": x, "met": sum(met.values()), "cost": float(r @ r),
                      "periodic": res.summary["periodic"],
@@ -225,11 +239,11 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
     best = (cost(r, z), z.copy(), r, rep)
     mu = 1.0
     J, fresh = None, True
-    while len(runs) < max_runs and not np.all(np.abs(best[2]) <= MARGIN):
+    while len(runs) < limit and not np.all(np.abs(best[2]) <= MARGIN):
         _c, z, r, rep = best
         if J is None:
             # finite-difference Jacobian (a failed column is left at 0 this round)
-            J = np.zeros((len(FIT), len(PARAMETERS)))
+            J = np.zeros((len(FIT) + 1, len(PARAMETERS)))
             for j, k in enumerate(PARAMETERS):
                 h = 0.5 if k == "P_fill" else FD_STEP
                 zj = z.copy()
@@ -239,7 +253,7 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
                     J[:, j] = (rj - r) / h
                     if cost(rj, zj) < best[0]:
                         best = (cost(rj, zj), zj.copy(), rj, repj)
-                if len(runs) >= max_runs:
+                if len(runs) >= limit:
                     break
             _c, z, r, rep = best
             fresh = True
@@ -247,7 +261,7 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
             fresh = False
         improved = False
         for _try in range(3):
-            if len(runs) >= max_runs:
+            if len(runs) >= limit:
                 break
             reg = np.where([k == "P_fill" for k in PARAMETERS], 0.0, REGULARISE)
             A = J.T @ J + np.diag(reg ** 2) + mu * np.diag(1.0 / scale ** 2) * 1e-2
@@ -273,7 +287,60 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
                 break                    # a fresh Jacobian found no better point
             J = None                     # the updated one is worn out: differences again
     _c, z, r, rep = best
-    x = _to_x(z)
+    return _to_x(z), rep
+
+
+def widen_veins(d0: dict, res, limit_mmHg: float = VEIN_LIMIT) -> tuple:
+    """(d0 with wider 1D veins, {vein: radius factor}): every vein whose mean pressure at
+    its distal end (its inlet) exceeds limit_mmHg in the run `res` gets a lumen wide enough
+    (Poiseuille: the drop along it scales as r^-4) that its own mean drop brings the distal
+    end down to the limit; its thickness scales with it (the same wall law K).  The veins
+    of a reduced venous network stand for the parallel veins it leaves out (the paired
+    deep veins and the superficial veins of a forearm), which carry the same return at a
+    few mmHg."""
+    d = copy.deepcopy(d0)
+    out = {}
+    for v in d["vessels"]:
+        if v.get("kind") != "vein":
+            continue
+        p_in = float(np.mean(res.probe(v["id"], "P", 0.0)[1])) / MMHG
+        if p_in <= limit_mmHg:
+            continue
+        p_out = float(np.mean(res.probe(v["id"], "P", 1.0)[1])) / MMHG
+        f = ((p_in - p_out) / max(limit_mmHg - p_out, 0.5)) ** 0.25
+        for key in ("radius", "radius_distal", "thickness", "thickness_distal"):
+            if key in v:
+                v[key] *= f
+        out[v["id"]] = round(f, 4)
+    return d, out
+
+
+def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int = 30,
+                      tol_mmHg: float = 0.5, start: dict | None = None, on_run=None) -> tuple:
+    """(the calibrated network dict, a report {runs, parameters, veins_widened, report,
+    met, of}): the fit of the module docstring; with 1D veins, then a run of the fitted
+    loop, widen_veins where a vein's distal pressure exceeds VEIN_LIMIT, and the fit again
+    from the parameters found (at most twice).  `start`: parameters to begin from (default:
+    the source's, P_fill 7 mmHg)."""
+    from ..network import Network
+    d0 = network.to_dict() if isinstance(network, Network) else copy.deepcopy(network)
+    runs, widened = [], {}
+    for _round in range(3):
+        x, rep = _fit(d0, dx=dx, max_runs=max_runs - len(runs), max_beats=max_beats,
+                      tol_mmHg=tol_mmHg, start=start, on_run=on_run, runs=runs)
+        if not any(v.get("kind") == "vein" for v in d0["vessels"]) or len(runs) >= max_runs:
+            break
+        try:
+            res = simulate(Network.from_dict(variant(d0, x)), cycles=max_beats,
+                           until_periodic=True, tol_mmHg=tol_mmHg, dx=dx)
+        except SimulationError:
+            break
+        d0, more = widen_veins(d0, res)
+        if not more:
+            break
+        for k, f in more.items():
+            widened[k] = round(widened.get(k, 1.0) * f, 4)
+        start = x
     d = variant(d0, x)
     d["name"] = f"{d0.get('name', 'network')}_healthy"
     d.setdefault("source", {})
@@ -285,7 +352,8 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
             "parameters_meaning": "factors on the source network's values; P_fill the "
                                   "pressure [mmHg] the veins, compartments and chambers start "
                                   "at (the arteries at 80 mmHg)",
+            "veins_widened": widened,
             "targets": {k: list(v) for k, v in BANDS.items()}}
     met = _in_bands(rep)
-    return d, {"runs": runs, "parameters": x, "report": rep, "met": sum(met.values()),
-               "of": len(BANDS)}
+    return d, {"runs": runs, "parameters": x, "veins_widened": widened, "report": rep,
+               "met": sum(met.values()), "of": len(BANDS)}
