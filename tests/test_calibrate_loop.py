@@ -111,3 +111,28 @@ def test_healthy_variants_meet_every_band(name):
                 t, P = res.probe(v["id"], "P", s)
                 P = P[t >= t[-1] - T + 1e-9] / MMHG
                 assert 0.0 < P.min() and P.max() < 15.0, (v["id"], s)
+
+
+def test_calibrate_healthy_from_the_command_line(tmp_path, monkeypatch, capsys):
+    """`vesselnet calibrate NET --healthy --runs 2` writes the network (which loads and
+    runs) and its report beside it, exits 1 while figures are out of their bands, and
+    refuses the Windkessel calibration's targets with one line."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_lumped_kernels import tube_loop
+    from vesselnet.app.cli import main
+    loop = tube_loop().to_dict()
+    loop["vessels"][0]["id"] = "brachial_aorta"
+    loop["probes"] = []
+    (tmp_path / "loop.json").write_text(json.dumps(loop))
+    monkeypatch.chdir(tmp_path)
+    assert main(["calibrate", "loop.json", "--healthy", "--runs", "2", "--quiet"]) == 1
+    out = tmp_path / "tube_loop_healthy.json"
+    rep = json.loads(out.with_suffix(".report.json").read_text())
+    assert len(rep["runs"]) == 2 and set(rep["figures"]) >= set(BANDS)
+    assert vn.Network.from_dict(json.loads(out.read_text())).validate() is not None
+    capsys.readouterr()
+    assert main(["calibrate", "loop.json", "--healthy", "--target", "aorta: 120/80"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--healthy fits its own targets" in err and err.count("\n") == 0
