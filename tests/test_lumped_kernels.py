@@ -249,11 +249,17 @@ def test_closed_loop_resumes_bit_for_bit(tmp_path):
     assert res.summary["blood_volume_mL_per_beat"] == full.summary["blood_volume_mL_per_beat"]
 
 
-def test_heart_members_in_lanes_equal_each_member_alone():
+@pytest.mark.parametrize("valve", ["diode", "inertial"])
+def test_heart_members_in_lanes_equal_each_member_alone(valve):
     """8 members of a heart-driven network in one SIMD vector: the lumped pass runs on lane
     vectors (each member its own 0D states, parameters, time and time step), and every
-    member's row equals its run alone, bit for bit."""
+    member's row equals its run alone, bit for bit; with the aortic valve a diode, and a
+    one-way rl element (its flow the vessel end's)."""
     net = tube_loop()
+    if valve == "inertial":
+        d = net.to_dict()
+        _inertial(next(e for e in d["lumped"]["elements"] if e["id"] == "AV"))
+        net = vn.Network.from_dict(d)
     var = [{"name": f"v{k}", "contractility": 0.9 + 0.05 * k, "R": 1.0 + 0.02 * k} for k in range(8)]
     lane = vn.simulate_ensemble(net, var, cycles=2, lanes=8)
     assert lane.summary["lanes"] == [8]
