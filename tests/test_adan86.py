@@ -136,3 +136,23 @@ def test_adan86_closed_loop_periodic_with_the_source_parameters(net):
     assert 0 < Pra.min() and Pra.max() < 15 * MMHG
     _, Pao = res.probe("ascending_aorta_A", "P", 0.0)
     assert np.ptp(Pao) > 15 * MMHG and Pao.min() > 30 * MMHG
+
+
+def test_the_picture_draws_the_veins_as_their_own_trees(net):
+    """The schematic layout (network.png, the page): the arteries from the aortic root,
+    the 1D veins out of its reach as trees of their own to its right, each from its vena
+    cava's end at the heart (height 0), the head's veins above and the legs' below, each
+    vein as long in the picture as it is."""
+    from vesselnet.network.geometry import layout
+    pos = layout(net)
+    arteries = [v for v in net["vessels"] if v["kind"] == "artery"]
+    veins = [v for v in net["vessels"] if v["kind"] == "vein"]
+    right_of_arteries = max(pos[n][0] for v in arteries for n in (v["from"], v["to"]))
+    assert min(pos[n][0] for v in veins for n in (v["from"], v["to"])) > right_of_arteries
+    for cava in ("superior_vena_cava_C2", "inferior_vena_cava_C8"):
+        assert pos[f"{cava}_rh"][1] == 0.0
+    ij = next(v for v in veins if v["id"] == "internal_jugular_vein_R122")
+    ft = next(v for v in veins if v["id"] == "posterior_tibial_vein_T6_R54")
+    assert pos[ij["from"]][1] > 0.0 > pos[ft["from"]][1]
+    for v in veins:
+        assert abs(pos[v["from"]][1] - pos[v["to"]][1]) == pytest.approx(v["length"])

@@ -23,6 +23,7 @@ def _radius(v: dict) -> float:
 
 
 UPPER = re.compile(r"carotid|vertebral|subclavian|brachi|axillary|radial|ulnar|interosseous|"
+                   r"jugular|superior_vena_cava|"
                    r"temporal|cerebr|basilar|ophthalm|facial|thyroid|lingual|occipital|"
                    r"maxillary|MCA|ACA|PCA|PCoA|ACoA|communicating", re.I)
 RIGHT = re.compile(r"(^|[_\s-])R([_\s-]|$)|right", re.I)
@@ -36,38 +37,51 @@ def _side(name: str) -> int:
 
 def layout(network: dict) -> dict:
     """{node: (x, y)}: the network's own coordinates [m] projected to a picture when it has
-    them (flat_positions), else each vessel its length [m] above (head, neck, arms) or below (the rest) its
-    start, x spreading the leaves of a spanning tree evenly (a tidy tree, the body's right
-    side first); nodes out of the inlet's reach go last."""
+    them (flat_positions), else each vessel its length [m] above (head, neck, arms) or
+    below (the rest) its start, x spreading the leaves of a spanning tree evenly (a tidy
+    tree, the body's right side first).  Vessels out of the inlet's reach (the 1D veins of
+    a closed loop) are drawn as trees of their own to the right, each from a node where
+    vessels only end (a vena cava at the heart, at height 0) against the flow."""
     if network.get("coordinates"):
         return {n: tuple(xy) for n, xy in zip(network["coordinates"],
                                               flat(network, positions3d(network).values()))}
     vessels = network["vessels"]
-    out_edges = {}
+    out_edges, in_edges = {}, {}
     for v in vessels:
         out_edges.setdefault(v["from"], []).append(v)
-        out_edges.setdefault(v["to"], [])
+        in_edges.setdefault(v["to"], []).append(v)
     root = network["inlets"][0]["node"] if network.get("inlets") else vessels[0]["from"]
-    depth, children, order, up, side = {root: 0.0}, {}, [root], {root: False}, {root: 0}
-    for n in order:                           # breadth first along the vessels' direction
-        for v in out_edges.get(n, []):
-            if v["to"] not in depth:
-                side[v["to"]] = _side(str(v["id"]))
-                up[v["to"]] = up[n] or bool(UPPER.search(str(v["id"])))
-                depth[v["to"]] = depth[n] + (1.0 if up[v["to"]] else -1.0) * float(v["length"])
-                children.setdefault(n, []).append(v["to"])
-                order.append(v["to"])
-    for n in out_edges:                       # not reached downstream: place them anyway
-        if n not in depth:
-            depth[n] = min(depth.values()) - 0.05
-            children.setdefault(root, []).append(n)
-            order.append(n)
+    depth, children, up, side = {}, {}, {}, {}
+    roots = []
+
+    def grow(start, against):
+        """Breadth first from `start`, along the vessels (against their direction too for
+        a tree drawn from its sink)."""
+        depth[start], up[start], side[start] = 0.0, False, 0
+        roots.append(start)
+        order = [start]
+        for n in order:
+            steps = [(v, v["to"]) for v in out_edges.get(n, [])]
+            if against:
+                steps += [(v, v["from"]) for v in in_edges.get(n, [])]
+            for v, m in steps:
+                if m not in depth:
+                    side[m] = _side(str(v["id"]))
+                    up[m] = up[n] or bool(UPPER.search(str(v["id"])))
+                    depth[m] = depth[n] + (1.0 if up[m] else -1.0) * float(v["length"])
+                    children.setdefault(n, []).append(m)
+                    order.append(m)
+    grow(root, False)
+    nodes = list(dict.fromkeys([v["from"] for v in vessels] + [v["to"] for v in vessels]))
+    while any(n not in depth for n in nodes):
+        rest = [n for n in nodes if n not in depth]
+        sinks = [n for n in rest if n in in_edges and n not in out_edges]
+        grow((sinks or rest)[0], True)
     score = {}
 
     def lean(n):                              # which side of the body a subtree is on
         score[n] = side.get(n, 0) + sum(lean(k) for k in children.get(n, []))
         return score[n]
-    lean(root)
     x, leaf = {}, [0]
 
     def place(n):
@@ -79,8 +93,11 @@ def layout(network: dict) -> dict:
         for k in kids:
             place(k)
         x[n] = float(np.mean([x[k] for k in kids]))
-    place(root)
-    width = max(leaf[0] - 1, 1)
+    for r in roots:
+        lean(r)
+        place(r)
+        leaf[0] += 1                          # a gap between the trees
+    width = max(leaf[0] - 2, 1)
     height = max(depth.values()) - min(depth.values())
     scale = max(height, 1e-3) / width                  # keep the picture about square
     return {n: (x.get(n, 0.0) * scale, depth[n]) for n in depth}
