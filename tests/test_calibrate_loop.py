@@ -136,3 +136,6 @@ def test_calibrate_healthy_from_the_command_line(tmp_path, monkeypatch, capsys):
     assert main(["calibrate", "loop.json", "--healthy", "--target", "aorta: 120/80"]) == 2
     err = capsys.readouterr().err.strip()
     assert "--healthy fits its own targets" in err and err.count("\n") == 0
+    assert main(["calibrate", "boileau_b2_carotid", "--healthy"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "needs a heart: no chamber LV, RV, LA, RA" in err and err.count("\n") == 0

@@ -55,11 +55,13 @@ BANDS = {                         # the issue's normal adult (docs/haemodynamics
 # empty aorta would drive a jet towards u = c, where a junction has no subsonic solution
 P_ARTERIAL_START = 80.0 * MMHG
 FAILED = 30.0                     # the residual of a figure a run could not give
-# a ventricle's contraction and relaxation together take at most this part of a beat (the
-# rest is diastasis, when it fills), and relaxation at least MIN_RELAX of it: a longer
-# contraction (for the ejection time) shortens relaxation, not filling
+# a longer contraction (for the ejection time) shortens a ventricle's relaxation first, so
+# that contraction and relaxation together take at most SYSTOLE_MAX of a beat (the rest is
+# diastasis, when it fills), down to MIN_RELAX of the beat; the contraction itself takes
+# at most MAX_CONTRACTION (a valid chamber: TC + TR <= T)
 SYSTOLE_MAX = 0.65
 MIN_RELAX = 0.1
+MAX_CONTRACTION = 0.85
 
 
 # the figures fitted: the centres of the bands, each residual (value - centre) / half-width
@@ -106,6 +108,23 @@ def pulmonary_parts(d) -> tuple:
     return path, sorted(c for c, r in reach.items() if c not in heart and r < half)
 
 
+def check_heart(d: dict) -> None:
+    """ValueError naming what is missing unless network d is a closed loop this fit can
+    tune: chambers LV, RV, LA, RA, a valve from RV into a compartment, RCR beds."""
+    name = d.get("name", "network")
+    comps = {c["id"]: c for c in (d.get("lumped") or {}).get("compartments", [])}
+    missing = [c for c in ("LV", "RV", "LA", "RA") if comps.get(c, {}).get("type") != "chamber"]
+    if missing:
+        raise ValueError(f"{name}: calibrate --healthy needs a heart: no chamber "
+                         f"{', '.join(missing)} in its lumped section")
+    if not any(e.get("from") == "RV" and e.get("to") in comps
+               for e in d["lumped"].get("elements", [])):
+        raise ValueError(f"{name}: calibrate --healthy needs a valve from RV into a pulmonary "
+                         f"compartment")
+    if not any(o.get("type") == "rcr" for o in d.get("outlets", [])):
+        raise ValueError(f"{name}: calibrate --healthy needs RCR beds (outlets of type rcr)")
+
+
 def variant(d0: dict, x: dict) -> dict:
     """The source network d0 with parameters x (factors on the source's values; P_fill an
     absolute pressure [mmHg]) and the heart rate HEART_RATE."""
@@ -122,7 +141,7 @@ def variant(d0: dict, x: dict) -> dict:
                 c[key] *= T / T0
     for cid in ("LV", "RV"):
         c = comps[cid]
-        c["TC"] *= x["systole"]
+        c["TC"] = min(c["TC"] * x["systole"], MAX_CONTRACTION * T)
         c["TR"] = max(MIN_RELAX * T, min(c["TR"], SYSTOLE_MAX * T - c["TC"]))
     comps["LV"]["EA"] *= x["lv_EA"]
     comps["LV"]["EB"] *= x["lv_EB"]
@@ -324,6 +343,7 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
     the source's, P_fill 7 mmHg)."""
     from ..network import Network
     d0 = network.to_dict() if isinstance(network, Network) else copy.deepcopy(network)
+    check_heart(d0)
     runs, widened = [], {}
     for _round in range(3):
         x, rep = _fit(d0, dx=dx, max_runs=max_runs - len(runs), max_beats=max_beats,
