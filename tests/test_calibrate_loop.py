@@ -139,3 +139,10 @@ def test_calibrate_healthy_from_the_command_line(tmp_path, monkeypatch, capsys):
     assert main(["calibrate", "boileau_b2_carotid", "--healthy"]) == 2
     err = capsys.readouterr().err.strip()
     assert "needs a heart: no chamber LV, RV, LA, RA" in err and err.count("\n") == 0
+
+
+def test_a_long_name_stays_a_valid_name():
+    """The calibrated network of a 100-character name is named within the name rule."""
+    from vesselnet.names import is_name, suffixed
+    assert is_name(suffixed("a" * 100, "_healthy")) and suffixed("net", "_healthy") == "net_healthy"
+    assert suffixed("a" * 94 + " b", "_tree") == "a" * 94 + "_tree"   # no space at the cut

@@ -35,6 +35,13 @@ def is_name(value) -> bool:
     return isinstance(value, str) and _NAME.match(value) is not None
 
 
+def suffixed(name, suffix: str) -> str:
+    """A valid name (NAME_RULE) `name` + `suffix` for a derived network: the name cut so
+    that the two fit in MAX_LENGTH, without a space at the cut."""
+    stem = str(name)[:MAX_LENGTH - len(suffix)].rstrip(" ")
+    return stem + suffix
+
+
 def shown(value, limit: int = 60) -> str:
     """A value for a one-line message: its repr (control characters escaped), cut to
     `limit` characters with the full length said."""

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import tubelaw
+from ..names import suffixed
 from .errors import NetworkError
 from .vessels import make_vessel
 
@@ -186,7 +187,7 @@ def open_tree(res):
             o["p_out"] = mean_p(o.pop("to"))
     d.pop("lumped")
     d["version"] = 1
-    d["name"] = (str(d.get("name", "network")) + "_tree")[:100]
+    d["name"] = suffixed(d.get("name", "network"), "_tree")
     d.setdefault("simulation", {})["plausibility_warnings"] = False
     return Network.from_dict(d)
 

@@ -38,6 +38,7 @@ import math
 
 import numpy as np
 
+from ..names import suffixed
 from ..solver.errors import SimulationError
 from ..units import MMHG
 from .haemodynamics import haemodynamics
@@ -362,7 +363,7 @@ def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int =
             widened[k] = round(widened.get(k, 1.0) * f, 4)
         start = x
     d = variant(d0, x)
-    d["name"] = f"{d0.get('name', 'network')}_healthy"
+    d["name"] = suffixed(d0.get("name", "network"), "_healthy")
     d.setdefault("source", {})
     if isinstance(d["source"], dict):
         d["source"]["calibration"] = {
