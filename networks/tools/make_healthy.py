@@ -19,7 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from vesselnet.run.calibrate_loop import BANDS, HEART_RATE, variant  # noqa: E402
+from vesselnet.run.calibrate_loop import BANDS, HEART_RATE, scale_veins, variant  # noqa: E402
 
 # source network: (fit mesh [m], runs of the fit, parameters found)
 FITS = {
@@ -47,10 +47,7 @@ def healthy(name: str) -> dict:
     dx, runs, x = FITS[name]
     d0 = json.loads((ROOT / "networks" / f"{name}.json").read_text())
     widened = VEINS_WIDENED.get(name, {})
-    for v in d0["vessels"]:
-        for key in ("radius", "thickness"):
-            v[key] *= widened.get(v["id"], 1.0)
-    d = variant(d0, x)
+    d = variant(scale_veins(d0, widened), x)
     d["name"] = f"{name}_healthy"
     for v in d["vessels"]:
         v.pop("ncells", None)

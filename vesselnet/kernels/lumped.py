@@ -1,10 +1,10 @@
 """The lumped (0D) part inside the time step: stage values, right-hand sides, final update.
 
 The equations are those of model/lumped.py (its NumPy twin): compartments p = (V - V0)/C
-or p = E(t)(V - V0); elements resistor, rl (L dQ/dt = p_a - p_b - (R + B|Q|) Q; one-way: a valve with
-inertia, Q >= 0), valve (smooth or diode); coupled elements (a link, resistor, diode
-valve or rl: its flow is the end's) join a vessel end to a compartment, and RCR outlets may drain
-into one.  Every 0D state y (NF_PC) advances with the explicit BPR(3,4,3) tableau, as an
+or p = E(t)(V - V0); elements resistor, rl (L dQ/dt = p_a - p_b - (R + B|Q|) Q; one-way:
+a valve with inertia, Q >= 0), valve (smooth or diode); coupled elements (a link,
+resistor, diode valve or rl, whose flow is the end's) join a vessel end to a compartment,
+and RCR outlets may drain into one.  Every 0D state y (NF_PC) advances with the explicit BPR(3,4,3) tableau, as an
 RCR capacitor does (kernels/nodes.py), so that volume leaves a vessel end and enters a
 compartment with the same weights:
 

@@ -41,7 +41,6 @@ import numpy as np
 from ..names import suffixed
 from ..solver.errors import SimulationError
 from ..units import MMHG
-from .haemodynamics import haemodynamics
 from .simulate import simulate
 
 HEART_RATE = 75.0                 # beats per minute of the calibrated loop
@@ -78,6 +77,8 @@ LOG_BOUND = math.log(8.0)   # every factor within 1/8 and 8 of the source's
 VEIN_LIMIT = 12.0      # [mmHg] the highest mean distal pressure of a 1D vein (widen_veins)
 VEIN_FLOOR = 0.5       # [mmHg] the lowest pressure of a 1D vein: below it, a residual of
                        # (VEIN_FLOOR - lowest) / 1 mmHg joins the fit
+FILL = PARAMETERS.index("P_fill")       # the one unknown in mmHg, not a log factor
+REG = np.where(np.arange(len(PARAMETERS)) == FILL, 0.0, REGULARISE)
 MARGIN = 0.7           # the fit stops when every figure is this far inside its band (a
                        # fraction of the half-width), so that a finer mesh keeps it inside
 
@@ -226,7 +227,7 @@ def _fit(d0: dict, *, dx, max_runs: int, max_beats: int, tol_mmHg: float, start,
     x0["P_fill"] = 7.0
     x0.update(start or {})
     z = np.array([x0[k] if k == "P_fill" else math.log(x0[k]) for k in PARAMETERS])
-    scale = np.array([1.0 / 4.0 if k == "P_fill" else 1.0 for k in PARAMETERS])
+    scale = np.where(np.arange(len(PARAMETERS)) == FILL, 0.25, 1.0)
 
     def evaluate(zz):
         x = _to_x(zz)
@@ -239,7 +240,7 @@ def _fit(d0: dict, *, dx, max_runs: int, max_beats: int, tol_mmHg: float, start,
             if on_run is not None:
                 on_run(len(runs), x, None, str(exc))
             return None, None
-        rep = haemodynamics(res)
+        rep = res.summary["haemodynamics"]          # simulate's report of the last beat
         r = np.append(_residuals(rep), _vein_floor_residual(res, d))
         met = _in_bands(rep)
         runs.append({"parameters": x, "met": sum(met.values()), "cost": float(r @ r),
@@ -250,8 +251,7 @@ def _fit(d0: dict, *, dx, max_runs: int, max_beats: int, tol_mmHg: float, start,
         return r, rep
 
     def cost(r, zz):
-        reg = REGULARISE * np.where([k == "P_fill" for k in PARAMETERS], 0.0, zz)
-        return float(r @ r + reg @ reg)
+        return float(r @ r + (REG * zz) @ (REG * zz))
 
     r, rep = evaluate(z)
     if r is None:
@@ -264,8 +264,8 @@ def _fit(d0: dict, *, dx, max_runs: int, max_beats: int, tol_mmHg: float, start,
         if J is None:
             # finite-difference Jacobian (a failed column is left at 0 this round)
             J = np.zeros((len(FIT) + 1, len(PARAMETERS)))
-            for j, k in enumerate(PARAMETERS):
-                h = 0.5 if k == "P_fill" else FD_STEP
+            for j in range(len(PARAMETERS)):
+                h = 0.5 if j == FILL else FD_STEP
                 zj = z.copy()
                 zj[j] += h
                 rj, repj = evaluate(zj)
@@ -283,14 +283,12 @@ def _fit(d0: dict, *, dx, max_runs: int, max_beats: int, tol_mmHg: float, start,
         for _try in range(3):
             if len(runs) >= limit:
                 break
-            reg = np.where([k == "P_fill" for k in PARAMETERS], 0.0, REGULARISE)
-            A = J.T @ J + np.diag(reg ** 2) + mu * np.diag(1.0 / scale ** 2) * 1e-2
-            g = J.T @ r + reg ** 2 * z
+            A = J.T @ J + np.diag(REG ** 2) + mu * np.diag(1.0 / scale ** 2) * 1e-2
+            g = J.T @ r + REG ** 2 * z
             step = -np.linalg.solve(A, g)
             step *= min(1.0, MAX_LOG_STEP / max(np.max(np.abs(step * scale)), 1e-12))
             zn = np.clip(z + step, -LOG_BOUND, LOG_BOUND)
-            zn[PARAMETERS.index("P_fill")] = max(1.0, z[PARAMETERS.index("P_fill")]
-                                                  + step[PARAMETERS.index("P_fill")])
+            zn[FILL] = max(1.0, z[FILL] + step[FILL])
             rn, repn = evaluate(zn)
             if rn is not None:
                 # Broyden's update: the Jacobian learns from every step it takes
@@ -318,21 +316,28 @@ def widen_veins(d0: dict, res, limit_mmHg: float = VEIN_LIMIT) -> tuple:
     of a reduced venous network stand for the parallel veins it leaves out (the paired
     deep veins and the superficial veins of a forearm), which carry the same return at a
     few mmHg."""
-    d = copy.deepcopy(d0)
     out = {}
-    for v in d["vessels"]:
+    for v in d0["vessels"]:
         if v.get("kind") != "vein":
             continue
         p_in = float(np.mean(res.probe(v["id"], "P", 0.0)[1])) / MMHG
         if p_in <= limit_mmHg:
             continue
         p_out = float(np.mean(res.probe(v["id"], "P", 1.0)[1])) / MMHG
-        f = ((p_in - p_out) / max(limit_mmHg - p_out, 0.5)) ** 0.25
+        out[v["id"]] = round(((p_in - p_out) / max(limit_mmHg - p_out, 0.5)) ** 0.25, 4)
+    return scale_veins(d0, out), out
+
+
+def scale_veins(d0: dict, factors: dict) -> dict:
+    """d0 with each vessel of `factors` ({id: f}) f times wider, radius and wall thickness
+    (the same wall law K)."""
+    d = copy.deepcopy(d0)
+    for v in d["vessels"]:
+        f = factors.get(v["id"], 1.0)
         for key in ("radius", "radius_distal", "thickness", "thickness_distal"):
             if key in v:
                 v[key] *= f
-        out[v["id"]] = round(f, 4)
-    return d, out
+    return d
 
 
 def calibrate_healthy(network, *, dx=None, max_runs: int = 120, max_beats: int = 30,
