@@ -13,21 +13,24 @@ Every kernel takes the arrays of layout.py and the compile-time configuration cf
 import taichi as ti
 
 from .lanes import atomic_min, pack_of
-from .layout import (I_ALLDONE, I_NCELL, I_NCP, I_NNODE, I_NPACK, I_NSAMP, I_PAR, I_STATUS, S_DTNEXT,
+from .layout import (I_ALLDONE, I_MICRO, I_NCELL, I_NCP, I_NNODE, I_NPACK, I_NSAMP, I_PAR, I_STATUS, S_DTNEXT,
                      S_T, S_TPREV, STATUS_OK, V_A, V_Q)
 from .lumped import lumped_after_nodes, lumped_rhs, lumped_stage
 from .nodes import solve_nodes
 from .sampling import record_samples, sample_points
-from .step import nodes_rt, stage, step_body
-from .timestep import begin_step, cfl_dt, init_dt_min, sound_speed2
+from .multirate import cell_rate
+from .step import macro_start, nodes_rt, stage, step_body
+from .timestep import cfl_dt, init_dt_min, macro_factor, sound_speed2
 from .types import arr1, arr2, arr3, iarr1, iarr2, sarr
 from .workers import CPU_CHUNK, WR_ID, barrier, probe_workers, worker_range  # noqa: F401 (re-exported)
 
 
 @ti.kernel
-def par_begin(scal: sarr, ints: iarr1, cfg: ti.template()):
-    """Parallel mode, step start: the time step."""
-    begin_step(scal, ints, cfg)
+def par_begin(st: arr3, par: arr2, node_i: iarr2, ends: iarr2, eb: arr2, scal: sarr, ints: iarr1,
+              cfg: ti.template()):
+    """Parallel mode, step start: multirate's reflux and the time step (one thread)."""
+    for _ in range(1):
+        macro_start(st, par, node_i, ends, eb, scal, ints, cfg)
 
 
 @ti.kernel
@@ -52,7 +55,7 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
               k: ti.template(), cfg: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, k, cfg, False, ints, 0)
+    stage(st, res, par, src, bf, bs, node_f, node_i, ends, scal, ints, k, cfg, False, ints, 0)
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -60,7 +63,7 @@ def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, sca
     """One time step with parallel loops: 7 launches (step start, then nodes and cells for
     each of the three stages); launch costs are small next to the cells of a big mesh."""
     args = (st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints)
-    par_begin(scal, ints, cfg)
+    par_begin(st, par, node_i, ends, eb, scal, ints, cfg)
     for k in range(3):
         par_nodes(*args, k, cfg)
         par_stage(*args, k, cfg)
@@ -93,7 +96,8 @@ def compute_dt(st: arr3, par: arr2, src: iarr1, scal: sarr, ints: iarr1, cfg: ti
             A = st[b, V_A, j]
             c = ti.sqrt(sound_speed2(par, j, A, cfg))
             u = st[b, V_Q, j] / A
-            atomic_min(scal, S_DTNEXT, pack_of(j, ints, I_NCP, cfg), cfl_dt(par, j, u, c), cfg)
+            atomic_min(scal, S_DTNEXT, pack_of(j, ints, I_NCP, cfg),
+                       cfl_dt(par, j, u, c) * macro_factor(ints, cell_rate(par, j, cfg)), cfg)
 
 
 @ti.kernel
@@ -146,13 +150,14 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                 if ints[I_ALLDONE] == 1:       # the host set t_end = times[-1] (every pack)
                     fin = 1
                 elif wr[WR_ID] == 0:
-                    begin_step(scal, ints, cfg)
+                    macro_start(st, par, node_i, ends, eb, scal, ints, cfg)
                 barrier(sync, wr)
                 for kr in range(3):
                     if fin == 0 or kr == 0:
                         nodes_rt(st, par, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, kr,
                                   1.0 - fin, cfg, sync, wr)
-                        if wr[WR_ID] == 0 and kr == 0 and ints[I_STATUS] == STATUS_OK:
+                        if (wr[WR_ID] == 0 and kr == 0 and ints[I_STATUS] == STATUS_OK
+                                and ints[I_MICRO] == 0):   # multirate: every vessel at t
                             sample_points(st, bs, ints, pc0, pc1, pw, buf, 1)
                             if first == 1:
                                 for p in range(ints[I_NPACK]):
@@ -160,7 +165,7 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                                 first = 0
                             record_samples(scal, ints, times, pc0, out, buf, cfg)
                         if fin == 0:
-                            stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr,
+                            stage(st, res, par, src, bf, bs, node_f, node_i, ends, scal, ints, kr,
                                   cfg, True, sync, wr)
                 if fin == 1:
                     barrier(sync, wr)      # worker 0 has sampled: ints[I_NSAMP] is final

@@ -48,7 +48,9 @@ P_A0C, P_K0C = 24, 25               # cell averages of A0, K0 (wave speed of the
 P_DTPAR = 26                        # parabolic time-step bound nu (dx/L)^2 Tbar [s]
 P_CFLDX = 27                        # CFL dx [m]
 P_FRIC = 28                         # wall friction 2 (gamma + 2) pi mu / rho [m^2/s]
-NPAR = 29
+P_RATE = 29                         # multirate: the cell's step in base steps (1, 2, 4, ...)
+NLEVELS = 5                         # multirate: rates 1, 2, 4, 8, 16 (level lv: rate 2^lv)
+NPAR = 30
 
 # ----------------------------------------------------------------------- stage residuals
 # Each a group of rows indexed by the (0-based) stage j: L_A, L_q and L_pd of the three
@@ -82,17 +84,25 @@ I_NPACK = 9                         # packs (1 in scalar mode)
 I_NCP, I_NNP, I_NEP = 10, 11, 12    # cells, nodes, ends per pack
 I_ALLDONE = 13                      # 1: every pack and lane is at t_end
 I_NLUMP = 14                        # lumped (0D) items among the nodes (0: no lumped pass)
-NINTS = 16
+I_MICRO = 15                        # multirate: base step within the macro step (0 .. NMICRO-1)
+I_NMICRO = 16                       # multirate: base steps per macro step (1: single rate)
+NINTS = 18
 I_LANE_NSAMP = NINTS                # lane mode: samples written, per pack and lane
 STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
 
 # ----------------------------------------------------------------------- vessel ends
 END_CELL, END_SIDE = 0, 1
-NEND = 2
+END_RATE = 2                        # multirate: the end's vessel's step in base steps
+NEND = 3
 # node Newton scratch per end: boundary-extrapolated A, u; Gamma_3 = p_b - psi_E0(A_b);
 # the face's A0, K0; the iterate A and its u
 EB_A, EB_U, EB_G3, EB_A0, EB_K0, EB_AIT, EB_UIT, EB_CB, EB_H, EB_DH = range(10)
-NEB = 10
+# multirate, at a node whose ends step at different rates (kernels/multirate.py): the end's
+# boundary-extrapolated (A, q, p) at its last two step times T1 < T2 (rows EB_V1 + var,
+# EB_V2 + var), the end time TN of the step it is taking, and the mass M it has passed to
+# the node since the last macro step
+EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, EB_M = 10, 11, 12, 13, 16, 19
+NEB = 20
 
 # ----------------------------------------------------------------------- nodes
 NODE_JUNCTION, NODE_FLOW, NODE_PRESSURE, NODE_RCR, NODE_RESIST, NODE_REFLECT = range(1, 7)
@@ -107,7 +117,10 @@ NODE_COMPARTMENT, NODE_ELEMENT, NODE_COUPLED = 7, 8, 9
 # the samples
 NI_TYPE, NI_NENDS, NI_END0, NI_WAVE0, NI_WAVEN, NI_STATIC = range(6)
 NI_LA, NI_LB, NI_LAW, NI_VEND = 6, 7, 8, 9
-NNI = 10
+# multirate: at a node whose ends step at different rates, the end that takes the node's
+# mass imbalance after each macro step (-1: every end at one rate)
+NI_SINK = 10
+NNI = 11
 LAW_COMPLIANCE, LAW_CHAMBER = 0, 1                              # compartments
 LAW_RESISTOR, LAW_RL, LAW_SMOOTH, LAW_DIODE, LAW_LINK, LAW_IDEAL = 0, 1, 2, 3, 4, 5  # elements
 # node_f rows: R1 (or R), R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa], reflection coefficient,

@@ -33,10 +33,11 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LAW_IDEAL, LAW_RL, LF_YK, LF_P,
                      LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
-                     S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q)
+                     S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
 from .ghosts import end_stencil
+from .multirate import final_weight, history, record, steps_now
 from .weno import weno_right
 
 MAX_OUTER = 40       # junction Newton iterations (areas and head together)
@@ -173,178 +174,225 @@ def solve_nodes(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
     for nd in range(n0, n1):
         ie = scal[S_IEPS, 0]               # read in the loop, as in cell_pass
         pk = pack_of(nd, ints, I_NNP, cfg)
-        dt = dtf * scal[S_DT, pk]
-        tk = scal[S_T, pk] + ce_at(k) * dt
         typ = node_i[NI_TYPE, nd]
         if typ == NODE_COMPARTMENT or typ == NODE_ELEMENT:
             continue                       # 0D items: kernels/lumped.py
         ne = node_i[NI_NENDS, nd]
         e0 = node_i[NI_END0, nd]
-        static = node_i[NI_STATIC, nd]
-        # boundary-extrapolated states, Gamma_3, and the initial head of a junction
-        num = zero(cfg)
-        den = zero(cfg)
-        qscale = zero(cfg)
-        pscale = zero(cfg)
-        for e in range(e0, e0 + ne):
-            c, s, m, n, rho = _end_law(par, ends, e, cfg)
-            Ab, ub, pb, A0, K0 = _end_state(st, par, bf, slot, c, s, ie, cfg)
-            eb[EB_A, e] = Ab
-            eb[EB_U, e] = ub
-            eb[EB_G3, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
-            eb[EB_A0, e] = A0
-            eb[EB_K0, e] = K0
-            eb[EB_AIT, e] = Ab                                   # Newton iterate
-            cb = T.celerity(Ab, A0, K0, m, n, rho)
-            eb[EB_CB, e] = cb
-            w = Ab / (rho * cb)
-            num += w * (pb + (1.0 - static) * 0.5 * rho * ub * ub)
-            den += w
-            qscale += Ab * cb
-            pscale = ti.max(pscale, rho * cb * cb)
-        # coefficients of h for the single-end types (cP, cK, cU: the same in every lane)
-        cQ = zero(cfg)
-        cP = 0.0
-        cK = 0.0
-        cU = 0.0
-        c0 = zero(cfg)
-        H = num / den
-        nouter = 1
-        PC = zero(cfg)
-        if typ == NODE_JUNCTION:
-            cP = 1.0
-            cK = 1.0 - static
-        elif typ == NODE_FLOW:
-            qin = waveform(wave, node_i[NI_WAVE0, nd], node_i[NI_WAVEN, nd],
-                        node_f[NF_PERIOD, nd], tk, cfg)
-            cQ = zero(cfg) + 1.0
-            c0 = ti.cast(ends[END_SIDE, e0], ti.f64) * qin
-        elif typ == NODE_PRESSURE:
-            cP = 1.0
-            c0 = -1.0 * waveform(wave, node_i[NI_WAVE0, nd], node_i[NI_WAVEN, nd],
-                              node_f[NF_PERIOD, nd], tk, cfg)
-        elif typ == NODE_RCR or typ == NODE_RESIST:
-            PC = node_f[NF_POUT, nd]
-            if typ == NODE_RCR:
-                PC = node_f[NF_PC, nd]
-                for jj in ti.static(range(NEXPLICIT)):
-                    if jj < k:
-                        PC += dt * ae_at(k, jj) * node_f[NF_F + jj, nd]
-            cQ = node_f[NF_R1, nd] * ti.cast(ends[END_SIDE, e0], ti.f64)
-            cP = -1.0
-            c0 = PC
-        elif typ == NODE_REFLECT:
-            # incoming invariant = -Rt x outgoing one: int_{A0}^{A*} c/a = (1 + Rt) W_out/(2 s)
-            _c, s, m, n, rho = _end_law(par, ends, e0, cfg)
-            Ib = T.cint(eb[EB_A0, e0], eb[EB_A, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n, rho)
-            Wout = eb[EB_U, e0] + s * Ib
-            cU = -s
-            c0 = Ib + s * eb[EB_U, e0] - (1.0 + node_f[NF_RT, nd]) * Wout / (2.0 * s)
-        if typ == NODE_COUPLED:
-            # a vessel end joined to a compartment (at its stage pressure) by a link
-            # (p* = p_c), an rl element (its flow), a resistor or a diode valve (R s Q* - p* + p_c = 0 with R = Rmin,
-            # then Rmax, or Q* = 0 for an ideal one, where the flow would run backwards:
-            # see the outer loop)
-            PC = node_f[LF_P, node_i[NI_LA, nd]]
-            if node_i[NI_LAW, nd] == LAW_LINK:
-                cP = 1.0
-                c0 = -1.0 * PC
-            elif node_i[NI_LAW, nd] == LAW_RL:
-                # an rl element (or inertial valve) carries its state flow Q_k: the end's
-                # flow out of the vessel is dir Q_k, i.e. s Q* = dir Q_k
-                cQ = zero(cfg) + 1.0
-                c0 = (-1.0 * ti.cast(ends[END_SIDE, e0] * node_i[NI_LB, nd], ti.f64)
-                      * node_f[LF_YK, nd])
-            else:
-                R = node_f[LF_R, nd]
-                if node_i[NI_LAW, nd] == LAW_DIODE or node_i[NI_LAW, nd] == LAW_IDEAL:
-                    R = node_f[LF_RMIN, nd]
-                    nouter = 2
-                cQ = R * ti.cast(ends[END_SIDE, e0], ti.f64)
-                cP = -1.0
-                c0 = PC
-        converged = izero(cfg)
-        resid = zero(cfg)
-        if typ == NODE_JUNCTION:
-            converged, resid = _junction_newton(par, ends, eb, e0, ne, H, cP, cK, qscale, pscale,
-                                                cfg)
-        else:
-            for _it in range(nouter):
-                if not all_lanes(converged, cfg):
-                    act = converged == 0                       # lanes still iterating
-                    inner_ok = izero(cfg) + 1
-                    for e in range(e0, e0 + ne):
-                        c, s, m, n, rho = _end_law(par, ends, e, cfg)
-                        Ab = eb[EB_A, e]
-                        ub = eb[EB_U, e]
-                        G3 = eb[EB_G3, e]
-                        A0 = eb[EB_A0, e]
-                        K0 = eb[EB_K0, e]
-                        A = eb[EB_AIT, e]
-                        cb = eb[EB_CB, e]
-                        ok = ti.select(act, 0, 1)
-                        u = ub
-                        for _i in range(MAX_INNER + 1):
-                            if not all_lanes(ok, cfg):
-                                it = ok == 0
-                                un, _c, h, dh = _end_eval(A, Ab, cb, ub, G3, A0, K0, m, n, rho, s,
-                                                          cQ, cP, cK, cU, c0)
-                                step = h / dh
-                                done = vabs(step) <= TOL * A     # keep A: u and c belong to it
-                                A_new = A - step
-                                A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
-                                u = ti.select(it, un, u)
-                                A = ti.select(it & ~done, A_new, A)
-                                ok = ti.select(it & done, 1, ok)
-                        inner_ok = inner_ok * ok
-                        eb[EB_UIT, e] = ti.select(act, u, eb[EB_UIT, e])
-                        eb[EB_AIT, e] = ti.select(act, A, eb[EB_AIT, e])
-                    converged = inner_ok
-                    if typ == NODE_COUPLED and nouter == 2 and _it == 0:
-                        # diode: the Rmin solution is the answer where its flow runs forwards
-                        # (from -> to); elsewhere the Rmax one is (the valve law and the vessel's
-                        # outgoing characteristic are monotone, so exactly one holds)
-                        _c, s, m, n, _rho = _end_law(par, ends, e0, cfg)
-                        pst = eb[EB_G3, e0] + T.psi(eb[EB_AIT, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n)
-                        dirv = ti.cast(node_i[NI_LB, nd], ti.f64)
-                        back = act & (dirv * (pst - PC) <= 0.0)
-                        if node_i[NI_LAW, nd] == LAW_IDEAL:
-                            if ti.static(nlanes(cfg) == 0):      # closed: Q* = 0 (scalar mode)
-                                if back:
-                                    cQ = zero(cfg) + 1.0
-                                    cP = 0.0
-                                    c0 = zero(cfg)
-                        else:
-                            cQ = ti.select(back, node_f[LF_RMAX, nd] * s, cQ)
-                        converged = ti.select(back, 0, converged)
-        for e in range(e0, e0 + ne):
-            c, s, m, n, _rho = _end_law(par, ends, e, cfg)
-            A = eb[EB_AIT, e]
-            u = eb[EB_UIT, e]
-            bs[V_A, e] = A
-            bs[V_Q, e] = A * u
-            bs[V_P, e] = eb[EB_G3, e] + T.psi(A, eb[EB_A0, e], eb[EB_K0, e], m, n)
-            if typ == NODE_RCR:
-                node_f[NF_F + k, nd] = (s * A * u - (PC - node_f[NF_POUT, nd])
-                                           / node_f[NF_R2, nd]) / node_f[NF_C, nd]
-                node_f[NF_Q2, nd] = (PC - node_f[NF_POUT, nd]) / node_f[NF_R2, nd]
-        # a failure sticks (the step's later stages must not hide which node and lane failed,
-        # nor the residual it failed with)
-        failed = node_f[NF_FAIL, nd] > 0.0
-        node_f[NF_RES, nd] = ti.select(failed, node_f[NF_RES, nd], resid)
-        node_f[NF_FAIL, nd] = ti.select(failed | (converged == 0), 1.0, 0.0)
-        if not all_lanes(converged, cfg):
-            ints[I_STATUS] = STATUS_NODE
-            ti.atomic_min(ints[I_BADNODE], nd)
+        mixed = node_i[NI_SINK, nd] >= 0
+        if mixed and k == 0:
+            # multirate: the ends' histories move on to their new states (kernels/multirate.py)
+            for e in range(e0, e0 + ne):
+                c, s, _m, _n, _rho = _end_law(par, ends, e, cfg)
+                Ab, ub, pb, _A0, _K0 = _end_state(st, par, bf, b, c, s, ie, cfg)
+                re = ends[END_RATE, e]
+                own = zero(cfg)
+                if steps_now(ints, re):
+                    own = dtf * scal[S_DT, pk] * ti.cast(re, ti.f64)
+                record(eb, e, Ab, Ab * ub, pb, scal[S_T, pk], own)
+        # one solve per rate of the node's ends that steps now, led by its first end
+        for g in range(ne):
+            rg = ends[END_RATE, e0 + g]
+            lead = steps_now(ints, rg)
+            for e in range(e0, e0 + g):
+                if ends[END_RATE, e] == rg:
+                    lead = False
+            if lead:
+                _solve_node(st, par, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, k,
+                            slot, dtf, cfg, nd, pk, ie, typ, ne, e0, rg, mixed)
 
 
 @ti.func
-def update_windkessels(node_i: ti.template(), node_f: ti.template(), scal: ti.template(),
-                       ints: ti.template(), cfg: ti.template()):
-    """Windkessel pressures: P_C^{n+1} = P_C^n + dt sum_j b_j F_j (explicit tableau)."""
+def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.template(),
+                node_i: ti.template(), node_f: ti.template(), ends: ti.template(),
+                eb: ti.template(), wave: ti.template(), scal: ti.template(), ints: ti.template(),
+                k, slot, dtf, cfg: ti.template(), nd, pk, ie, typ, ne, e0, rg, mixed):
+    """The star states of node nd's ends of rate rg at their stage k (the ends of other
+    rates, at a mixed node, enter with their histories at that time)."""
+    dt = dtf * scal[S_DT, pk] * ti.cast(rg, ti.f64)
+    tk = scal[S_T, pk] + ce_at(k) * dt
+    static = node_i[NI_STATIC, nd]
+    # boundary-extrapolated states, Gamma_3, and the initial head of a junction
+    num = zero(cfg)
+    den = zero(cfg)
+    qscale = zero(cfg)
+    pscale = zero(cfg)
+    for e in range(e0, e0 + ne):
+        c, s, m, n, rho = _end_law(par, ends, e, cfg)
+        face = AT_RIGHT if s > 0 else AT_LEFT
+        A0 = par[P_A0 + face, c]
+        K0 = par[P_K0 + face, c]
+        Ab = zero(cfg)
+        ub = zero(cfg)
+        pb = zero(cfg)
+        if ends[END_RATE, e] == rg:
+            Ab, ub, pb, A0, K0 = _end_state(st, par, bf, slot, c, s, ie, cfg)
+        else:                             # multirate: an end of another rate, its history
+            Ab = history(eb, e, V_A, tk)
+            ub = history(eb, e, V_Q, tk) / Ab
+            pb = history(eb, e, V_P, tk)
+        eb[EB_A, e] = Ab
+        eb[EB_U, e] = ub
+        eb[EB_G3, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
+        eb[EB_A0, e] = A0
+        eb[EB_K0, e] = K0
+        eb[EB_AIT, e] = Ab                                   # Newton iterate
+        cb = T.celerity(Ab, A0, K0, m, n, rho)
+        eb[EB_CB, e] = cb
+        w = Ab / (rho * cb)
+        num += w * (pb + (1.0 - static) * 0.5 * rho * ub * ub)
+        den += w
+        qscale += Ab * cb
+        pscale = ti.max(pscale, rho * cb * cb)
+    # coefficients of h for the single-end types (cP, cK, cU: the same in every lane)
+    cQ = zero(cfg)
+    cP = 0.0
+    cK = 0.0
+    cU = 0.0
+    c0 = zero(cfg)
+    H = num / den
+    nouter = 1
+    PC = zero(cfg)
+    if typ == NODE_JUNCTION:
+        cP = 1.0
+        cK = 1.0 - static
+    elif typ == NODE_FLOW:
+        qin = waveform(wave, node_i[NI_WAVE0, nd], node_i[NI_WAVEN, nd],
+                    node_f[NF_PERIOD, nd], tk, cfg)
+        cQ = zero(cfg) + 1.0
+        c0 = ti.cast(ends[END_SIDE, e0], ti.f64) * qin
+    elif typ == NODE_PRESSURE:
+        cP = 1.0
+        c0 = -1.0 * waveform(wave, node_i[NI_WAVE0, nd], node_i[NI_WAVEN, nd],
+                          node_f[NF_PERIOD, nd], tk, cfg)
+    elif typ == NODE_RCR or typ == NODE_RESIST:
+        PC = node_f[NF_POUT, nd]
+        if typ == NODE_RCR:
+            PC = node_f[NF_PC, nd]
+            for jj in ti.static(range(NEXPLICIT)):
+                if jj < k:
+                    PC += dt * ae_at(k, jj) * node_f[NF_F + jj, nd]
+        cQ = node_f[NF_R1, nd] * ti.cast(ends[END_SIDE, e0], ti.f64)
+        cP = -1.0
+        c0 = PC
+    elif typ == NODE_REFLECT:
+        # incoming invariant = -Rt x outgoing one: int_{A0}^{A*} c/a = (1 + Rt) W_out/(2 s)
+        _c, s, m, n, rho = _end_law(par, ends, e0, cfg)
+        Ib = T.cint(eb[EB_A0, e0], eb[EB_A, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n, rho)
+        Wout = eb[EB_U, e0] + s * Ib
+        cU = -s
+        c0 = Ib + s * eb[EB_U, e0] - (1.0 + node_f[NF_RT, nd]) * Wout / (2.0 * s)
+    if typ == NODE_COUPLED:
+        # a vessel end joined to a compartment (at its stage pressure) by a link
+        # (p* = p_c), an rl element (its flow), a resistor or a diode valve (R s Q* - p* + p_c = 0 with R = Rmin,
+        # then Rmax, or Q* = 0 for an ideal one, where the flow would run backwards:
+        # see the outer loop)
+        PC = node_f[LF_P, node_i[NI_LA, nd]]
+        if node_i[NI_LAW, nd] == LAW_LINK:
+            cP = 1.0
+            c0 = -1.0 * PC
+        elif node_i[NI_LAW, nd] == LAW_RL:
+            # an rl element (or inertial valve) carries its state flow Q_k: the end's
+            # flow out of the vessel is dir Q_k, i.e. s Q* = dir Q_k
+            cQ = zero(cfg) + 1.0
+            c0 = (-1.0 * ti.cast(ends[END_SIDE, e0] * node_i[NI_LB, nd], ti.f64)
+                  * node_f[LF_YK, nd])
+        else:
+            R = node_f[LF_R, nd]
+            if node_i[NI_LAW, nd] == LAW_DIODE or node_i[NI_LAW, nd] == LAW_IDEAL:
+                R = node_f[LF_RMIN, nd]
+                nouter = 2
+            cQ = R * ti.cast(ends[END_SIDE, e0], ti.f64)
+            cP = -1.0
+            c0 = PC
+    converged = izero(cfg)
+    resid = zero(cfg)
+    if typ == NODE_JUNCTION:
+        converged, resid = _junction_newton(par, ends, eb, e0, ne, H, cP, cK, qscale, pscale,
+                                            cfg)
+    else:
+        for _it in range(nouter):
+            if not all_lanes(converged, cfg):
+                act = converged == 0                       # lanes still iterating
+                inner_ok = izero(cfg) + 1
+                for e in range(e0, e0 + ne):
+                    c, s, m, n, rho = _end_law(par, ends, e, cfg)
+                    Ab = eb[EB_A, e]
+                    ub = eb[EB_U, e]
+                    G3 = eb[EB_G3, e]
+                    A0 = eb[EB_A0, e]
+                    K0 = eb[EB_K0, e]
+                    A = eb[EB_AIT, e]
+                    cb = eb[EB_CB, e]
+                    ok = ti.select(act, 0, 1)
+                    u = ub
+                    for _i in range(MAX_INNER + 1):
+                        if not all_lanes(ok, cfg):
+                            it = ok == 0
+                            un, _c, h, dh = _end_eval(A, Ab, cb, ub, G3, A0, K0, m, n, rho, s,
+                                                      cQ, cP, cK, cU, c0)
+                            step = h / dh
+                            done = vabs(step) <= TOL * A     # keep A: u and c belong to it
+                            A_new = A - step
+                            A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
+                            u = ti.select(it, un, u)
+                            A = ti.select(it & ~done, A_new, A)
+                            ok = ti.select(it & done, 1, ok)
+                    inner_ok = inner_ok * ok
+                    eb[EB_UIT, e] = ti.select(act, u, eb[EB_UIT, e])
+                    eb[EB_AIT, e] = ti.select(act, A, eb[EB_AIT, e])
+                converged = inner_ok
+                if typ == NODE_COUPLED and nouter == 2 and _it == 0:
+                    # diode: the Rmin solution is the answer where its flow runs forwards
+                    # (from -> to); elsewhere the Rmax one is (the valve law and the vessel's
+                    # outgoing characteristic are monotone, so exactly one holds)
+                    _c, s, m, n, _rho = _end_law(par, ends, e0, cfg)
+                    pst = eb[EB_G3, e0] + T.psi(eb[EB_AIT, e0], eb[EB_A0, e0], eb[EB_K0, e0], m, n)
+                    dirv = ti.cast(node_i[NI_LB, nd], ti.f64)
+                    back = act & (dirv * (pst - PC) <= 0.0)
+                    if node_i[NI_LAW, nd] == LAW_IDEAL:
+                        if ti.static(nlanes(cfg) == 0):      # closed: Q* = 0 (scalar mode)
+                            if back:
+                                cQ = zero(cfg) + 1.0
+                                cP = 0.0
+                                c0 = zero(cfg)
+                    else:
+                        cQ = ti.select(back, node_f[LF_RMAX, nd] * s, cQ)
+                    converged = ti.select(back, 0, converged)
+    for e in range(e0, e0 + ne):
+        if ends[END_RATE, e] != rg:
+            continue                          # multirate: that rate's own solve
+        c, s, m, n, _rho = _end_law(par, ends, e, cfg)
+        A = eb[EB_AIT, e]
+        u = eb[EB_UIT, e]
+        bs[V_A, e] = A
+        bs[V_Q, e] = A * u
+        bs[V_P, e] = eb[EB_G3, e] + T.psi(A, eb[EB_A0, e], eb[EB_K0, e], m, n)
+        if mixed:
+            eb[EB_M, e] = eb[EB_M, e] + dt * final_weight(k) * s * A * u
+        if typ == NODE_RCR:
+            node_f[NF_F + k, nd] = (s * A * u - (PC - node_f[NF_POUT, nd])
+                                       / node_f[NF_R2, nd]) / node_f[NF_C, nd]
+            node_f[NF_Q2, nd] = (PC - node_f[NF_POUT, nd]) / node_f[NF_R2, nd]
+    # a failure sticks (the step's later stages must not hide which node and lane failed,
+    # nor the residual it failed with)
+    failed = node_f[NF_FAIL, nd] > 0.0
+    node_f[NF_RES, nd] = ti.select(failed, node_f[NF_RES, nd], resid)
+    node_f[NF_FAIL, nd] = ti.select(failed | (converged == 0), 1.0, 0.0)
+    if not all_lanes(converged, cfg):
+        ints[I_STATUS] = STATUS_NODE
+        ti.atomic_min(ints[I_BADNODE], nd)
+
+
+@ti.func
+def update_windkessels(node_i: ti.template(), node_f: ti.template(), ends: ti.template(),
+                       scal: ti.template(), ints: ti.template(), cfg: ti.template()):
+    """Windkessel pressures: P_C^{n+1} = P_C^n + dt sum_j b_j F_j (explicit tableau), each
+    with its vessel's step (multirate: when that vessel steps)."""
     for nd in range(ints[I_NNODE]):
-        dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)]
-        if node_i[NI_TYPE, nd] == NODE_RCR:
+        r = ends[END_RATE, node_i[NI_END0, nd]]
+        dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)] * ti.cast(r, ti.f64)
+        if node_i[NI_TYPE, nd] == NODE_RCR and steps_now(ints, r):
             for jj in ti.static(range(NEXPLICIT)):
                 if ti.static(AE[4][jj] != 0.0):
                     node_f[NF_PC, nd] = (node_f[NF_PC, nd]

@@ -17,10 +17,11 @@ from .lanemath import vabs
 from .lanes import all_lanes, atomic_min, pack_of, zeros
 from .layout import (GHOST_SKIP, I_BADCELL, I_NCP, I_STATUS, P_TAU, R_LA, R_LPD, R_LPNC, R_LQ,
                      R_REL, S_DT, S_DTNEXT, S_IEPS, SLOT_STAGE4, STATUS_NONPHYSICAL, V_A, V_P,
-                     V_Q, linear_ghosts)
+                     V_Q, NVAR, linear_ghosts)
+from .multirate import cell_rate, steps_now
 from .residual import residual
 from .tableau import AE, AI
-from .timestep import HUGE, cfl_dt, sound_speed2
+from .timestep import HUGE, cfl_dt, macro_factor, sound_speed2
 
 BLOCK = 64                                     # cells per block of the cell loops
 
@@ -106,8 +107,9 @@ def _after_p(st: ti.template(), res: ti.template(), par: ti.template(), s, j, k:
 
 @ti.func
 def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal: ti.template(),
-                ints: ti.template(), s, j, b, dt, Lpnc4, F4, cfg: ti.template()):
-    """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt and physical checks."""
+                ints: ti.template(), s, j, b, dt, Lpnc4, F4, fac, cfg: ti.template()):
+    """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt (a macro step: the cell's
+    own step times fac, multirate.py) and physical checks."""
     nb = 1 - b
     p4 = implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4, 0.0)
     p5 = implicit_p(st, res, par, s, 4, b, dt, Lpnc4, F4, p4)
@@ -121,8 +123,8 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
         u = q / A
         ok = (A > 0.0) & (c2 > 0.0) & (p5 == p5) & (q == q) & (vabs(p5) < HUGE)
         if all_lanes(ok, cfg):
-            atomic_min(scal, S_DTNEXT, pack_of(j, ints, I_NCP, cfg), cfl_dt(par, j, u, ti.sqrt(c2)),
-                       cfg)
+            atomic_min(scal, S_DTNEXT, pack_of(j, ints, I_NCP, cfg),
+                       cfl_dt(par, j, u, ti.sqrt(c2)) * fac, cfg)
         else:
             ints[I_STATUS] = STATUS_NONPHYSICAL
             ti.atomic_min(ints[I_BADCELL], j)
@@ -143,7 +145,11 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
     tableau, are chosen per cell by k.
 
     Blocks of BLOCK consecutive cells: parallel over blocks, sequential inside a block,
-    where each face is computed once and passed on to the next cell (face reuse)."""
+    where each face is computed once and passed on to the next cell (face reuse).
+
+    Multirate (kernels/multirate.py): a cell of rate r steps by r base steps when the base
+    step m has m % r = 0; otherwise it idles, and the last pass carries its state on to
+    the next step's slot."""
     slot = k + 2                              # stage k+2 (1-based) lives in slot k+2
     if ti.static(full):
         slot = k + 1                          # stage k+1; stage 1 is Q^n (slot b)
@@ -161,7 +167,14 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
                 if bf[0, j] == GHOST_SKIP:     # a ghost beyond a node end: read by no one
                     continue
             s = src[j]
-            dt = scal[S_DT, pack_of(j, ints, I_NCP, cfg)]
+            r = cell_rate(par, s, cfg)
+            if not steps_now(ints, r):
+                if ti.static(not full):
+                    if k == 2:
+                        for v in ti.static(range(NVAR)):
+                            st[1 - b, v, j] = st[b, v, j]
+                continue
+            dt = scal[S_DT, pack_of(j, ints, I_NCP, cfg)] * ti.cast(r, ti.f64)
             use = 0
             if s == cs + 1:
                 use = 1
@@ -184,4 +197,5 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
                 elif k == 1:
                     _after_p(st, res, par, s, j, 2, b, dt, Lpnc, Fbar)
                 else:
-                    _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar, cfg)
+                    _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar,
+                                macro_factor(ints, r), cfg)

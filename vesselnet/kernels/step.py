@@ -7,18 +7,20 @@ parallel mode runs each loop as its own launch.
 """
 import taichi as ti
 
-from .layout import I_NCELL, I_PAR
+from .layout import I_MICRO, I_NCELL, I_NMICRO, I_PAR, NLEVELS
 from .lumped import lumped_after_nodes, lumped_stage, lumped_update
+from .multirate import reflux
 from .nodes import solve_nodes, update_windkessels
 from .stages import cell_pass
 from .timestep import begin_step, end_step
-from .workers import WR_C0, WR_C1, WR_ID, WR_N0, WR_N1, barrier
+from .workers import WR_ID, WR_LEVEL0, WR_N0, WR_N1, barrier
 
 
 @ti.func
 def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
           bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-          scal: ti.template(), ints: ti.template(), k: ti.template(), cfg: ti.template(),
+          ends: ti.template(), scal: ti.template(), ints: ti.template(), k: ti.template(),
+          cfg: ti.template(),
           fused: ti.template(), sync: ti.template(), wr):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
     one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: k is a
@@ -28,31 +30,57 @@ def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.tem
     serial part into its loops (Taichi's LLVM vectors cannot), so the parallel kernels get
     plain cell bounds."""
     b = ints[I_PAR]
-    c0 = 0
-    c1 = ints[I_NCELL]
     if ti.static(fused):
-        c0 = wr[WR_C0]
-        c1 = wr[WR_C1]
-    cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, True, b, cfg)
-    if ti.static(fused):
+        _level_passes(st, res, par, src, bf, bs, scal, ints, k, True, b, cfg, wr)
         barrier(sync, wr)
-    cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, False, b, cfg)
+        _level_passes(st, res, par, src, bf, bs, scal, ints, k, False, b, cfg, wr)
+    else:
+        cell_pass(st, res, par, src, bf, bs, scal, ints, 0, ints[I_NCELL], k, True, b, cfg)
+        cell_pass(st, res, par, src, bf, bs, scal, ints, 0, ints[I_NCELL], k, False, b, cfg)
     if ti.static(fused):
         if k == 2:
             barrier(sync, wr)
             if wr[WR_ID] == 0:
-                _end_step(node_i, node_f, scal, ints, cfg)
+                _end_step(node_i, node_f, ends, scal, ints, cfg)
         barrier(sync, wr)
     elif ti.static(k == 2):
-        _end_step(node_i, node_f, scal, ints, cfg)
+        _end_step(node_i, node_f, ends, scal, ints, cfg)
 
 
 @ti.func
-def _end_step(node_i: ti.template(), node_f: ti.template(), scal: ti.template(),
+def _level_passes(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
+                  bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
+                  k, full: ti.template(), b, cfg: ti.template(), wr):
+    """Worker wr's pass over its cells of every multirate level that steps now (level lv:
+    rate 2^lv; single rate: level 0 only), and in the step's last pass over the others too
+    (they carry their state on to the next slot)."""
+    carry = 0
+    if ti.static(not full):
+        if k == 2:
+            carry = 1
+    for lv in range(NLEVELS):
+        c0 = wr[WR_LEVEL0 + 2 * lv]
+        c1 = wr[WR_LEVEL0 + 2 * lv + 1]
+        if c1 > c0 and (ints[I_MICRO] % (1 << lv) == 0 or carry == 1):
+            cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, full, b, cfg)
+
+
+@ti.func
+def macro_start(st: ti.template(), par: ti.template(), node_i: ti.template(), ends: ti.template(),
+                eb: ti.template(), scal: ti.template(), ints: ti.template(), cfg: ti.template()):
+    """The step's start (one thread): multirate's mass reflux after a macro step, then the
+    time step."""
+    if ints[I_MICRO] == 0 and ints[I_NMICRO] > 1:
+        reflux(st, par, node_i, ends, eb, scal, ints, cfg)
+    begin_step(scal, ints, cfg)
+
+
+@ti.func
+def _end_step(node_i: ti.template(), node_f: ti.template(), ends: ti.template(), scal: ti.template(),
               ints: ti.template(), cfg: ti.template()):
     """After stage 5: the Windkessels, the lumped part, the time and the next step's
     stage-0 lumped values."""
-    update_windkessels(node_i, node_f, scal, ints, cfg)
+    update_windkessels(node_i, node_f, ends, scal, ints, cfg)
     lumped_update(node_i, node_f, scal, ints, cfg)
     end_step(scal, ints, cfg)
     lumped_stage(node_i, node_f, scal, ints, 0, cfg)
@@ -81,8 +109,8 @@ def step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
     """One BPR(3,4,3) step of worker wk (fused kernels): for stage k = 0, 1, 2 the node
     star states, the full residual and the next implicit p; the node code appears once."""
     if wr[WR_ID] == 0:
-        begin_step(scal, ints, cfg)
+        macro_start(st, par, node_i, ends, eb, scal, ints, cfg)
     barrier(sync, wr)
     for kr in range(3):
         nodes_rt(st, par, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, 1.0, cfg, sync, wr)
-        stage(st, res, par, src, bf, bs, node_f, node_i, scal, ints, kr, cfg, True, sync, wr)
+        stage(st, res, par, src, bf, bs, node_f, node_i, ends, scal, ints, kr, cfg, True, sync, wr)

@@ -11,7 +11,8 @@ import taichi as ti
 
 from .lanemath import vabs
 from .lanes import all_lanes, fill, uniform
-from .layout import (I_ALLDONE, I_NPACK, I_PAR, I_SPLIT, I_STATUS, I_STEPS, P_A0C, P_CFLDX, P_DTPAR,
+from .layout import (I_ALLDONE, I_MICRO, I_NMICRO, I_NPACK, I_PAR, I_SPLIT, I_STATUS, I_STEPS, P_A0C,
+                     P_CFLDX, P_DTPAR,
                      P_K0C, P_M, P_N, P_RHO, S_BADT, S_DT, S_DTNEXT, S_STATUS, S_T, S_TEND, STATUS_OK)
 from .tubelaw import law_terms
 
@@ -42,6 +43,13 @@ def cfl_dt(par: ti.template(), j, u, c):
 
 
 @ti.func
+def macro_factor(ints: ti.template(), r):
+    """NMICRO / r: a cell of rate r that allows a step dt allows a macro step of dt times
+    this (1 in single-rate stepping)."""
+    return ti.cast(ints[I_NMICRO] // r, ti.f64)
+
+
+@ti.func
 def init_dt_min(scal: ti.template(), ints: ti.template(), cfg: ti.template()):
     """Start the CFL minimum of the next step of every pack (and lane)."""
     for p in range(ints[I_NPACK]):
@@ -51,15 +59,17 @@ def init_dt_min(scal: ti.template(), ints: ti.template(), cfg: ti.template()):
 @ti.func
 def begin_step(scal: ti.template(), ints: ti.template(), cfg: ti.template()):
     """dt of this step for every pack (and lane): clipped to t_end, or split into equal steps
-    that land on it; 0 where t_end is reached."""
-    for p in range(ints[I_NPACK]):
-        dt = ti.min(scal[S_DTNEXT, p], scal[S_TEND, p] - scal[S_T, p])
-        if ints[I_SPLIT] != 0:
-            rem = scal[S_TEND, p] - scal[S_T, p]
-            nst = ti.ceil(rem / scal[S_DTNEXT, p] * (1.0 - LAND_SLACK))
-            dt = rem / ti.max(nst, 1.0)
-        scal[S_DT, p] = dt
-        scal[S_DTNEXT, p] = fill(HUGE, cfg)
+    that land on it; 0 where t_end is reached.  Multirate (kernels/multirate.py): this is
+    the macro step, chosen at its first base step; S_DT is its base step (dt / NMICRO)."""
+    if ints[I_MICRO] == 0:
+        for p in range(ints[I_NPACK]):
+            dt = ti.min(scal[S_DTNEXT, p], scal[S_TEND, p] - scal[S_T, p])
+            if ints[I_SPLIT] != 0:
+                rem = scal[S_TEND, p] - scal[S_T, p]
+                nst = ti.ceil(rem / scal[S_DTNEXT, p] * (1.0 - LAND_SLACK))
+                dt = rem / ti.max(nst, 1.0)
+            scal[S_DT, p] = dt / ti.cast(ints[I_NMICRO], ti.f64)
+            scal[S_DTNEXT, p] = fill(HUGE, cfg)
 
 
 @ti.func
@@ -80,3 +90,4 @@ def end_step(scal: ti.template(), ints: ti.template(), cfg: ti.template()):
     ints[I_ALLDONE] = done
     ints[I_PAR] = 1 - ints[I_PAR]
     ints[I_STEPS] = ints[I_STEPS] + 1
+    ints[I_MICRO] = (ints[I_MICRO] + 1) % ints[I_NMICRO]

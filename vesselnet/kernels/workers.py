@@ -12,23 +12,29 @@ launch.
 """
 import taichi as ti
 
+from .layout import NLEVELS
 from .types import iarr1
 
 CPU_CHUNK = 512
 SYNC_STRIDE = 16                               # i32s between counters: one cache line each
 # the solver's partition part[row, worker]: PART_CELLS row: first cell of each worker (and
-# the end), PART_NODES row: first node
-PART_CELLS, PART_NODES = 0, 1
-# a worker's range wr: its index, the number of workers, its cells c0 <= j < c1, its nodes
-WR_ID, WR_NW, WR_C0, WR_C1, WR_N0, WR_N1 = range(6)
+# the end), PART_NODES row: first node; row PART_LEVEL0 + lv: the first cell of each
+# worker's share of the cells of multirate level lv (the cells are laid out by level;
+# single rate: level 0 is every cell, the same shares as PART_CELLS)
+PART_CELLS, PART_NODES, PART_LEVEL0 = 0, 1, 2
+NPART = PART_LEVEL0 + NLEVELS
+# a worker's range wr: its index, the number of workers, its cells c0 <= j < c1, its nodes,
+# then its cells of each level (two entries each)
+WR_ID, WR_NW, WR_C0, WR_C1, WR_N0, WR_N1, WR_LEVEL0 = range(7)
 
 
 @ti.func
 def worker_range(part: ti.template(), wk, nw):
-    """wr = (wk, nw, c0, c1, n0, n1): worker wk of nw, its cells c0 <= j < c1 and nodes
-    n0 <= nd < n1 (part: the partition made by the solver)."""
+    """wr = (wk, nw, c0, c1, n0, n1, then c0, c1 of each level): worker wk of nw, its cells
+    c0 <= j < c1 and nodes n0 <= nd < n1 (part: the partition made by the solver)."""
     return ti.Vector([wk, nw, part[PART_CELLS, wk], part[PART_CELLS, wk + 1], part[PART_NODES, wk],
-                      part[PART_NODES, wk + 1]])
+                      part[PART_NODES, wk + 1]]
+                     + [part[PART_LEVEL0 + lv // 2, wk + lv % 2] for lv in ti.static(range(2 * NLEVELS))])
 
 
 @ti.func

@@ -6,7 +6,8 @@ import numpy as np
 import taichi as ti
 
 from ..kernels import layout as L
-from ..kernels.workers import SYNC_STRIDE
+from ..kernels.timestep import HUGE
+from ..kernels.workers import NPART, SYNC_STRIDE
 from . import hostio
 from . import lanes as LN
 
@@ -33,6 +34,14 @@ def kernel_data(flat, nodes, sh) -> dict:
              node_i=nodes.node_i[:, :nnk], wave=LN.pack_wave(nodes.wave, sh))
     d["node_f"] = (LN.pack(nodes.node_f, sh.nn, sh) if sh.nn else np.zeros((L.NNF, 1, sh.L)))
     return d
+
+
+def initial_eb(ne: int, lane: tuple = ()) -> np.ndarray:
+    """The node scratch of ne ends before any step: no multirate history yet (its times at
+    -HUGE, so the first record starts it: kernels/multirate.py)."""
+    eb = np.zeros((L.NEB, ne) + lane)
+    eb[L.EB_T1] = eb[L.EB_T2] = -HUGE
+    return eb
 
 
 class DeviceArrays:
@@ -67,7 +76,7 @@ class DeviceArrays:
         nints = L.I_LANE_NSAMP + npack * lanes if lanes else L.NINTS
         self.ints = ti.ndarray(ti.i32, shape=(nints,))
         self.sync = ti.ndarray(ti.i32, shape=(SYNC_STRIDE * (MAX_WORKERS + 1),))
-        self.part = ti.ndarray(ti.i32, shape=(2, MAX_WORKERS + 1))
+        self.part = ti.ndarray(ti.i32, shape=(NPART, MAX_WORKERS + 1))
         st = np.zeros((L.NSLOT, L.NVAR, n) + lane)
         st[0] = d["st0"]
         st[1] = d["st0"]
@@ -77,7 +86,7 @@ class DeviceArrays:
         hostio.write(self.src, d["src"])
         hostio.write(self.bf, d["bf"])
         hostio.write(self.bs, np.zeros((L.NVAR, ne) + lane))
-        hostio.write(self.eb, np.zeros((L.NEB, ne) + lane))
+        hostio.write(self.eb, initial_eb(ne, lane))
         hostio.write(self.ends, d["ends"])
         hostio.write(self.node_i, d["node_i"])
         hostio.write(self.node_f, d["node_f"])
@@ -94,6 +103,7 @@ class DeviceArrays:
         ints[L.I_NCP], ints[L.I_NNP], ints[L.I_NEP] = ((sh.nc, max(sh.nn, 1), max(sh.ne, 1)) if sh
                                                        else (n, max(nodes.nnodes, 1), ne))
         ints[L.I_ALLDONE] = 1                          # t = t_end = 0
+        ints[L.I_NMICRO] = 1                           # single rate (Solver sets multirate)
         hostio.write(self.ints, ints)
 
     def floats(self, shape):

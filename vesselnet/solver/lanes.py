@@ -48,7 +48,7 @@ def check_topology(sh, src, bf, ends, node_i, par):
     b = bf.reshape(2, B, sh.nc).swapaxes(0, 1)
     same("boundary faces", np.where(b >= 0, b - k[:, :, None] * sh.ne, b))
     if sh.ne:
-        e = ends[:, :B * sh.ne].reshape(2, B, sh.ne).swapaxes(0, 1).copy()
+        e = ends[:, :B * sh.ne].reshape(layout.NEND, B, sh.ne).swapaxes(0, 1).copy()
         real = e[:, layout.END_SIDE] != 0          # side 0: a lumped item's virtual end
         e[:, layout.END_CELL] = np.where(real, e[:, layout.END_CELL] - k * sh.nc, 0)
         same("vessel ends", e)

@@ -127,14 +127,19 @@ def _line(v0, v1, k, positive):
 
 
 def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps: float,
-                 weno: str, node_ends=(), linear_ghosts: bool = True) -> FlatLayout:
+                 weno: str, node_ends=(), linear_ghosts: bool = True,
+                 rates=None) -> FlatLayout:
     """Lay out built vessels (dicts of Vessel.build); sets each one's "offset" (its first
     cell in the flat array) and "scales" (its reconstruction scales A, q, p).  node_ends:
     the (vessel, side) pairs at boundary nodes, whose wall parameters' ghosts are linear
-    extrapolations when linear_ghosts (kernels/ghosts.py)."""
+    extrapolations when linear_ghosts (kernels/ghosts.py).  rates: each vessel's multirate
+    rate (solver/multirate.py; None: 1 for all); the vessels are laid out by rate (a
+    stable sort), so that each rate's cells are one range."""
     node_ends = set(node_ends)
+    rates = [1] * len(vessels) if rates is None else list(rates)
     off = 0
-    for v in vessels:
+    for iv in sorted(range(len(vessels)), key=lambda i: rates[i]):
+        v = vessels[iv]
         v["offset"] = off + NG
         off += v["ncells"] + 2 * NG
     n = off
@@ -175,6 +180,7 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
         P[L.P_DTPAR] = nu * (v["dx"] / v["length"]) ** 2 * T_BAR
         P[L.P_CFLDX] = cfl * v["dx"]
         P[L.P_FRIC] = v["fric"]
+        P[L.P_RATE] = rates[iv]
         par[:, cols] = P
     st0 = np.stack([flat["A"], flat["q"], flat["p"]])
     return FlatLayout(ncells=n, src=src, par=par, st0=st0)

@@ -8,7 +8,8 @@ import taichi as ti
 
 from .. import backend
 from ..kernels import entry as K
-from ..kernels.workers import PART_CELLS, PART_NODES, SYNC_STRIDE
+from ..kernels.layout import NLEVELS
+from ..kernels.workers import NPART, PART_CELLS, PART_LEVEL0, PART_NODES, SYNC_STRIDE
 from . import hostio
 from .device import MAX_WORKERS
 
@@ -67,14 +68,22 @@ def choose_mode(mode: str, workers, *, ncells: int, lanes: int):
     return mode, concurrent_workers(int(workers)) if workers > 1 else 1
 
 
-def partition(nw: int, ncells: int, node_ends: list) -> np.ndarray:
+def partition(nw: int, ncells: int, node_ends: list, levels=None) -> np.ndarray:
     """Each fused worker's cells (row PART_CELLS: first cell of worker w, and the end) and
     nodes (row PART_NODES).  Cells and nodes are solved in different phases between
     barriers, so each is shared out on its own: cells by count, nodes by their number of
     vessel ends (the cost of a node solve grows with its ends).  node_ends: the ends of
-    each node the kernels see."""
-    part = np.zeros((2, MAX_WORKERS + 1), np.int32)
+    each node the kernels see.  levels: the first cell of each multirate level and the end
+    (solver/multirate.level_starts; None: every cell at level 0); each level's cells are
+    shared out by count on their own (rows PART_LEVEL0 + lv), since a base step may step
+    some levels only."""
+    part = np.zeros((NPART, MAX_WORKERS + 1), np.int32)
     part[PART_CELLS, :nw + 1] = [w * ncells // nw for w in range(nw + 1)]
+    if levels is None:
+        levels = [0] + [ncells] * NLEVELS
+    for lv in range(NLEVELS):
+        a, n = levels[lv], levels[lv + 1] - levels[lv]
+        part[PART_LEVEL0 + lv, :nw + 1] = [a + w * n // nw for w in range(nw + 1)]
     ends = np.concatenate([[0], np.cumsum(node_ends)])
     part[PART_NODES, :nw + 1] = [np.argmin(np.abs(ends - w * ends[-1] / nw))
                                  for w in range(nw + 1)]

@@ -53,6 +53,7 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
     node_i = np.zeros((L.NNI, max(nn, 1)), np.int32)
     node_f = np.zeros((L.NNF, max(nn, 1)))
     ends = np.zeros((L.NEND, max(ne, 1)), np.int32)
+    ends[L.END_RATE] = 1                      # single rate (solver/multirate.py sets others)
     bf = np.full((2, ncells), -1, np.int32)
     t_list, v_list = [np.zeros(1)], [np.zeros(1)]
     nw = 1
@@ -65,6 +66,7 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
         node_i[L.NI_STATIC, k] = int(nd.static)
         node_i[L.NI_LA, k] = nd.drain
         node_i[L.NI_VEND, k] = -1
+        node_i[L.NI_SINK, k] = -1
         node_f[L.NF_R1, k], node_f[L.NF_R2, k], node_f[L.NF_C, k] = nd.R1, nd.R2, nd.C
         node_f[L.NF_POUT, k], node_f[L.NF_RT, k] = nd.p_out, nd.Rt
         node_f[L.NF_PERIOD, k] = nd.period

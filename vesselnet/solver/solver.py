@@ -26,6 +26,7 @@ from .. import backend
 from ..limits import check_cells
 from ..kernels import entry as K
 from ..kernels import layout as L
+from ..kernels.timestep import HUGE
 from ..model.nodes import Node
 from ..model.vessel import Vessel
 from . import hostio
@@ -35,6 +36,7 @@ from .errors import RunInfo
 from .failure import diagnose
 from .layout import build_layout
 from .modes import WorkerControl, choose_mode, partition
+from . import multirate as MR
 from .nodepack import pack_nodes
 from .sampling import sample_arrays
 from .timestep import vessel_time_steps
@@ -43,6 +45,19 @@ from .topology import check_topology
 WENO_VARIANTS = {"z": L.WENO_Z, "js": L.WENO_JS}
 WENO_EPS_RANGE = (1e-30, 1e30)   # the kernels scale the smoothness indicators by 1/eps
 INTERP_CAP = 1 << 30             # steps per sampling launch when the workers are fixed
+
+
+def _check_multirate(nodes, lanes: int, linear_ghosts: bool) -> None:
+    """Refuse what multirate stepping does not cover yet, with one line each."""
+    if lanes:
+        raise ValueError("multirate stepping runs without SIMD lanes (lanes=0)")
+    if not linear_ghosts:
+        raise ValueError("multirate stepping needs node_ghosts='linear'")
+    lumped = [nd.name for nd in nodes if nd.lump is not None]
+    if lumped:
+        raise ValueError(f"multirate stepping does not cover a lumped (0D) part yet "
+                         f"({len(lumped)} lumped item(s), e.g. {lumped[0]!r}): run it "
+                         f"single-rate")
 
 
 class Solver:
@@ -78,12 +93,18 @@ class Solver:
         linear extrapolations, so the reconstructions there are second order:
         kernels/ghosts.py) or 'copy' (copies of the end cell, first order there: the
         scheme of versions before it).
+    multirate : False (default: one time step for every cell, the smallest) or True: each
+        vessel steps with its own step, a power of two (at most 16) of a base step
+        (kernels/multirate.py, solver/multirate.py), coupled at the nodes so that the
+        volume is conserved to round-off.  Not with a lumped (0D) part, SIMD lanes or
+        copied node ghosts.  A step (steps, step(n)) is then a base step.
     """
 
     def __init__(self, vessels, *, joins: Sequence = (), nodes: Sequence[Node] = (),
                  cfl: float = 0.9, nu: float = 0.0, weno_eps: float = 1e-6, weno: str = "z",
                  mode: str = "auto", arch: Optional[str] = None, workers: Optional[int] = None,
-                 members: int = 1, lanes: int = 0, node_ghosts: str = "linear"):
+                 members: int = 1, lanes: int = 0, node_ghosts: str = "linear",
+                 multirate: bool = False):
         if isinstance(vessels, Vessel):
             vessels = [vessels]
         if not vessels:
@@ -114,11 +135,24 @@ class Solver:
         self.nodes = [nd.check() for nd in nodes]
         check_topology(self.vessels, self.joins, self.nodes)
         self.linear_ghosts = node_ghosts == "linear"
+        self.multirate = bool(multirate)
+        rates = None
+        if self.multirate:
+            _check_multirate(self.nodes, self.lanes, self.linear_ghosts)
+            rates = MR.choose_rates(self.vessels, self.joins, cfl, nu)
+        self.rates = dict(zip(self._names, rates or [1] * len(self.vessels)))
         flat = build_layout(self.vessels, self.joins, cfl=cfl, nu=nu, weno_eps=weno_eps,
                             weno=weno, node_ends=[e for nd in self.nodes for e in nd.ends],
-                            linear_ghosts=self.linear_ghosts)
+                            linear_ghosts=self.linear_ghosts, rates=rates)
         packed = pack_nodes(self.vessels, self.nodes, flat.ncells, flat.st0,
                             skip_ghosts=self.linear_ghosts)
+        self.nmicro = 1
+        levels = None
+        if self.multirate:
+            MR.mark_nodes(self.vessels, self.nodes, packed.end_of, rates, packed.ends,
+                          packed.node_i)
+            self.nmicro = max(rates)
+            levels = MR.level_starts(self.vessels, rates, flat.ncells)
         self.ncells_total, self.nnodes, self.nends = flat.ncells, packed.nnodes, packed.nends
         self._end_of = packed.end_of
         self._src = flat.src
@@ -140,11 +174,15 @@ class Solver:
         counts = [self._workers, 1] if workers is None and self._workers > 1 else [self._workers]
         self._control = WorkerControl(counts) if len(counts) > 1 else None
         ends_k = [len(nd.ends) for nd in self.nodes[:self._dev.nnodes]]
-        self._parts = {nw: partition(nw, ncells_k, ends_k) for nw in counts}
+        self._parts = {nw: partition(nw, ncells_k, ends_k, levels) for nw in counts}
         self._part_nw = None
         self._use_workers(self._workers)
         self._warm = set()           # fused kernels launched once (compiled) already
         self._buf = None
+        if self.nmicro > 1:
+            ints = hostio.read(self._dev.ints)
+            ints[L.I_NMICRO] = self.nmicro
+            hostio.write(self._dev.ints, ints)
         self._launch(K.compute_dt, self._dev.st, self._dev.par, self._dev.src, self._dev.scal,
                      self._dev.ints)
         self._node_i_host = packed.node_i
@@ -276,9 +314,11 @@ class Solver:
                        wall_s=time.perf_counter() - start)
 
     def step(self, n: int = 1) -> RunInfo:
-        """Take exactly n time steps of the scheme's own size (no end time to land on)."""
+        """Take exactly n time steps of the scheme's own size (no end time to land on);
+        multirate: n macro steps (every vessel its own steps, n x nmicro base steps)."""
         if not (isinstance(n, (int, np.integer)) and n >= 1):
             raise ValueError(f"n must be an integer >= 1, got {n!r}")
+        n = int(n) * self.nmicro
         start = time.perf_counter()
         ints = self._set_end(np.finfo(float).max, split=False)
         steps0 = int(ints[L.I_STEPS])
@@ -351,6 +391,11 @@ class Solver:
             row[cells] = vals
             full[b, var] = row[self._src]    # ghosts repeat their source cell (layout.py)
         hostio.write(dev.st, full if dev.sh is None else LN.pack(full, dev.sh.nc, dev.sh))
+        if self.multirate:              # the ends' histories restart from the new state
+            eb = hostio.read(dev.eb)
+            eb[L.EB_T1] = eb[L.EB_T2] = -HUGE
+            eb[L.EB_TN] = self.t
+            hostio.write(dev.eb, eb)
         self._launch(K.compute_dt, dev.st, dev.par, dev.src, dev.scal, dev.ints)
 
     def volume(self) -> float:

@@ -1,0 +1,111 @@
+"""Multirate time stepping: each vessel advances with its own step, a power of two of a base step.
+
+A macro step Dt is NMICRO = 2^K base steps d = Dt / NMICRO.  Every cell has a rate r (1, 2,
+4, ... <= NMICRO, par row P_RATE, the same along a chain of joined vessels): it takes one
+step of r d at every base step m (0 <= m < NMICRO, ints[I_MICRO]) with m % r = 0, from the
+base time t_m, and idles otherwise (its state is carried from slot to slot).  The base step
+is the smallest of the cells' CFL steps over their rates, so every cell keeps its own
+stability limit (solver/multirate.py picks the rates from each vessel's own step).
+
+A node whose ends all have one rate is solved as in single-rate stepping, at that rate's
+stage times.  At a node whose ends step at different rates (a "mixed" node, NI_SINK >= 0)
+each rate's ends get their own solve at their own stage times; in it the ends of the other
+rates take their boundary-extrapolated state (A, q, p) from its history, the line through
+its values at its last two step times T1 < T2 (interpolation where the other vessel is
+ahead, extrapolation where it is behind):
+
+    v(t) = v2 + (t - T2) / (T2 - T1) (v2 - v1).
+
+The ends then see slightly different node states, so the mass the ends pass to the node,
+M_e = sum over the end's steps of dt sum_j b_j s_e q*_e,j (b: the explicit weights of the
+new solution, eq. (57)), no longer sums to zero exactly.  After every macro step, when all
+vessels are at one time, the node's imbalance goes into the end cell of its sink end (the
+slowest, largest one): A += (sum_e M_e) / dx, with p moved along the relaxed tube law by
+the same fraction as the implicit stage update would (dt a / (tau + dt a)).  So the
+volume of the network is conserved to round-off, as with one rate.
+"""
+import taichi as ti
+
+from . import tubelaw as T
+from .lanes import pack_of, uniform
+from .layout import (AT_GAUSS_M, AT_GAUSS_P, EB_M, EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, END_CELL,
+                     END_RATE, I_MICRO, I_NNODE, I_NNP, I_PAR, NI_END0, NI_NENDS, NI_SINK,
+                     P_A0C, P_INV_DX, P_KI, P_M, P_N, P_RATE, P_TAU, S_DT, V_A, V_P, NVAR)
+from .tableau import AE, AE_ROW_FINAL, AI
+
+
+@ti.func
+def cell_rate(par: ti.template(), j, cfg: ti.template()):
+    """Cell j's rate r (its step in base steps) as an integer."""
+    return ti.cast(uniform(par[P_RATE, j], cfg), ti.i32)
+
+
+@ti.func
+def steps_now(ints: ti.template(), r):
+    """Whether something of rate r starts a step at this base step."""
+    return ints[I_MICRO] % r == 0
+
+
+@ti.func
+def final_weight(k):
+    """b_k: the weight of explicit stage k (0-based, run time) in the new solution."""
+    w = 0.0
+    for kk in ti.static(range(3)):
+        if k == kk:
+            w = AE[AE_ROW_FINAL][kk]
+    return w
+
+
+@ti.func
+def history(eb: ti.template(), e, v, t):
+    """Variable v (0: A, 1: q, 2: p) of end e's boundary state at time t, from its line."""
+    t1 = eb[EB_T1, e]
+    t2 = eb[EB_T2, e]
+    v1 = eb[EB_V1 + v, e]
+    v2 = eb[EB_V2 + v, e]
+    th = ti.select(t2 > t1, (t - t2) / (t2 - t1 + ti.select(t2 > t1, 0.0, 1.0)), 0.0)
+    return v2 + th * (v2 - v1)
+
+
+@ti.func
+def record(eb: ti.template(), e, A, q, p, t, dt_own):
+    """At the first stage of a base step: end e's state in the current slot (A, q, p) is new
+    when the step it took ended after its newest recorded time (TN > T2): the line moves on
+    to it.  dt_own: the step the end starts now (0 when it does not step now)."""
+    new = eb[EB_TN, e] > eb[EB_T2, e]
+    for v in ti.static(range(NVAR)):
+        x = (A, q, p)[v]
+        eb[EB_V1 + v, e] = ti.select(new, eb[EB_V2 + v, e], eb[EB_V1 + v, e])
+        eb[EB_V2 + v, e] = ti.select(new, x, eb[EB_V2 + v, e])
+    eb[EB_T1, e] = ti.select(new, eb[EB_T2, e], eb[EB_T1, e])
+    eb[EB_T2, e] = ti.select(new, eb[EB_TN, e], eb[EB_T2, e])
+    eb[EB_TN, e] = ti.select(dt_own > 0.0, t + dt_own, eb[EB_TN, e])
+
+
+@ti.func
+def reflux(st: ti.template(), par: ti.template(), node_i: ti.template(), ends: ti.template(),
+           eb: ti.template(), scal: ti.template(), ints: ti.template(), cfg: ti.template()):
+    """After a macro step (before the next one starts): every mixed node's mass imbalance
+    into its sink end's cell (see the module docstring); the accumulators restart."""
+    b = ints[I_PAR]
+    for nd in range(ints[I_NNODE]):
+        sink = node_i[NI_SINK, nd]
+        if sink >= 0:
+            e0 = node_i[NI_END0, nd]
+            M = eb[EB_M, e0] * 0.0
+            for e in range(e0, e0 + node_i[NI_NENDS, nd]):
+                M += eb[EB_M, e]
+                eb[EB_M, e] = eb[EB_M, e] * 0.0
+            c = ends[END_CELL, sink]
+            A = st[b, V_A, c]
+            dA = M * par[P_INV_DX, c]
+            m = uniform(par[P_M, c], cfg)
+            n = uniform(par[P_N, c], cfg)
+            _e, g = T.law_terms(A / par[P_A0C, c], m, n)
+            Ki = 0.5 * (par[P_KI + AT_GAUSS_M, c] + par[P_KI + AT_GAUSS_P, c])
+            dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)] * ti.cast(ends[END_RATE, sink], ti.f64)
+            a = AI[4][4]
+            tau = par[P_TAU, c]
+            f = dt * a / (tau + dt * a + ti.select(dt > 0.0, 0.0, 1.0))
+            st[b, V_A, c] = A + dA
+            st[b, V_P, c] = st[b, V_P, c] + f * Ki * g / A * dA
