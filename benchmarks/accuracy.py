@@ -2,7 +2,7 @@
 
     python benchmarks/accuracy.py [--networks adan56 pwdb116] [--dx 0.04 0.02 0.01 0.005]
                                   [--ref-dx 0.0025] [--cycles 12] [--threads 1 0] [--quick]
-                                  [--ghosts linear copy]
+                                  [--ghosts linear copy] [--stepping single multi]
 
 For each network and mesh size dx, the network runs `--cycles` cardiac cycles (12: the
 last one is periodic to well below the errors measured) on each thread count of
@@ -15,6 +15,9 @@ vessel that sets the one global time step and the steps it forces on the others,
 per cycle. Runs of one network alternate between thread counts, so that a machine that
 gets slower or faster during the benchmark shifts both alike; timings are one run each,
 on a noisy 2-core machine: compare within one output.
+
+`--stepping multi` runs every vessel with its own time step (Solver's multirate) against
+the same single-rate reference.
 
 JSON to benchmarks/output/accuracy.json (--out), a table on stdout.
 """
@@ -34,13 +37,15 @@ from machine_info import cpu_model          # noqa: E402  (benchmarks/ is on sys
 from vesselnet.run.refine import point_errors  # noqa: E402
 
 
-def one(network: str, dx: float, threads: int, cycles: int, out: str, ghosts: str) -> None:
+def one(network: str, dx: float, threads: int, cycles: int, out: str, ghosts: str,
+        stepping: str = "single") -> None:
     """In a child process: one run; the probes' last cycle and the run's figures to `out`."""
     import vesselnet as vn
     from vesselnet import backend
     backend.init("cpu", threads=threads or None)
     net = vn.load_network(network)
-    res = vn.simulate(net, cycles=cycles, dx=dx, node_ghosts=ghosts)
+    res = vn.simulate(net, cycles=cycles, dx=dx, node_ghosts=ghosts,
+                      multirate=stepping == "multi")
     s = res.summary
     names = [n for _, _, n in res.labels if n not in ("inlet", "mid", "outlet")]
     P = np.array([res.probe(v, "P", ss)[1] for v, ss, n in res.labels if n in names])
@@ -54,10 +59,10 @@ def one(network: str, dx: float, threads: int, cycles: int, out: str, ghosts: st
             s["time_step"]["steps_per_cycle_own"].values())))}))
 
 
-def run_one(network, dx, threads, cycles, tmp, ghosts="linear"):
-    out = str(Path(tmp) / f"{network}_{dx}_{threads}_{ghosts}")
+def run_one(network, dx, threads, cycles, tmp, ghosts="linear", stepping="single"):
+    out = str(Path(tmp) / f"{network}_{dx}_{threads}_{ghosts}_{stepping}")
     subprocess.run([sys.executable, __file__, "--one", network, repr(dx), str(threads),
-                    str(cycles), out, ghosts], check=True)
+                    str(cycles), out, ghosts, stepping], check=True)
     with np.load(out + ".npz") as z:
         return {"P": z["P"], "names": list(z["names"])}, json.loads(Path(out + ".json").read_text())
 
@@ -70,7 +75,10 @@ def errors(P, ref) -> dict:
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--one", nargs=6, help=argparse.SUPPRESS)
+    ap.add_argument("--one", nargs=7, help=argparse.SUPPRESS)
+    ap.add_argument("--stepping", nargs="+", default=["single"], choices=["single", "multi"],
+                    help="one time step for all cells (single) and/or each vessel its own "
+                         "(multi, multirate); the reference is single-rate")
     ap.add_argument("--ghosts", nargs="+", default=["linear"], choices=["linear", "copy"],
                     help="node-end ghosts of the runs (each against its own reference): "
                          "linear (the default scheme) and/or copy (before it)")
@@ -84,8 +92,8 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "output" / "accuracy.json"))
     args = ap.parse_args()
     if args.one:
-        net, dx, threads, cycles, out, ghosts = args.one
-        one(net, float(dx), int(threads), int(cycles), out, ghosts)
+        net, dx, threads, cycles, out, ghosts, stepping = args.one
+        one(net, float(dx), int(threads), int(cycles), out, ghosts, stepping)
         return
     if args.quick:
         args.networks, args.dx, args.ref_dx, args.cycles, args.threads = (
@@ -99,10 +107,11 @@ def main():
                 ref, ref_info = run_one(network, args.ref_dx, args.threads[-1], args.cycles,
                                         tmp, ghosts)
                 rows = []
-                for dx in args.dx:
-                    row = {"dx_m": dx, "node_ghosts": ghosts}
+                for dx, stepping in [(d, st) for d in args.dx for st in args.stepping]:
+                    row = {"dx_m": dx, "node_ghosts": ghosts, "stepping": stepping}
                     for th in args.threads:           # alternating thread counts per mesh
-                        samples, info = run_one(network, dx, th, args.cycles, tmp, ghosts)
+                        samples, info = run_one(network, dx, th, args.cycles, tmp, ghosts,
+                                                stepping)
                         assert samples["names"] == ref["names"]
                         row.setdefault("error", errors(samples["P"], ref["P"]))
                         row.update({k: info[k] for k in ("cells", "steps_per_cycle", "dt_s",
@@ -116,7 +125,7 @@ def main():
                     times = "  ".join(f"{k.split('_', 3)[-1].replace('_threads', '')} thr "
                                       f"{v:.3f} s" for k, v in row.items()
                                       if k.startswith("s_per_cycle_"))
-                    print(f"{network:<10} {ghosts:<6} dx {dx * 100:5.2f} cm  {row['cells']:6d} "
+                    print(f"{network:<10} {ghosts:<6} {stepping:<6} dx {dx * 100:5.2f} cm  {row['cells']:6d} "
                           f"cells  {row['steps_per_cycle']:7.0f} steps/cycle (set by "
                           f"{row['limited_by']}, {row['limited_by_length_m'] * 1000:.1f} mm)  "
                           f"P error median {100 * e['median']:.3f}% worst "

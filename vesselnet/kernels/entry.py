@@ -19,18 +19,16 @@ from .lumped import lumped_after_nodes, lumped_rhs, lumped_stage
 from .nodes import solve_nodes
 from .sampling import record_samples, sample_points
 from .multirate import cell_rate
-from .step import macro_start, nodes_rt, stage, step_body
-from .timestep import cfl_dt, init_dt_min, macro_factor, sound_speed2
+from .step import nodes_rt, stage, step_body
+from .timestep import begin_step, cfl_dt, init_dt_min, macro_factor, sound_speed2
 from .types import arr1, arr2, arr3, iarr1, iarr2, sarr
 from .workers import CPU_CHUNK, WR_ID, barrier, probe_workers, worker_range  # noqa: F401 (re-exported)
 
 
 @ti.kernel
-def par_begin(st: arr3, par: arr2, node_i: iarr2, ends: iarr2, eb: arr2, scal: sarr, ints: iarr1,
-              cfg: ti.template()):
-    """Parallel mode, step start: multirate's reflux and the time step (one thread)."""
-    for _ in range(1):
-        macro_start(st, par, node_i, ends, eb, scal, ints, cfg)
+def par_begin(scal: sarr, ints: iarr1, cfg: ti.template()):
+    """Parallel mode, step start: the time step."""
+    begin_step(scal, ints, cfg)
 
 
 @ti.kernel
@@ -55,7 +53,7 @@ def par_stage(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
               node_f: arr2, ends: iarr2, eb: arr2, wave: arr2, scal: sarr, ints: iarr1,
               k: ti.template(), cfg: ti.template()):
     """Parallel mode: stage k's loops (parallel over cells)."""
-    stage(st, res, par, src, bf, bs, node_f, node_i, ends, scal, ints, k, cfg, False, ints, 0)
+    stage(st, res, par, src, bf, bs, node_f, node_i, ends, eb, scal, ints, k, cfg, False, ints, 0)
 
 
 def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
@@ -63,7 +61,7 @@ def step_parallel(st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, sca
     """One time step with parallel loops: 7 launches (step start, then nodes and cells for
     each of the three stages); launch costs are small next to the cells of a big mesh."""
     args = (st, res, par, src, bf, bs, node_i, node_f, ends, eb, wave, scal, ints)
-    par_begin(st, par, node_i, ends, eb, scal, ints, cfg)
+    par_begin(scal, ints, cfg)
     for k in range(3):
         par_nodes(*args, k, cfg)
         par_stage(*args, k, cfg)
@@ -150,7 +148,7 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                 if ints[I_ALLDONE] == 1:       # the host set t_end = times[-1] (every pack)
                     fin = 1
                 elif wr[WR_ID] == 0:
-                    macro_start(st, par, node_i, ends, eb, scal, ints, cfg)
+                    begin_step(scal, ints, cfg)
                 barrier(sync, wr)
                 for kr in range(3):
                     if fin == 0 or kr == 0:
@@ -165,7 +163,7 @@ def advance_interp(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: ar
                                 first = 0
                             record_samples(scal, ints, times, pc0, out, buf, cfg)
                         if fin == 0:
-                            stage(st, res, par, src, bf, bs, node_f, node_i, ends, scal, ints, kr,
+                            stage(st, res, par, src, bf, bs, node_f, node_i, ends, eb, scal, ints, kr,
                                   cfg, True, sync, wr)
                 if fin == 1:
                     barrier(sync, wr)      # worker 0 has sampled: ints[I_NSAMP] is final

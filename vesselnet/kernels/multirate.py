@@ -18,8 +18,8 @@ ahead, extrapolation where it is behind):
 
 The ends then see slightly different node states, so the mass the ends pass to the node,
 M_e = sum over the end's steps of dt sum_j b_j s_e q*_e,j (b: the explicit weights of the
-new solution, eq. (57)), no longer sums to zero exactly.  After every macro step, when all
-vessels are at one time, the node's imbalance goes into the end cell of its sink end (the
+new solution, eq. (57)), no longer sums to zero exactly.  At the end of every macro step,
+when all vessels are at one time, the node's imbalance goes into the end cell of its sink end (the
 slowest, largest one): A += (sum_e M_e) / dx, with p moved along the relaxed tube law by
 the same fraction as the implicit stage update would (dt a / (tau + dt a)).  So the
 volume of the network is conserved to round-off, as with one rate.
@@ -85,9 +85,10 @@ def record(eb: ti.template(), e, A, q, p, t, dt_own):
 @ti.func
 def reflux(st: ti.template(), par: ti.template(), node_i: ti.template(), ends: ti.template(),
            eb: ti.template(), scal: ti.template(), ints: ti.template(), cfg: ti.template()):
-    """After a macro step (before the next one starts): every mixed node's mass imbalance
-    into its sink end's cell (see the module docstring); the accumulators restart."""
-    b = ints[I_PAR]
+    """At the end of a macro step (its last base step done, the new state in slot 1 -
+    ints[I_PAR]): every mixed node's mass imbalance into its sink end's cell (see the
+    module docstring); the accumulators restart."""
+    b = 1 - ints[I_PAR]
     for nd in range(ints[I_NNODE]):
         sink = node_i[NI_SINK, nd]
         if sink >= 0:

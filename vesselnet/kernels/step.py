@@ -19,8 +19,8 @@ from .workers import WR_ID, WR_LEVEL0, WR_N0, WR_N1, barrier
 @ti.func
 def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.template(),
           bf: ti.template(), bs: ti.template(), node_f: ti.template(), node_i: ti.template(),
-          ends: ti.template(), scal: ti.template(), ints: ti.template(), k: ti.template(),
-          cfg: ti.template(),
+          ends: ti.template(), eb: ti.template(), scal: ti.template(), ints: ti.template(),
+          k: ti.template(), cfg: ti.template(),
           fused: ti.template(), sync: ti.template(), wr):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
     one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: k is a
@@ -41,10 +41,10 @@ def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.tem
         if k == 2:
             barrier(sync, wr)
             if wr[WR_ID] == 0:
-                _end_step(node_i, node_f, ends, scal, ints, cfg)
+                _end_step(st, par, node_i, node_f, ends, eb, scal, ints, cfg)
         barrier(sync, wr)
     elif ti.static(k == 2):
-        _end_step(node_i, node_f, ends, scal, ints, cfg)
+        _end_step(st, par, node_i, node_f, ends, eb, scal, ints, cfg)
 
 
 @ti.func
@@ -66,21 +66,14 @@ def _level_passes(st: ti.template(), res: ti.template(), par: ti.template(), src
 
 
 @ti.func
-def macro_start(st: ti.template(), par: ti.template(), node_i: ti.template(), ends: ti.template(),
-                eb: ti.template(), scal: ti.template(), ints: ti.template(), cfg: ti.template()):
-    """The step's start (one thread): multirate's mass reflux after a macro step, then the
-    time step."""
-    if ints[I_MICRO] == 0 and ints[I_NMICRO] > 1:
-        reflux(st, par, node_i, ends, eb, scal, ints, cfg)
-    begin_step(scal, ints, cfg)
-
-
-@ti.func
-def _end_step(node_i: ti.template(), node_f: ti.template(), ends: ti.template(), scal: ti.template(),
-              ints: ti.template(), cfg: ti.template()):
-    """After stage 5: the Windkessels, the lumped part, the time and the next step's
-    stage-0 lumped values."""
+def _end_step(st: ti.template(), par: ti.template(), node_i: ti.template(), node_f: ti.template(),
+              ends: ti.template(), eb: ti.template(), scal: ti.template(), ints: ti.template(),
+              cfg: ti.template()):
+    """After stage 5: the Windkessels, multirate's mass reflux at the end of a macro step,
+    the lumped part, the time and the next step's stage-0 lumped values."""
     update_windkessels(node_i, node_f, ends, scal, ints, cfg)
+    if ints[I_NMICRO] > 1 and ints[I_MICRO] == ints[I_NMICRO] - 1:
+        reflux(st, par, node_i, ends, eb, scal, ints, cfg)
     lumped_update(node_i, node_f, scal, ints, cfg)
     end_step(scal, ints, cfg)
     lumped_stage(node_i, node_f, scal, ints, 0, cfg)
@@ -109,8 +102,9 @@ def step_body(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
     """One BPR(3,4,3) step of worker wk (fused kernels): for stage k = 0, 1, 2 the node
     star states, the full residual and the next implicit p; the node code appears once."""
     if wr[WR_ID] == 0:
-        macro_start(st, par, node_i, ends, eb, scal, ints, cfg)
+        begin_step(scal, ints, cfg)
     barrier(sync, wr)
     for kr in range(3):
         nodes_rt(st, par, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, kr, 1.0, cfg, sync, wr)
-        stage(st, res, par, src, bf, bs, node_f, node_i, ends, scal, ints, kr, cfg, True, sync, wr)
+        stage(st, res, par, src, bf, bs, node_f, node_i, ends, eb, scal, ints, kr, cfg, True, sync,
+              wr)

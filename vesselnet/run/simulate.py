@@ -66,7 +66,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
              arch: str | None = None, mode: str = "auto", progress: bool = False,
              on_cycle=None, exact_sampling: bool = False, checkpoint=None,
              checkpoint_every: int = 1, resume: bool = False,
-             node_ghosts: str = "linear") -> Results:
+             node_ghosts: str = "linear", multirate: bool = False) -> Results:
     """Simulate `network` (a Network, a path to a JSON file, or a bundled network's name)
     over cardiac cycles.
 
@@ -85,6 +85,8 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     checkpoint : a file (checkpoint.npz) that gets the whole state of the run every
         `checkpoint_every` cycles, atomically (see run/checkpoint.py); with resume=True a
         run whose checkpoint exists continues from it, bit for bit as if never stopped.
+    multirate : every vessel with its own time step (Solver's multirate; networks
+        without a lumped part).
     """
     if not isinstance(network, Network):
         network = load_network(network)
@@ -109,9 +111,12 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     ns = max(2, int(round(T * fs)))
     options = {"sample_rate": fs, "snapshots": bool(snapshots), "cfl": cfl, "dx": dx,
                "mode": mode, "exact_sampling": bool(exact_sampling)}
+    if multirate:
+        options["multirate"] = True
 
     t_setup = time.perf_counter()
-    solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode, node_ghosts=node_ghosts)
+    solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode, node_ghosts=node_ghosts,
+                                  multirate=multirate)
     ids = [v["name"] for v in solver.vessels]
     points, labels = [], []
     for vi, vid in enumerate(ids):

@@ -2,17 +2,15 @@
 rates (and the end that takes their mass imbalance), and the cells of each rate.
 
 A vessel's rate r is the power of two of base steps it takes per step (kernels/multirate.py):
-the largest with r dt_min <= dt_own / MARGIN, where dt_own is the step its own cells allow
-in the initial state (solver/timestep.py) and dt_min the smallest of those, at most
-MAX_RATE; a chain of joined vessels takes its smallest member's rate (its cells read
-across the joins).  The rates only decide how the work is shared out: every cell's step
+the largest with r d <= dt_own / MARGIN, where dt_own is the step its own cells allow in
+the initial state (solver/timestep.py) and the base step d the one that needs the fewest
+cell-steps (choose_rates), at most MAX_RATE; a chain of joined vessels takes its smallest
+member's rate (its cells read across the joins).  The rates only decide how the work is shared out: every cell's step
 stays within its own CFL limit whatever they are, because the base step is the smallest of
 the cells' CFL steps over their rates (kernels/timestep.py).  MARGIN leaves room for the
 wave speeds to grow with the pressure during the run.
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -22,44 +20,62 @@ from .topology import chains
 from .timestep import vessel_time_steps
 
 MAX_RATE = 1 << (L.NLEVELS - 1)
-MARGIN = 1.25
+MARGIN = 1.1
+STEP_CELLS = 40      # a base step's fixed work, in cell-steps (ADAN56, one thread: ~20 us)
 
 
 def choose_rates(built: list, joins: list, cfl: float, nu: float, margin: float = MARGIN,
                  max_rate: int = MAX_RATE) -> list:
-    """The rate of every built vessel (see the module docstring)."""
-    dts = vessel_time_steps(built, cfl, nu)
-    dmin = min(dts)
-    rates = []
-    for d in dts:
-        k = int(math.floor(math.log2(max(d / (dmin * margin), 1.0)) + 1e-12))
-        rates.append(min(1 << k, max_rate))
+    """The rate of every built vessel (see the module docstring): for each candidate base
+    step d (a vessel's own step over a power of two), every vessel takes the largest rate r
+    with r d <= dt_own / margin, and the candidate with the fewest cell-steps per unit of
+    time wins, sum(cells / r) / d, with STEP_CELLS cells' worth added for the fixed work of
+    each base step (node loops, barriers)."""
+    dts = np.array(vessel_time_steps(built, cfl, nu)) / margin
+    cells = np.array([b["ncells"] for b in built], float)
     chain = chains(len(built), joins)
-    low = {}
-    for i, c in enumerate(chain):
-        low[c] = min(low.get(c, max_rate), rates[i])
-    return [low[chain[i]] for i in range(len(built))]
+    best = None
+    for d in sorted({float(t) / (1 << k) for t in dts for k in range(L.NLEVELS)}):
+        if d > dts.min():
+            continue                       # the vessel with the smallest step sets d at most
+        rates = np.minimum(2.0 ** np.floor(np.log2(dts / d) + 1e-12), max_rate)
+        low = {}
+        for i, c in enumerate(chain):      # a chain of joined vessels: its smallest rate
+            low[c] = min(low.get(c, max_rate), rates[i])
+        rates = np.array([low[chain[i]] for i in range(len(built))])
+        rates, d = rates / rates.min(), d * rates.min()      # the fastest at rate 1
+        cost = float((np.sum(cells / rates) + STEP_CELLS) / d)
+        if best is None or cost < best[0] * (1.0 - 1e-12):
+            best = (cost, rates)
+    return [int(r) for r in best[1]]
 
 
 def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.ndarray,
                node_i: np.ndarray) -> int:
     """Every end's rate (ends row END_RATE) and, at each node whose ends have different
-    rates, its sink end (node_i row NI_SINK): the slowest, and of those the one whose end
-    cell holds most blood.  Returns the number of such nodes."""
+    rates, its sink end (node_i row NI_SINK): the slowest, and of those the one of the
+    vessel with most cells, then whose end cell holds most blood; never a cell that is
+    another node's sink already (a one-cell vessel between two such nodes), so that no
+    two nodes correct one cell.  Returns the number of such nodes."""
     nmixed = 0
+    taken = set()
     for k, nd in enumerate(nodes):
         idx = [end_of[(vi, side)] for vi, side in nd.ends]
         for (vi, side), e in zip(nd.ends, idx):
             ends[L.END_RATE, e] = rates[vi]
-        if len({rates[vi] for vi, _side in nd.ends}) > 1:
-            def size(pair):
-                vi, side = pair
-                v = built[vi]
-                cell = v["ncells"] - 1 if side > 0 else 0
-                return (rates[vi], float(v["A0"][cell]) * v["dx"])
-            best = max(range(len(nd.ends)), key=lambda j: size(nd.ends[j]))
-            node_i[L.NI_SINK, k] = idx[best]
-            nmixed += 1
+        if len({rates[vi] for vi, _side in nd.ends}) < 2:
+            continue
+
+        def size(j):
+            vi, side = nd.ends[j]
+            v = built[vi]
+            cell = v["ncells"] - 1 if side > 0 else 0
+            return (int(ends[L.END_CELL, idx[j]]) not in taken, rates[vi], v["ncells"],
+                    float(v["A0"][cell]) * v["dx"])
+        best = max(range(len(nd.ends)), key=size)
+        node_i[L.NI_SINK, k] = idx[best]
+        taken.add(int(ends[L.END_CELL, idx[best]]))
+        nmixed += 1
     return nmixed
 
 

@@ -1,0 +1,124 @@
+"""Multirate time stepping (every vessel its own step) against single-rate stepping: volume
+conserved to round-off on a closed loop, convergence to the single-rate solution with the
+mesh, the same numbers on any number of workers and in parallel mode, and what it refuses."""
+import numpy as np
+import pytest
+
+import vesselnet as vn
+from vesselnet import Node, Vessel, tubelaw, wall
+from vesselnet.solver import multirate as MR
+
+RHO = 1050.0
+
+
+def ves(name, L=0.2, N=40, r=0.01, E=4e5, **kw):
+    return Vessel(length=L, ncells=N, A0=np.pi * r * r, wall=wall.elastic(E), h0=1e-3, name=name,
+                  rho=RHO, **kw)
+
+
+def _pulse_area(v, amp=2000.0):
+    b = v.build()
+    x = (np.arange(b["ncells"]) + 0.5) / b["ncells"]
+    return tubelaw.area_from_pressure(amp * np.exp(-((x - 0.5) / 0.1) ** 2), b["A0"], b["Kinf"],
+                                      b["p0"], 0.5, 0.0)
+
+
+def _loop(multirate, workers=None, mode="auto"):
+    """Three vessels in a closed loop; the middle one short and finely meshed (its cells
+    2.5x shorter: rate 1 against 2 for the others), a pressure pulse in the first."""
+    a = ves("a", N=40)
+    vs = [ves("a", N=40, A=_pulse_area(a)), ves("b", L=0.04, N=20, r=0.007),
+          ves("c", N=40, r=0.006, E=8e5)]
+    nodes = [Node("n1", "junction", [(0, -1), (1, 1), (2, 1)]),
+             Node("n2", "junction", [(0, 1), (1, -1), (2, -1)])]
+    return vn.Solver(vs, nodes=nodes, multirate=multirate, workers=workers, mode=mode)
+
+
+def test_closed_loop_conserves_volume_to_round_off_with_mixed_rates():
+    s = _loop(True)
+    assert s.nmicro >= 2 and len(set(s.rates.values())) >= 2     # the nodes are mixed
+    V0 = s.volume()
+    s.run(0.5)
+    assert abs(s.volume() - V0) / V0 < 1e-12
+    single = _loop(False)
+    single.run(0.5)
+    # the same waves: pressures within a small fraction of the pulse
+    for k in range(3):
+        dp = np.max(np.abs(s.state(k)["p"] - single.state(k)["p"]))
+        assert dp < 0.02 * 2000.0, (k, dp)
+
+
+def _tree(N, multirate):
+    """A short, finely meshed vessel between two long ones, an inflow pulse and an RCR."""
+    tt = np.linspace(0.0, 1.0, 2001)
+    q = 2e-5 * np.exp(-((tt - 0.1) / 0.03) ** 2)
+    vs = [ves("up", L=0.3, N=3 * N), ves("short", L=0.02, N=max(N // 2, 2), r=0.009),
+          ves("down", L=0.3, N=3 * N, r=0.008)]
+    nodes = [Node("in", "flow", [(0, -1)], wave_t=tt[:-1], wave_v=q[:-1], period=1.0),
+             Node("j1", "junction", [(0, 1), (1, -1)]), Node("j2", "junction", [(1, 1), (2, -1)]),
+             Node("out", "rcr", [(2, 1)], R1=2e7, R2=1e8, C=1e-9, p_out=0.0)]
+    return vn.Solver(vs, nodes=nodes, multirate=multirate)
+
+
+def _pressures(s, t):
+    s.run(t)
+    return np.concatenate([s.state(k)["p"] for k in range(3)])
+
+
+def test_multirate_converges_to_single_rate_with_the_mesh():
+    diffs, scales = [], []
+    for N in (8, 16, 32):
+        mr = _tree(N, True)
+        assert mr.nmicro >= 2 and mr.rates['short'] == 1
+        p_mr = _pressures(mr, 0.16)
+        p_sr = _pressures(_tree(N, False), 0.16)
+        diffs.append(np.sqrt(np.mean((p_mr - p_sr) ** 2)))
+        scales.append(np.ptp(p_sr))
+    rel = np.array(diffs) / np.array(scales)
+    order = np.log2(rel[:-1] / rel[1:])
+    assert rel[-1] < 2e-3, rel
+    assert np.all(order > 1.5), (rel, order)
+
+
+def test_multirate_numbers_do_not_depend_on_workers_or_mode():
+    runs = []
+    for kw in (dict(workers=1), dict(workers=2), dict(mode="parallel")):
+        s = _loop(True, **kw)
+        s.run(0.05)
+        runs.append(np.concatenate([s.state(k)["p"] for k in range(3)]
+                                   + [s.state(k)["q"] for k in range(3)]))
+    assert np.array_equal(runs[0], runs[1])
+    assert np.array_equal(runs[0], runs[2])
+
+
+def test_uniform_rates_give_the_single_rate_solution(monkeypatch):
+    """Every vessel at rate 2: one macro step is one single-rate step (to the round-off of
+    the base times); the multirate machinery adds nothing of its own."""
+    single = _loop(False)
+    single.run(0.05)
+    monkeypatch.setattr(MR, "choose_rates", lambda built, *a, **k: [2] * len(built))
+    s = _loop(True)
+    assert s.nmicro == 2
+    s.run(0.05)
+    assert s.steps == 2 * single.steps
+    for k in range(3):
+        np.testing.assert_allclose(s.state(k)["p"], single.state(k)["p"], rtol=0, atol=1e-9)
+
+
+def test_rates_follow_each_vessels_own_step():
+    built = [ves("long", N=10).build(), ves("short", L=0.01, N=10).build(),
+             ves("mid", N=40).build()]
+    rates = MR.choose_rates(built, [], 0.9, 0.0)
+    # cells 2 cm, 1 mm and 5 mm: own steps 20x and 5x the shortest's (less the margin)
+    assert rates == [16, 1, 4]
+    assert MR.choose_rates(built, [(0, 1)], 0.9, 0.0)[:2] == [1, 1]   # a chain shares one
+
+
+def test_multirate_refuses_what_it_does_not_cover():
+    vs = [ves("a"), ves("b", L=0.02, N=20)]
+    nodes = [Node("j", "junction", [(0, 1), (1, -1)])]
+    with pytest.raises(ValueError, match="node_ghosts='linear'"):
+        vn.Solver(vs, nodes=nodes, multirate=True, node_ghosts="copy")
+    net = vn.load_network("adan56_closed_loop")
+    with pytest.raises(ValueError, match="lumped"):
+        net.build_solver(multirate=True)
