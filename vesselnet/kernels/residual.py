@@ -162,3 +162,34 @@ def _p_faces(st: ti.template(), par: ti.template(), mL, mR, slot, i, cf, use, ie
     else:
         z = zero(cfg)
         return z, z, z, z, z, z
+
+
+@ti.func
+def relaxed_law(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.template(),
+                slot, i, ie, cfg: ti.template()):
+    """Fbar of residual() alone (the cell average of the relaxed tube law at the WENO3
+    Gauss points of A), by the same operations: what the implicit p of an elastic cell
+    (tau = 0) needs."""
+    m = uniform(par[P_M, i], cfg)
+    n = uniform(par[P_N, i], cfg)
+    sA = par[P_SA, i]
+    Am2 = st[slot, V_A, i - 2]
+    Am1 = st[slot, V_A, i - 1]
+    A00 = st[slot, V_A, i]
+    Ap1 = st[slot, V_A, i + 1]
+    Ap2 = st[slot, V_A, i + 2]
+    mL, mR = 0, 0
+    if ti.static(linear_ghosts(cfg)):
+        mL, mR = modes(bf, src, i)
+    Am2, Am1, Ap1, Ap2 = stencil(mL, mR, Am2, Am1, A00, Ap1, Ap2, True, cfg)
+    wA = weno_cell(Am1, A00, Ap1, sA, ie, cfg)
+    Fbar = zero(cfg)
+    for g in ti.static(range(2)):
+        Ag = wA[2 + g]
+        A0g = par[P_A0 + AT_GAUSS_M + g, i]
+        Kig = par[P_KI + AT_GAUSS_M + g, i]
+        p0g = par[P_P0 + AT_GAUSS_M + g, i]
+        alpha, _inv_Ag = alpha_inv_area(Ag, A0g)
+        e, _lg = law_terms(alpha, m, n)
+        Fbar += 0.5 * (p0g + Kig * e)
+    return Fbar

@@ -14,12 +14,12 @@ Q^{n+1} (globally stiffly accurate) and has the A and q of stage 4.
 import taichi as ti
 
 from .lanemath import vabs
-from .lanes import all_lanes, atomic_min, pack_of, zeros
+from .lanes import all_lanes, atomic_min, pack_of, zero, zeros
 from .layout import (GHOST_SKIP, I_BADCELL, I_NCP, I_STATUS, P_TAU, R_LA, R_LPD, R_LPNC, R_LQ,
                      R_REL, S_DT, S_DTNEXT, S_IEPS, SLOT_STAGE4, STATUS_NONPHYSICAL, V_A, V_P,
                      V_Q, NVAR, linear_ghosts)
 from .multirate import cell_rate, steps_now
-from .residual import residual
+from .residual import relaxed_law, residual
 from .tableau import AE, AI
 from .timestep import HUGE, cfl_dt, macro_factor, sound_speed2
 
@@ -178,12 +178,26 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
             use = 0
             if s == cs + 1:
                 use = 1
-            LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, src, bf, bs, slot, s, ie, cfg,
-                                                          full, use, cf, cC, cV)
-            cs = s
-            cf = fR
-            cC = CR
-            cV = VR
+            LA = zero(cfg)
+            Lq = zero(cfg)
+            Lpnc = zero(cfg)
+            Lpd = zero(cfg)
+            Fbar = zero(cfg)
+            elastic = False
+            if ti.static(not full):
+                elastic = all_lanes(par[P_TAU, s] == 0.0, cfg)
+            if elastic:
+                # tau = 0: the implicit p is F(A) - S / a_kk, which L_pnc does not enter (it
+                # is multiplied by tau in eq. (40)): the relaxed law alone, the same numbers
+                Fbar = relaxed_law(st, par, src, bf, slot, s, ie, cfg)
+                cs = -10
+            else:
+                LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, src, bf, bs, slot, s, ie,
+                                                              cfg, full, use, cf, cC, cV)
+                cs = s
+                cf = fR
+                cC = CR
+                cV = VR
             if ti.static(full):
                 if k == 0:
                     _after_full(st, res, s, j, 0, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
