@@ -129,7 +129,8 @@ def _run(args):
     from ..run.simulate import cycles_asked, simulate
     from .figure_worker import FigureHelper, worth_a_helper
     opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
-                sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx)
+                sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx,
+                multirate=False if args.single_rate else "auto")
     if args.resume:
         if args.network:
             raise ValueError("--resume DIR continues the network recorded in DIR's checkpoint; "
@@ -247,7 +248,8 @@ def resume_options(path, args):
     opts = dict(cycles=args.cycles if args.cycles is not None else m["cycles_asked"],
                 until_periodic=args.until_periodic or m["until_periodic"],
                 tol_mmHg=args.tol if args.tol is not None else m["tol_mmHg"],
-                sample_rate=o["sample_rate"], snapshots=o["snapshots"], dx=o["dx"])
+                sample_rate=o["sample_rate"], snapshots=o["snapshots"], dx=o["dx"],
+                multirate=o.get("multirate", False))
     return net, opts, args.checkpoint_every or m["checkpoint_every"]
 
 
@@ -369,6 +371,9 @@ def main(argv=None) -> int:
                         "estimated pressure error (median over the recorded points, RMS over "
                         "the last cycle / pulse pressure) is at most ERR, e.g. 0.5%% "
                         "(docs/performance.md); not with --dx")
+    p.add_argument("--single-rate", action="store_true",
+                   help="one time step for every cell (the smallest) instead of each vessel "
+                        "its own (multirate, the default for networks without a lumped part)")
     p.add_argument("--out", default=None,
                    help="output folder (default results/NAME, NAME the network's name as a "
                         "folder name)")

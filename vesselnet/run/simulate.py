@@ -60,13 +60,25 @@ def time_step_report(solver, period: float, own: dict | None = None) -> dict:
             "steps_per_cycle_own": {k: int(np.ceil(period / d)) for k, d in own.items()}}
 
 
+def _multirate_report(solver) -> dict:
+    """How the vessels shared the time steps: off, or the base steps per macro step and the
+    vessels at each rate (a rate r vessel steps once every r base steps)."""
+    if not solver.multirate:
+        return {"on": False}
+    counts = {}
+    for r in solver.rates.values():
+        counts[str(r)] = counts.get(str(r), 0) + 1
+    return {"on": True, "base_steps_per_macro_step": solver.nmicro,
+            "vessels_per_rate": dict(sorted(counts.items(), key=lambda kv: int(kv[0])))}
+
+
 def simulate(network, *, cycles: int | None = None, until_periodic: bool = False,
              tol_mmHg: float | None = None, sample_rate: float | None = None,
              snapshots: bool = False, cfl: float | None = None, dx: float | None = None,
              arch: str | None = None, mode: str = "auto", progress: bool = False,
              on_cycle=None, exact_sampling: bool = False, checkpoint=None,
              checkpoint_every: int = 1, resume: bool = False,
-             node_ghosts: str = "linear", multirate: bool = False) -> Results:
+             node_ghosts: str = "linear", multirate="auto") -> Results:
     """Simulate `network` (a Network, a path to a JSON file, or a bundled network's name)
     over cardiac cycles.
 
@@ -85,8 +97,9 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     checkpoint : a file (checkpoint.npz) that gets the whole state of the run every
         `checkpoint_every` cycles, atomically (see run/checkpoint.py); with resume=True a
         run whose checkpoint exists continues from it, bit for bit as if never stopped.
-    multirate : every vessel with its own time step (Solver's multirate; networks
-        without a lumped part).
+    multirate : every vessel with its own time step (Solver's multirate): 'auto' (the
+        default) where it applies (no lumped part, linear node ghosts), True, or False
+        (one time step for every cell, the smallest).
     """
     if not isinstance(network, Network):
         network = load_network(network)
@@ -111,8 +124,10 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     ns = max(2, int(round(T * fs)))
     options = {"sample_rate": fs, "snapshots": bool(snapshots), "cfl": cfl, "dx": dx,
                "mode": mode, "exact_sampling": bool(exact_sampling)}
-    if multirate:
-        options["multirate"] = True
+    if multirate == "auto":
+        multirate = not network.data.get("lumped") and node_ghosts == "linear"
+    multirate = bool(multirate)
+    options["multirate"] = multirate
 
     t_setup = time.perf_counter()
     solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode, node_ghosts=node_ghosts,
@@ -201,6 +216,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         "sample_rate_hz": ns / T,
         "mode": solver.mode,
         "workers": solver.workers,
+        "multirate": _multirate_report(solver),
     }
     lumped = {}
     if solver.nlump:
