@@ -91,3 +91,14 @@ def level_starts(built: list, rates: list, ncells: int) -> list:
     for lv in range(L.NLEVELS - 1, -1, -1):
         out[lv] = starts[lv] if starts[lv] is not None else out[lv + 1]
     return out
+
+
+def node_work(nodes: list, end_of: dict, rates: list, nmicro: int) -> list:
+    """Each node's share of a macro step's node work, to share the nodes out between the
+    fused workers: its ends times the solves it takes (one per base step of each rate of
+    its ends: nmicro / r)."""
+    work = []
+    for nd in nodes:
+        rs = {rates[vi] for vi, _side in nd.ends}
+        work.append(len(nd.ends) * sum(nmicro // r for r in rs))
+    return work

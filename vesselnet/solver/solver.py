@@ -174,6 +174,8 @@ class Solver:
         counts = [self._workers, 1] if workers is None and self._workers > 1 else [self._workers]
         self._control = WorkerControl(counts) if len(counts) > 1 else None
         ends_k = [len(nd.ends) for nd in self.nodes[:self._dev.nnodes]]
+        if self.multirate:           # a node's work per macro step: its ends times its solves
+            ends_k = MR.node_work(self.nodes, packed.end_of, rates, self.nmicro)
         self._parts = {nw: partition(nw, ncells_k, ends_k, levels) for nw in counts}
         self._part_nw = None
         self._use_workers(self._workers)
