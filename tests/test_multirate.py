@@ -119,6 +119,23 @@ def test_multirate_refuses_what_it_does_not_cover():
     nodes = [Node("j", "junction", [(0, 1), (1, -1)])]
     with pytest.raises(ValueError, match="node_ghosts='linear'"):
         vn.Solver(vs, nodes=nodes, multirate=True, node_ghosts="copy")
+    with pytest.raises(ValueError, match="lanes"):
+        vn.Solver(vs * 8, nodes=[], multirate=True, members=8, lanes=8)
+
+
+def test_closed_loop_with_a_heart_conserves_blood_to_round_off():
+    """ADAN56's closed loop: the vessels at the 0D part step with the base step (as it does),
+    the others at their rates, with mixed junctions among them (some across joins)."""
     net = vn.load_network("adan56_closed_loop")
-    with pytest.raises(ValueError, match="lumped"):
-        net.build_solver(multirate=True)
+    mr = net.build_solver(dx=0.04, multirate=True)
+    assert mr.nmicro >= 2
+    pinned = MR.lumped_vessels(mr.nodes)
+    assert pinned and all(mr.rates[mr.vessels[vi]["name"]] == 1 for vi in pinned)
+    V0 = mr.volume() + mr.lumped_volume()
+    mr.run(0.3)
+    assert abs(mr.volume() + mr.lumped_volume() - V0) / V0 < 1e-13
+    sr = net.build_solver(dx=0.04, multirate=False)
+    sr.run(0.3)
+    p_sr = sr.windkessel_pressures()
+    p_mr = mr.windkessel_pressures()
+    assert np.max(np.abs(p_mr - p_sr)) < 0.01 * np.max(np.abs(p_sr))

@@ -81,6 +81,7 @@ def _check(args):
     from ..model import tubelaw
     from ..network import load_network
     from ..run.simulate import time_step_report
+    from ..solver import multirate as MR
     net = load_network(args.network, files_dir=args.files_dir)
     lp = net.validate()._validated.get("lumped")
     solver = net.build_solver(dx=args.dx) if net.data["vessels"] else None
@@ -112,6 +113,7 @@ def _check(args):
     print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl}), {net.period / solver.dt:.0f} steps "
           f"per cycle; set by vessel {ts['limited_by']!r} ({freer} of {len(own)} vessels would "
           f"allow twice it or more on their own)")
+    print("  multirate " + MR.describe(solver, own))
     if args.verbose:
         for v in solver.vessels:
             c = tubelaw.wave_speed(v["A0"], v["A0"], v["K0"], v["m"], v["n"], v["rho"])
@@ -373,7 +375,7 @@ def main(argv=None) -> int:
                         "(docs/performance.md); not with --dx")
     p.add_argument("--single-rate", action="store_true",
                    help="one time step for every cell (the smallest) instead of each vessel "
-                        "its own (multirate, the default for networks without a lumped part)")
+                        "its own (multirate, the default)")
     p.add_argument("--out", default=None,
                    help="output folder (default results/NAME, NAME the network's name as a "
                         "folder name)")

@@ -120,7 +120,9 @@ NI_LA, NI_LB, NI_LAW, NI_VEND = 6, 7, 8, 9
 # multirate: at a node whose ends step at different rates, the end that takes the node's
 # mass imbalance after each macro step (-1: every end at one rate)
 NI_SINK = 10
-NNI = 11
+NI_SINK_G = 11                      # and the (up to four) ghost cells that repeat its cell, or -1
+NSINK_G = 4
+NNI = 15
 LAW_COMPLIANCE, LAW_CHAMBER = 0, 1                              # compartments
 LAW_RESISTOR, LAW_RL, LAW_SMOOTH, LAW_DIODE, LAW_LINK, LAW_IDEAL = 0, 1, 2, 3, 4, 5  # elements
 # node_f rows: R1 (or R), R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa], reflection coefficient,

@@ -29,7 +29,7 @@ import taichi as ti
 from . import tubelaw as T
 from .lanes import pack_of, uniform
 from .layout import (AT_GAUSS_M, AT_GAUSS_P, EB_M, EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, END_CELL,
-                     END_RATE, I_MICRO, I_NNODE, I_NNP, I_PAR, NI_END0, NI_NENDS, NI_SINK,
+                     END_RATE, I_MICRO, I_NNODE, I_NNP, I_PAR, NI_END0, NI_NENDS, NI_SINK, NI_SINK_G, NSINK_G,
                      P_A0C, P_INV_DX, P_KI, P_M, P_N, P_RATE, P_TAU, S_DT, V_A, V_P, NVAR)
 from .tableau import AE, AE_ROW_FINAL, AI
 
@@ -110,3 +110,8 @@ def reflux(st: ti.template(), par: ti.template(), node_i: ti.template(), ends: t
             f = dt * a / (tau + dt * a + ti.select(dt > 0.0, 0.0, 1.0))
             st[b, V_A, c] = A + dA
             st[b, V_P, c] = st[b, V_P, c] + f * Ki * g / A * dA
+            for gi in ti.static(range(NSINK_G)):   # ghosts that repeat it (across joins)
+                gc = node_i[NI_SINK_G + gi, nd]
+                if gc >= 0:
+                    st[b, V_A, gc] = st[b, V_A, c]
+                    st[b, V_P, gc] = st[b, V_P, c]

@@ -60,16 +60,23 @@ def time_step_report(solver, period: float, own: dict | None = None) -> dict:
             "steps_per_cycle_own": {k: int(np.ceil(period / d)) for k, d in own.items()}}
 
 
-def _multirate_report(solver) -> dict:
-    """How the vessels shared the time steps: off, or the base steps per macro step and the
-    vessels at each rate (a rate r vessel steps once every r base steps)."""
+def _multirate_report(solver, base_steps_per_cycle: float) -> dict:
+    """How the vessels shared the time steps: off, or the base steps per macro step, the
+    vessels at each rate (a rate r vessel steps once every r base steps), each vessel's
+    steps per cycle and the cell-steps per cycle (against one global step for all)."""
     if not solver.multirate:
         return {"on": False}
     counts = {}
     for r in solver.rates.values():
         counts[str(r)] = counts.get(str(r), 0) + 1
+    cells = {v["name"]: int(v["ncells"]) for v in solver.vessels}
+    steps = {k: base_steps_per_cycle / r for k, r in solver.rates.items()}
+    cell_steps = sum(cells[k] * n for k, n in steps.items())
     return {"on": True, "base_steps_per_macro_step": solver.nmicro,
-            "vessels_per_rate": dict(sorted(counts.items(), key=lambda kv: int(kv[0])))}
+            "vessels_per_rate": dict(sorted(counts.items(), key=lambda kv: int(kv[0]))),
+            "steps_per_cycle": steps, "cell_steps_per_cycle": cell_steps,
+            "cell_steps_fraction_of_single_rate": cell_steps / (sum(cells.values())
+                                                                 * base_steps_per_cycle)}
 
 
 def simulate(network, *, cycles: int | None = None, until_periodic: bool = False,
@@ -98,8 +105,8 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         `checkpoint_every` cycles, atomically (see run/checkpoint.py); with resume=True a
         run whose checkpoint exists continues from it, bit for bit as if never stopped.
     multirate : every vessel with its own time step (Solver's multirate): 'auto' (the
-        default) where it applies (no lumped part, linear node ghosts), True, or False
-        (one time step for every cell, the smallest).
+        default) where it applies (linear node ghosts), True, or False (one time step for
+        every cell, the smallest).
     """
     if not isinstance(network, Network):
         network = load_network(network)
@@ -125,7 +132,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     options = {"sample_rate": fs, "snapshots": bool(snapshots), "cfl": cfl, "dx": dx,
                "mode": mode, "exact_sampling": bool(exact_sampling)}
     if multirate == "auto":
-        multirate = not network.data.get("lumped") and node_ghosts == "linear"
+        multirate = node_ghosts == "linear"
     multirate = bool(multirate)
     options["multirate"] = multirate
 
@@ -150,7 +157,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     lumped_ends, lumped_names, lumped_kinds = (solver.lumped_points() if solver.nlump
                                                else ([], [], []))
     if solver.nlump:
-        _warn_stiff_lumped(network, solver.dt)
+        _warn_stiff_lumped(network, solver.dt / solver.nmicro)    # the 0D part's step
     pts = solver.sample_points(points, lumped_ends)
     out = solver.new_output(ns, len(points) + len(lumped_ends))
     vol0 = solver.volume() + solver.lumped_volume()
@@ -216,7 +223,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         "sample_rate_hz": ns / T,
         "mode": solver.mode,
         "workers": solver.workers,
-        "multirate": _multirate_report(solver),
+        "multirate": _multirate_report(solver, (solver.steps - steps0) / max(done, 1)),
     }
     lumped = {}
     if solver.nlump:

@@ -24,25 +24,63 @@ MARGIN = 1.1
 STEP_CELLS = 40      # a base step's fixed work, in cell-steps (ADAN56, one thread: ~20 us)
 
 
+def node_groups(nodes: list) -> list:
+    """The vessels at each node with more than one end (junctions)."""
+    return [[vi for vi, _side in nd.ends] for nd in nodes if len(nd.ends) > 1]
+
+
+def lumped_vessels(nodes: list) -> set:
+    """The vessels with an end at the lumped (0D) part: coupled to a compartment, or an RCR
+    outlet that drains into one.  The 0D part steps with the base step, so they do too."""
+    out = set()
+    for nd in nodes:
+        if nd.kind == "coupled" or (nd.kind == "rcr" and nd.drain >= 0):
+            out.update(vi for vi, _side in nd.ends)
+    return out
+
+
+def _smooth(rates: np.ndarray, groups: list, chain_groups: list) -> np.ndarray:
+    """Lower rates until the ends of every node differ by at most a factor of two (a node's
+    slowest ends then extrapolate the fastest by at most two of their steps) and every chain
+    of joined vessels has one rate (its cells read across the joins)."""
+    changed = True
+    while changed:
+        changed = False
+        for g, ratio in [(g, 2) for g in groups] + [(g, 1) for g in chain_groups]:
+            lo = min(rates[i] for i in g)
+            for i in g:
+                if rates[i] > ratio * lo:
+                    rates[i] = ratio * lo
+                    changed = True
+    return rates
+
+
 def choose_rates(built: list, joins: list, cfl: float, nu: float, margin: float = MARGIN,
-                 max_rate: int = MAX_RATE) -> list:
+                 max_rate: int = MAX_RATE, pinned=(), groups=()) -> list:
     """The rate of every built vessel (see the module docstring): for each candidate base
     step d (a vessel's own step over a power of two), every vessel takes the largest rate r
     with r d <= dt_own / margin, and the candidate with the fewest cell-steps per unit of
     time wins, sum(cells / r) / d, with STEP_CELLS cells' worth added for the fixed work of
-    each base step (node loops, barriers)."""
+    each base step (node loops, barriers).  `pinned` vessels (lumped_vessels) take rate 1;
+    the vessels of each of `groups` (the vessels at one node) differ by at most a factor of
+    two (a larger ratio let a closed loop's junction of two one-cell aortic segments at
+    rates 1 and 4 fail: extrapolating over four steps of the fast side is not stable), and
+    a chain of joined vessels shares one rate."""
+    pinned = set(pinned)
     dts = np.array(vessel_time_steps(built, cfl, nu)) / margin
     cells = np.array([b["ncells"] for b in built], float)
-    chain = chains(len(built), joins)
+    members = {}
+    for i, c in enumerate(chains(len(built), joins)):
+        members.setdefault(c, []).append(i)
+    chain_groups = [g for g in members.values() if len(g) > 1]
+    groups = list(groups)
     best = None
     for d in sorted({float(t) / (1 << k) for t in dts for k in range(L.NLEVELS)}):
         if d > dts.min():
             continue                       # the vessel with the smallest step sets d at most
         rates = np.minimum(2.0 ** np.floor(np.log2(dts / d) + 1e-12), max_rate)
-        low = {}
-        for i, c in enumerate(chain):      # a chain of joined vessels: its smallest rate
-            low[c] = min(low.get(c, max_rate), rates[i])
-        rates = np.array([low[chain[i]] for i in range(len(built))])
+        rates[list(pinned)] = 1.0
+        rates = _smooth(rates, groups, chain_groups)
         rates, d = rates / rates.min(), d * rates.min()      # the fastest at rate 1
         cost = float((np.sum(cells / rates) + STEP_CELLS) / d)
         if best is None or cost < best[0] * (1.0 - 1e-12):
@@ -51,12 +89,14 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, margin: float 
 
 
 def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.ndarray,
-               node_i: np.ndarray) -> int:
+               node_i: np.ndarray, src: np.ndarray, bf: np.ndarray) -> int:
     """Every end's rate (ends row END_RATE) and, at each node whose ends have different
     rates, its sink end (node_i row NI_SINK): the slowest, and of those the one of the
     vessel with most cells, then whose end cell holds most blood; never a cell that is
     another node's sink already (a one-cell vessel between two such nodes), so that no
-    two nodes correct one cell.  Returns the number of such nodes."""
+    two nodes correct one cell; with the ghost cells that repeat the sink's cell (src and bf
+    of the flat layout: across a join; node-end ghosts are never read), which the
+    correction must keep equal to it.  Returns the number of such nodes."""
     nmixed = 0
     taken = set()
     for k, nd in enumerate(nodes):
@@ -74,7 +114,13 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
                     float(v["A0"][cell]) * v["dx"])
         best = max(range(len(nd.ends)), key=size)
         node_i[L.NI_SINK, k] = idx[best]
-        taken.add(int(ends[L.END_CELL, idx[best]]))
+        cell = int(ends[L.END_CELL, idx[best]])
+        taken.add(cell)
+        ghosts = [int(j) for j in np.flatnonzero(src == cell)
+                  if j != cell and bf[0, j] != L.GHOST_SKIP]
+        if len(ghosts) > L.NSINK_G:      # two per joined side at most (NG = 2)
+            raise AssertionError(f"cell {cell} repeated by {len(ghosts)} ghosts")
+        node_i[L.NI_SINK_G:L.NI_SINK_G + L.NSINK_G, k] = (ghosts + [-1] * L.NSINK_G)[:L.NSINK_G]
         nmixed += 1
     return nmixed
 
@@ -102,3 +148,22 @@ def node_work(nodes: list, end_of: dict, rates: list, nmicro: int) -> list:
         rs = {rates[vi] for vi, _side in nd.ends}
         work.append(len(nd.ends) * sum(nmicro // r for r in rs))
     return work
+
+
+def describe(solver, own: dict) -> str:
+    """What multirate stepping (vesselnet run's default) makes of a single-rate solver's
+    vessels, at rest (own: Solver.vessel_time_steps()): the vessels at each rate and the
+    cell-steps against one global step."""
+    rates = choose_rates(solver.vessels, solver.joins, solver.cfl, solver.nu,
+                         pinned=lumped_vessels(solver.nodes), groups=node_groups(solver.nodes))
+    names = [v["name"] for v in solver.vessels]
+    cells = {v["name"]: v["ncells"] for v in solver.vessels}
+    base = min(own[k] / r for k, r in zip(names, rates))
+    multi = sum(cells[k] / (r * base) for k, r in zip(names, rates))
+    single = sum(cells.values()) / min(own.values())
+    per = {}
+    for r in rates:
+        per[r] = per.get(r, 0) + 1
+    levels = ", ".join(f"{n} at rate {r}" for r, n in sorted(per.items()))
+    return (f"(vesselnet run's default): vessels {levels} (a rate r vessel steps every r base "
+            f"steps); {multi / single:.2f} of the cell-steps of one global step")

@@ -47,17 +47,12 @@ WENO_EPS_RANGE = (1e-30, 1e30)   # the kernels scale the smoothness indicators b
 INTERP_CAP = 1 << 30             # steps per sampling launch when the workers are fixed
 
 
-def _check_multirate(nodes, lanes: int, linear_ghosts: bool) -> None:
+def _check_multirate(lanes: int, linear_ghosts: bool) -> None:
     """Refuse what multirate stepping does not cover yet, with one line each."""
     if lanes:
         raise ValueError("multirate stepping runs without SIMD lanes (lanes=0)")
     if not linear_ghosts:
         raise ValueError("multirate stepping needs node_ghosts='linear'")
-    lumped = [nd.name for nd in nodes if nd.lump is not None]
-    if lumped:
-        raise ValueError(f"multirate stepping does not cover a lumped (0D) part yet "
-                         f"({len(lumped)} lumped item(s), e.g. {lumped[0]!r}): run it "
-                         f"single-rate")
 
 
 class Solver:
@@ -96,8 +91,9 @@ class Solver:
     multirate : False (default: one time step for every cell, the smallest) or True: each
         vessel steps with its own step, a power of two (at most 16) of a base step
         (kernels/multirate.py, solver/multirate.py), coupled at the nodes so that the
-        volume is conserved to round-off.  Not with a lumped (0D) part, SIMD lanes or
-        copied node ghosts.  A step (steps, step(n)) is then a base step.
+        volume is conserved to round-off; a lumped (0D) part steps with the base step, and
+        so do the vessels with an end at it.  Not with SIMD lanes or copied node ghosts.
+        A step (steps, step(n)) is then a base step.
     """
 
     def __init__(self, vessels, *, joins: Sequence = (), nodes: Sequence[Node] = (),
@@ -138,8 +134,10 @@ class Solver:
         self.multirate = bool(multirate)
         rates = None
         if self.multirate:
-            _check_multirate(self.nodes, self.lanes, self.linear_ghosts)
-            rates = MR.choose_rates(self.vessels, self.joins, cfl, nu)
+            _check_multirate(self.lanes, self.linear_ghosts)
+            rates = MR.choose_rates(self.vessels, self.joins, cfl, nu,
+                                    pinned=MR.lumped_vessels(self.nodes),
+                                    groups=MR.node_groups(self.nodes))
         self.rates = dict(zip(self._names, rates or [1] * len(self.vessels)))
         flat = build_layout(self.vessels, self.joins, cfl=cfl, nu=nu, weno_eps=weno_eps,
                             weno=weno, node_ends=[e for nd in self.nodes for e in nd.ends],
@@ -150,7 +148,7 @@ class Solver:
         levels = None
         if self.multirate:
             MR.mark_nodes(self.vessels, self.nodes, packed.end_of, rates, packed.ends,
-                          packed.node_i)
+                          packed.node_i, flat.src, packed.bf)
             self.nmicro = max(rates)
             levels = MR.level_starts(self.vessels, rates, flat.ncells)
         self.ncells_total, self.nnodes, self.nends = flat.ncells, packed.nnodes, packed.nends
