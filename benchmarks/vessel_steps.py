@@ -9,7 +9,10 @@ taken, and its minimum over the cycle kept.  Reported per mesh: the global step'
 per cycle (the run's), the vessels that set it, and the cell-steps per cycle of three
 schemes against one global step: every vessel at its own step (an upper bound of any
 local time stepping), and steps in powers of two of the global one (dt_v = 2^k dt, the
-usual multirate layout).  JSON to benchmarks/output/vessel_steps_<network>.json.
+usual multirate layout).  Then the same network runs `cycles` cycles multirate (what
+`vesselnet run` does by default): its base steps and macro steps per cycle, each vessel's
+steps per cycle and the cell-steps it took against one global step.
+JSON to benchmarks/output/vessel_steps_<network>.json.
 """
 import argparse
 import json
@@ -26,6 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def one_mesh(name: str, dx: float, cycles: int, every: int = 20) -> dict:
     net = vn.load_network(name)
+    mr = vn.simulate(net, cycles=cycles, dx=dx, multirate=True).summary
     sol = net.build_solver(dx=dx)
     T = net.period
     sol.run((cycles - 1) * T)
@@ -56,6 +60,14 @@ def one_mesh(name: str, dx: float, cycles: int, every: int = 20) -> dict:
         "ratio_own_step": float(np.sum(cells * own_steps) / (cells.sum() * steps)),
         "ratio_powers_of_two": float(np.sum(cells * p2_steps) / (cells.sum() * steps)),
         "levels": {int(lv): int(np.sum(k == lv)) for lv in np.unique(k)},
+        "multirate": {"base_steps_per_cycle": mr["steps_per_cycle"],
+                      "macro_steps_per_cycle": mr["steps_per_cycle"]
+                      / mr["multirate"]["base_steps_per_macro_step"],
+                      "vessels_per_rate": mr["multirate"]["vessels_per_rate"],
+                      "cell_steps_per_cycle": mr["multirate"]["cell_steps_per_cycle"],
+                      "ratio_to_global_step": mr["multirate"]["cell_steps_per_cycle"]
+                      / float(cells.sum() * steps),
+                      "steps_per_cycle": mr["multirate"]["steps_per_cycle"]},
         "per_vessel": {names[i]: {"cells": int(cells[i]), "own_dt_s": float(own[i]),
                                   "own_steps_per_cycle": float(own_steps[i]),
                                   "level": int(k[i])} for i in range(len(names))},
@@ -77,7 +89,11 @@ def main():
         print(f"{args.network} dx {dx}: {r['cells']} cells, {r['steps_per_cycle']} steps/cycle "
               f"(set by {lead}); cell-steps with every vessel at its own step "
               f"{r['ratio_own_step']:.2f}, in powers of two {r['ratio_powers_of_two']:.2f} "
-              f"of one global step; levels {r['levels']}", flush=True)
+              f"of one global step; levels {r['levels']}; multirate run: "
+              f"{r['multirate']['base_steps_per_cycle']:.0f} base / "
+              f"{r['multirate']['macro_steps_per_cycle']:.0f} macro steps per cycle, rates "
+              f"{r['multirate']['vessels_per_rate']}, cell-steps "
+              f"{r['multirate']['ratio_to_global_step']:.2f}", flush=True)
     path = ROOT / "benchmarks" / "output" / f"vessel_steps_{slug(args.network)}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1))

@@ -172,7 +172,10 @@ def _run(args):
     res.save(out)
     figures.draw(res, out)
     s = res.summary
-    print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s), "
+    mr = s.get("multirate", {})
+    every = (f", each vessel every {'/'.join(mr['vessels_per_rate'])} of them" if mr.get("on")
+             and len(mr["vessels_per_rate"]) > 1 else "")
+    print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s{every}), "
           f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
           f"({s['wall_s_per_cycle']:.3g} s per cycle)")
     acc = s.get("mesh_by_accuracy")

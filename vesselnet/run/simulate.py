@@ -214,7 +214,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         "change_mmHg": history,
         "steps": solver.steps - steps0,
         "steps_per_cycle": (solver.steps - steps0) / max(done, 1),
-        "dt_s": solver.dt,
+        "dt_s": solver.dt / solver.nmicro,       # multirate: the base step (steps count them)
         "time_step": time_step_report(solver, T),
         "cells": int(sum(v["ncells"] for v in solver.vessels)),
         "vessels": len(solver.vessels),
