@@ -42,21 +42,12 @@ def residual(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.t
     inv_dx = par[P_INV_DX, i]
     sA = par[P_SA, i]
     sq = par[P_SQ, i]
-    Am2 = st[slot, V_A, i - 2]
-    Am1 = st[slot, V_A, i - 1]
-    A00 = st[slot, V_A, i]
-    Ap1 = st[slot, V_A, i + 1]
-    Ap2 = st[slot, V_A, i + 2]
+    mL, mR, Am2, Am1, A00, Ap1, Ap2 = _area_stencil(st, src, bf, slot, i, cfg)
     qm2 = st[slot, V_Q, i - 2]
     qm1 = st[slot, V_Q, i - 1]
     q00 = st[slot, V_Q, i]
     qp1 = st[slot, V_Q, i + 1]
     qp2 = st[slot, V_Q, i + 2]
-    # the ghosts beyond a node end: linear extrapolations (kernels/ghosts.py)
-    mL, mR = 0, 0
-    if ti.static(linear_ghosts(cfg)):
-        mL, mR = modes(bf, src, i)
-    Am2, Am1, Ap1, Ap2 = stencil(mL, mR, Am2, Am1, A00, Ap1, Ap2, True, cfg)
     qm2, qm1, qp1, qp2 = stencil(mL, mR, qm2, qm1, q00, qp1, qp2, False, cfg)
     # faces: right edge of i-1, both edges of i, left edge of i+1
     A_rm = row(cf, 0, cfg)
@@ -172,17 +163,8 @@ def relaxed_law(st: ti.template(), par: ti.template(), src: ti.template(), bf: t
     (tau = 0) needs."""
     m = uniform(par[P_M, i], cfg)
     n = uniform(par[P_N, i], cfg)
-    sA = par[P_SA, i]
-    Am2 = st[slot, V_A, i - 2]
-    Am1 = st[slot, V_A, i - 1]
-    A00 = st[slot, V_A, i]
-    Ap1 = st[slot, V_A, i + 1]
-    Ap2 = st[slot, V_A, i + 2]
-    mL, mR = 0, 0
-    if ti.static(linear_ghosts(cfg)):
-        mL, mR = modes(bf, src, i)
-    Am2, Am1, Ap1, Ap2 = stencil(mL, mR, Am2, Am1, A00, Ap1, Ap2, True, cfg)
-    wA = weno_cell(Am1, A00, Ap1, sA, ie, cfg)
+    _mL, _mR, _Am2, Am1, A00, Ap1, _Ap2 = _area_stencil(st, src, bf, slot, i, cfg)
+    wA = weno_cell(Am1, A00, Ap1, par[P_SA, i], ie, cfg)
     Fbar = zero(cfg)
     for g in ti.static(range(2)):
         Ag = wA[2 + g]
@@ -193,3 +175,20 @@ def relaxed_law(st: ti.template(), par: ti.template(), src: ti.template(), bf: t
         e, _lg = law_terms(alpha, m, n)
         Fbar += 0.5 * (p0g + Kig * e)
     return Fbar
+
+
+@ti.func
+def _area_stencil(st: ti.template(), src: ti.template(), bf: ti.template(), slot, i,
+                  cfg: ti.template()):
+    """The ghost modes of cell i and the five areas around it, the ghosts beyond a node end
+    read as linear extrapolations (kernels/ghosts.py)."""
+    Am2 = st[slot, V_A, i - 2]
+    Am1 = st[slot, V_A, i - 1]
+    A00 = st[slot, V_A, i]
+    Ap1 = st[slot, V_A, i + 1]
+    Ap2 = st[slot, V_A, i + 2]
+    mL, mR = 0, 0
+    if ti.static(linear_ghosts(cfg)):
+        mL, mR = modes(bf, src, i)
+    Am2, Am1, Ap1, Ap2 = stencil(mL, mR, Am2, Am1, A00, Ap1, Ap2, True, cfg)
+    return mL, mR, Am2, Am1, A00, Ap1, Ap2
