@@ -6,6 +6,7 @@ import pytest
 
 import vesselnet as vn
 from vesselnet import Node, Vessel, tubelaw, wall
+from vesselnet.kernels import layout as L
 from vesselnet.solver import multirate as MR
 
 RHO = 1050.0
@@ -123,14 +124,20 @@ def test_multirate_refuses_what_it_does_not_cover():
         vn.Solver(vs * 8, nodes=[], multirate=True, members=8, lanes=8)
 
 
-def test_closed_loop_with_a_heart_conserves_blood_to_round_off():
-    """ADAN56's closed loop: the vessels at the 0D part step with the base step (as it does),
-    the others at their rates, with mixed junctions among them (some across joins)."""
-    net = vn.load_network("adan56_closed_loop")
+@pytest.mark.parametrize("name", ["adan56_closed_loop", "adan86_closed_loop"])
+def test_closed_loop_with_a_heart_conserves_blood_to_round_off(name):
+    """Closed loops: the vessels at the heart step with the base step (as the 0D part does),
+    the others at their rates, among them beds and veins at the venous compartments
+    (their mass difference put right after each macro step) and mixed junctions (some
+    across joins); ADAN86 has 1D veins."""
+    net = vn.load_network(name)
     mr = net.build_solver(dx=0.04, multirate=True)
-    assert mr.nmicro >= 2
+    assert mr.nmicro >= 4
     pinned = MR.lumped_vessels(mr.nodes)
     assert pinned and all(mr.rates[mr.vessels[vi]["name"]] == 1 for vi in pinned)
+    ni = mr._node_i_host
+    slow = [k for k in range(mr.nnodes) if ni[L.NI_MR_LUMP, k] == 1]
+    assert {mr.nodes[k].kind for k in slow} >= {"rcr"}
     V0 = mr.volume() + mr.lumped_volume()
     mr.run(0.3)
     assert abs(mr.volume() + mr.lumped_volume() - V0) / V0 < 1e-13

@@ -39,7 +39,7 @@ def par_nodes(st: arr3, res: arr2, par: arr2, src: iarr1, bf: iarr2, bs: arr2, n
     part of the stage (one thread)."""
     solve_nodes(st, par, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, k, ints[I_PAR], 1.0,
                 cfg, 0, ints[I_NNODE])
-    lumped_after_nodes(node_i, node_f, ends, bs, scal, ints, k, 1.0, cfg)
+    lumped_after_nodes(node_i, node_f, ends, bs, eb, scal, ints, k, 1.0, cfg)
 
 
 @ti.kernel

@@ -102,7 +102,9 @@ EB_A, EB_U, EB_G3, EB_A0, EB_K0, EB_AIT, EB_UIT, EB_CB, EB_H, EB_DH = range(10)
 # EB_V2 + var), the end time TN of the step it is taking, and the mass M it has passed to
 # the node since the last macro step
 EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, EB_M = 10, 11, 12, 13, 16, 19
-NEB = 20
+# and, at an NI_MR_LUMP node, the mass the 0D part has received from the end
+EB_R = 20
+NEB = 21
 
 # ----------------------------------------------------------------------- nodes
 NODE_JUNCTION, NODE_FLOW, NODE_PRESSURE, NODE_RCR, NODE_RESIST, NODE_REFLECT = range(1, 7)
@@ -122,7 +124,11 @@ NI_LA, NI_LB, NI_LAW, NI_VEND = 6, 7, 8, 9
 NI_SINK = 10
 NI_SINK_G = 11                      # and the (up to four) ghost cells that repeat its cell, or -1
 NSINK_G = 4
-NNI = 15
+# multirate: 1 at a node between a vessel end of rate > 1 and the 0D part (a coupled end, an
+# RCR draining into a compartment): the 0D part, stepping with the base step, gets that
+# end's flow as last solved, and the difference is put right after each macro step
+NI_MR_LUMP = 15
+NNI = 16
 LAW_COMPLIANCE, LAW_CHAMBER = 0, 1                              # compartments
 LAW_RESISTOR, LAW_RL, LAW_SMOOTH, LAW_DIODE, LAW_LINK, LAW_IDEAL = 0, 1, 2, 3, 4, 5  # elements
 # node_f rows: R1 (or R), R2 [Pa s/m^3], C [m^3/Pa], p_out [Pa], reflection coefficient,

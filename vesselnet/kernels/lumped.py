@@ -20,7 +20,7 @@ import math
 
 import taichi as ti
 
-from .layout import (END_SIDE, I_NLUMP, I_NNODE, LAW_CHAMBER, LAW_DIODE, LAW_IDEAL, LAW_RL,
+from .layout import (END_SIDE, I_NLUMP, I_NMICRO, I_NNODE, LAW_CHAMBER, LAW_DIODE, LAW_IDEAL, LAW_RL,
                      LAW_SMOOTH, LF_ACC, LF_B, LF_C, LF_EA, LF_EB, LF_K, LF_L, LF_ONEWAY, LF_P,
                      LF_R, LF_RMAX, LF_RMIN, LF_TC0, LF_TCD, LF_TRD, LF_V0, LF_YK, NF_F, NF_PC,
                      NF_PERIOD, NF_POUT, NF_Q2, NI_END0, NI_LA, NI_LAW, NI_LB, NI_TYPE, NI_VEND,
@@ -28,6 +28,7 @@ from .layout import (END_SIDE, I_NLUMP, I_NNODE, LAW_CHAMBER, LAW_DIODE, LAW_IDE
                      V_P, V_Q)
 from .lanemath import lanes_of, lanewise, vabs
 from .lanes import pack_of, zero
+from .multirate import lumped_received
 from .tableau import AE, AE_ROW_FINAL, NEXPLICIT, ae_at, ce_at
 
 
@@ -197,10 +198,12 @@ def lumped_update(node_i: ti.template(), node_f: ti.template(), scal: ti.templat
 
 @ti.func
 def lumped_after_nodes(node_i: ti.template(), node_f: ti.template(), ends: ti.template(),
-                       bs: ti.template(), scal: ti.template(), ints: ti.template(), k,
-                       dtf, cfg: ti.template()):
+                       bs: ti.template(), eb: ti.template(), scal: ti.template(),
+                       ints: ti.template(), k, dtf, cfg: ti.template()):
     """After the node solve of stage k: its right-hand sides, then (within a step, dtf != 0)
     the values of stage k + 1."""
     lumped_rhs(node_i, node_f, ends, bs, ints, k, cfg)
+    if ints[I_NLUMP] > 0 and ints[I_NMICRO] > 1:
+        lumped_received(node_i, node_f, ends, bs, eb, scal, ints, k, dtf, cfg)
     if dtf != 0.0 and k < NEXPLICIT - 1:
         lumped_stage(node_i, node_f, scal, ints, k + 1, cfg)

@@ -28,7 +28,8 @@ import taichi as ti
 
 from . import tubelaw as T
 from .lanes import pack_of, uniform
-from .layout import (AT_GAUSS_M, AT_GAUSS_P, EB_M, EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, END_CELL,
+from .layout import (AT_GAUSS_M, AT_GAUSS_P, EB_M, EB_R, END_SIDE, NF_PC, NF_Q2, NI_LA,
+                     NI_MR_LUMP, NI_TYPE, NODE_COUPLED, V_Q, EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, END_CELL,
                      END_RATE, I_MICRO, I_NNODE, I_NNP, I_PAR, NI_END0, NI_NENDS, NI_SINK, NI_SINK_G, NSINK_G,
                      P_A0C, P_INV_DX, P_KI, P_M, P_N, P_RATE, P_TAU, S_DT, V_A, V_P, NVAR)
 from .tableau import AE, AE_ROW_FINAL, AI
@@ -83,35 +84,71 @@ def record(eb: ti.template(), e, A, q, p, t, dt_own):
 
 
 @ti.func
-def reflux(st: ti.template(), par: ti.template(), node_i: ti.template(), ends: ti.template(),
-           eb: ti.template(), scal: ti.template(), ints: ti.template(), cfg: ti.template()):
+def reflux(st: ti.template(), par: ti.template(), node_i: ti.template(), node_f: ti.template(),
+           ends: ti.template(), eb: ti.template(), scal: ti.template(), ints: ti.template(),
+           cfg: ti.template()):
     """At the end of a macro step (its last base step done, the new state in slot 1 -
     ints[I_PAR]): every mixed node's mass imbalance into its sink end's cell (see the
-    module docstring); the accumulators restart."""
+    module docstring), and every slow end's mass difference at the 0D part into its
+    compartment; the accumulators restart."""
     b = 1 - ints[I_PAR]
+    for _ in range(1):                     # serial: several ends may feed one compartment
+        for nd in range(ints[I_NNODE]):
+            _reflux_node(st, par, node_i, node_f, ends, eb, scal, ints, b, nd, cfg)
+
+
+@ti.func
+def _reflux_node(st: ti.template(), par: ti.template(), node_i: ti.template(),
+                 node_f: ti.template(), ends: ti.template(), eb: ti.template(),
+                 scal: ti.template(), ints: ti.template(), b, nd, cfg: ti.template()):
+    """reflux at node nd (the new state in slot b)."""
+    sink = node_i[NI_SINK, nd]
+    if node_i[NI_MR_LUMP, nd] == 1:
+        # a slow end at the 0D part: its compartment gets what the end passed, less
+        # what it has received from it already
+        e = node_i[NI_END0, nd]
+        comp = node_i[NI_LA, nd]
+        node_f[NF_PC, comp] = node_f[NF_PC, comp] + eb[EB_M, e] - eb[EB_R, e]
+        eb[EB_M, e] = eb[EB_M, e] * 0.0
+        eb[EB_R, e] = eb[EB_R, e] * 0.0
+    if sink >= 0:
+        e0 = node_i[NI_END0, nd]
+        M = eb[EB_M, e0] * 0.0
+        for e in range(e0, e0 + node_i[NI_NENDS, nd]):
+            M += eb[EB_M, e]
+            eb[EB_M, e] = eb[EB_M, e] * 0.0
+        c = ends[END_CELL, sink]
+        A = st[b, V_A, c]
+        dA = M * par[P_INV_DX, c]
+        m = uniform(par[P_M, c], cfg)
+        n = uniform(par[P_N, c], cfg)
+        _e, g = T.law_terms(A / par[P_A0C, c], m, n)
+        Ki = 0.5 * (par[P_KI + AT_GAUSS_M, c] + par[P_KI + AT_GAUSS_P, c])
+        dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)] * ti.cast(ends[END_RATE, sink], ti.f64)
+        akk = AI[4][4]
+        tau = par[P_TAU, c]
+        f = dt * akk / (tau + dt * akk + ti.select(dt > 0.0, 0.0, 1.0))
+        st[b, V_A, c] = A + dA
+        st[b, V_P, c] = st[b, V_P, c] + f * Ki * g / A * dA
+        for gi in ti.static(range(NSINK_G)):   # ghosts that repeat it (across joins)
+            gc = node_i[NI_SINK_G + gi, nd]
+            if gc >= 0:
+                st[b, V_A, gc] = st[b, V_A, c]
+                st[b, V_P, gc] = st[b, V_P, c]
+
+
+@ti.func
+def lumped_received(node_i: ti.template(), node_f: ti.template(), ends: ti.template(),
+                    bs: ti.template(), eb: ti.template(), scal: ti.template(),
+                    ints: ti.template(), k, dtf, cfg: ti.template()):
+    """After the 0D right-hand sides of base stage k: the mass each slow end at the 0D part
+    has given it (its flow as last solved: a coupled end's star flow, an RCR's outflow),
+    with the base step's weights (see the module docstring)."""
     for nd in range(ints[I_NNODE]):
-        sink = node_i[NI_SINK, nd]
-        if sink >= 0:
-            e0 = node_i[NI_END0, nd]
-            M = eb[EB_M, e0] * 0.0
-            for e in range(e0, e0 + node_i[NI_NENDS, nd]):
-                M += eb[EB_M, e]
-                eb[EB_M, e] = eb[EB_M, e] * 0.0
-            c = ends[END_CELL, sink]
-            A = st[b, V_A, c]
-            dA = M * par[P_INV_DX, c]
-            m = uniform(par[P_M, c], cfg)
-            n = uniform(par[P_N, c], cfg)
-            _e, g = T.law_terms(A / par[P_A0C, c], m, n)
-            Ki = 0.5 * (par[P_KI + AT_GAUSS_M, c] + par[P_KI + AT_GAUSS_P, c])
-            dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)] * ti.cast(ends[END_RATE, sink], ti.f64)
-            a = AI[4][4]
-            tau = par[P_TAU, c]
-            f = dt * a / (tau + dt * a + ti.select(dt > 0.0, 0.0, 1.0))
-            st[b, V_A, c] = A + dA
-            st[b, V_P, c] = st[b, V_P, c] + f * Ki * g / A * dA
-            for gi in ti.static(range(NSINK_G)):   # ghosts that repeat it (across joins)
-                gc = node_i[NI_SINK_G + gi, nd]
-                if gc >= 0:
-                    st[b, V_A, gc] = st[b, V_A, c]
-                    st[b, V_P, gc] = st[b, V_P, c]
+        if node_i[NI_MR_LUMP, nd] == 1:
+            e = node_i[NI_END0, nd]
+            q = node_f[NF_Q2, nd]
+            if node_i[NI_TYPE, nd] == NODE_COUPLED:
+                q = ti.cast(ends[END_SIDE, e], ti.f64) * bs[V_Q, e]
+            d = dtf * scal[S_DT, pack_of(nd, ints, I_NNP, cfg)]
+            eb[EB_R, e] = eb[EB_R, e] + d * final_weight(k) * q

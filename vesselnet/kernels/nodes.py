@@ -33,7 +33,7 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LAW_IDEAL, LAW_RL, LF_YK, LF_P,
                      LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
-                     S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M)
+                     S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M, NI_MR_LUMP)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
 from .ghosts import end_stencil
@@ -368,12 +368,15 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
         bs[V_A, e] = A
         bs[V_Q, e] = A * u
         bs[V_P, e] = eb[EB_G3, e] + T.psi(A, eb[EB_A0, e], eb[EB_K0, e], m, n)
-        if mixed:
+        mr_lump = node_i[NI_MR_LUMP, nd] == 1     # multirate: a slow end at the 0D part
+        if mixed or (mr_lump and typ == NODE_COUPLED):
             eb[EB_M, e] = eb[EB_M, e] + dt * final_weight(k) * s * A * u
         if typ == NODE_RCR:
             node_f[NF_F + k, nd] = (s * A * u - (PC - node_f[NF_POUT, nd])
                                        / node_f[NF_R2, nd]) / node_f[NF_C, nd]
             node_f[NF_Q2, nd] = (PC - node_f[NF_POUT, nd]) / node_f[NF_R2, nd]
+            if mr_lump:
+                eb[EB_M, e] = eb[EB_M, e] + dt * final_weight(k) * node_f[NF_Q2, nd]
     # a failure sticks (the step's later stages must not hide which node and lane failed,
     # nor the residual it failed with)
     failed = node_f[NF_FAIL, nd] > 0.0

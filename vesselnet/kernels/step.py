@@ -73,7 +73,7 @@ def _end_step(st: ti.template(), par: ti.template(), node_i: ti.template(), node
     the lumped part, the time and the next step's stage-0 lumped values."""
     update_windkessels(node_i, node_f, ends, scal, ints, cfg)
     if ints[I_NMICRO] > 1 and ints[I_MICRO] == ints[I_NMICRO] - 1:
-        reflux(st, par, node_i, ends, eb, scal, ints, cfg)
+        reflux(st, par, node_i, node_f, ends, eb, scal, ints, cfg)
     lumped_update(node_i, node_f, scal, ints, cfg)
     end_step(scal, ints, cfg)
     lumped_stage(node_i, node_f, scal, ints, 0, cfg)
@@ -91,7 +91,7 @@ def nodes_rt(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti.te
                 cfg, wr[WR_N0], wr[WR_N1])
     barrier(sync, wr)
     if wr[WR_ID] == 0:
-        lumped_after_nodes(node_i, node_f, ends, bs, scal, ints, kr, dtf, cfg)
+        lumped_after_nodes(node_i, node_f, ends, bs, eb, scal, ints, kr, dtf, cfg)
 
 
 @ti.func

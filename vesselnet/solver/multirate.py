@@ -29,12 +29,25 @@ def node_groups(nodes: list) -> list:
     return [[vi for vi, _side in nd.ends] for nd in nodes if len(nd.ends) > 1]
 
 
+SMOOTH_LAWS = ("link", "resistor")      # coupled elements whose flow has no state or switch
+
+
 def lumped_vessels(nodes: list) -> set:
-    """The vessels with an end at the lumped (0D) part: coupled to a compartment, or an RCR
-    outlet that drains into one.  The 0D part steps with the base step, so they do too."""
+    """The vessels that step with the base step because an end of theirs meets the 0D part
+    where its state changes fast: a coupled end at a heart chamber, or through a valve or an
+    inertial (rl) element, and an RCR draining into a chamber.  Ends at compliance
+    compartments (venules, veins) through a link or a resistor, and RCRs draining into
+    them, step at their own rate (kernels/multirate.py)."""
     out = set()
     for nd in nodes:
-        if nd.kind == "coupled" or (nd.kind == "rcr" and nd.drain >= 0):
+        if nd.kind == "coupled":
+            a = nodes[nd.lump["a"]]
+            fast = a.lump["law"] == "chamber" or nd.lump["law"] not in SMOOTH_LAWS
+        elif nd.kind == "rcr" and nd.drain >= 0:
+            fast = nodes[nd.drain].lump["law"] == "chamber"
+        else:
+            continue
+        if fast:
             out.update(vi for vi, _side in nd.ends)
     return out
 
@@ -90,8 +103,9 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, margin: float 
 
 def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.ndarray,
                node_i: np.ndarray, src: np.ndarray, bf: np.ndarray) -> int:
-    """Every end's rate (ends row END_RATE) and, at each node whose ends have different
-    rates, its sink end (node_i row NI_SINK): the slowest, and of those the one of the
+    """Every end's rate (ends row END_RATE), the nodes between a vessel of rate > 1 and the
+    0D part (node_i row NI_MR_LUMP) and, at each node whose ends have different rates,
+    its sink end (node_i row NI_SINK): the slowest, and of those the one of the
     vessel with most cells, then whose end cell holds most blood; never a cell that is
     another node's sink already (a one-cell vessel between two such nodes), so that no
     two nodes correct one cell; with the ghost cells that repeat the sink's cell (src and bf
@@ -103,6 +117,9 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
         idx = [end_of[(vi, side)] for vi, side in nd.ends]
         for (vi, side), e in zip(nd.ends, idx):
             ends[L.END_RATE, e] = rates[vi]
+        if (nd.kind == "coupled" or (nd.kind == "rcr" and nd.drain >= 0)) and \
+                rates[nd.ends[0][0]] > 1:
+            node_i[L.NI_MR_LUMP, k] = 1
         if len({rates[vi] for vi, _side in nd.ends}) < 2:
             continue
 

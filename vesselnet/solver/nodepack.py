@@ -67,6 +67,7 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
         node_i[L.NI_LA, k] = nd.drain
         node_i[L.NI_VEND, k] = -1
         node_i[L.NI_SINK:L.NI_SINK_G + L.NSINK_G, k] = -1
+        node_i[L.NI_MR_LUMP, k] = 0
         node_f[L.NF_R1, k], node_f[L.NF_R2, k], node_f[L.NF_C, k] = nd.R1, nd.R2, nd.C
         node_f[L.NF_POUT, k], node_f[L.NF_RT, k] = nd.p_out, nd.Rt
         node_f[L.NF_PERIOD, k] = nd.period
