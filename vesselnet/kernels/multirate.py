@@ -19,19 +19,27 @@ ahead, extrapolation where it is behind):
 The ends then see slightly different node states, so the mass the ends pass to the node,
 M_e = sum over the end's steps of dt sum_j b_j s_e q*_e,j (b: the explicit weights of the
 new solution, eq. (57)), no longer sums to zero exactly.  At the end of every macro step,
-when all vessels are at one time, the node's imbalance goes into the end cell of its sink end (the
-slowest, largest one): A += (sum_e M_e) / dx, with p moved along the relaxed tube law by
-the same fraction as the implicit stage update would (dt a / (tau + dt a)).  So the
+when all vessels are at one time, the node's imbalance goes into the end cell of its sink
+end (the slowest, largest one): A += (sum_e M_e) / dx, with p moved along the relaxed tube
+law by the same fraction as the implicit stage update would (dt a / (tau + dt a)).  So the
 volume of the network is conserved to round-off, as with one rate.
+
+The 0D part steps with the base step.  A vessel end of rate r > 1 at it (NI_MR_LUMP: a
+coupled end at a compliance compartment, an RCR draining into one) is solved at its own
+stage times with the compartment's current pressure; the 0D part takes its flow as last
+solved at every base stage, R_e = sum of d b_j q_e (lumped_received), while the end passes
+M_e (its own steps' weights; for an RCR, its outflow to the compartment); after each macro
+step the compartment's volume gets M_e - R_e.
 """
 import taichi as ti
 
 from . import tubelaw as T
 from .lanes import pack_of, uniform
-from .layout import (AT_GAUSS_M, AT_GAUSS_P, EB_M, EB_R, END_SIDE, NF_PC, NF_Q2, NI_LA,
-                     NI_MR_LUMP, NI_TYPE, NODE_COUPLED, V_Q, EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, END_CELL,
-                     END_RATE, I_MICRO, I_NNODE, I_NNP, I_PAR, NI_END0, NI_NENDS, NI_SINK, NI_SINK_G, NSINK_G,
-                     P_A0C, P_INV_DX, P_KI, P_M, P_N, P_RATE, P_TAU, S_DT, V_A, V_P, NVAR)
+from .layout import (AT_GAUSS_M, AT_GAUSS_P, EB_M, EB_R, EB_T1, EB_T2, EB_TN, EB_V1, EB_V2,
+                     END_CELL, END_RATE, END_SIDE, I_MICRO, I_NNODE, I_NNP, I_PAR, NF_PC, NF_Q2,
+                     NI_END0, NI_LA, NI_MR_LUMP, NI_NENDS, NI_SINK, NI_SINK_G, NI_TYPE,
+                     NODE_COUPLED, NSINK_G, NVAR, P_A0C, P_INV_DX, P_KI, P_M, P_N, P_RATE, P_TAU,
+                     S_DT, V_A, V_P, V_Q)
 from .tableau import AE, AE_ROW_FINAL, AI
 
 

@@ -92,7 +92,8 @@ class Solver:
         vessel steps with its own step, a power of two (at most 16) of a base step
         (kernels/multirate.py, solver/multirate.py), coupled at the nodes so that the
         volume is conserved to round-off; a lumped (0D) part steps with the base step, and
-        so do the vessels with an end at it.  Not with SIMD lanes or copied node ghosts.
+        so do the vessels at its heart chambers, valves and rl elements.  Not with SIMD
+        lanes or copied node ghosts.
         A step (steps, step(n)) is then a base step.
     """
 
