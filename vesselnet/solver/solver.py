@@ -217,7 +217,8 @@ class Solver:
 
     @property
     def dt(self) -> float:
-        """The time step the next step will take (before clipping to the end time) [s]."""
+        """The time step the next step will take (before clipping to the end time) [s];
+        multirate: the next macro step (nmicro base steps)."""
         return float(np.min(hostio.read(self._dev.scal)[L.S_DTNEXT]))
 
     def vessel_time_steps(self) -> dict:
