@@ -146,3 +146,20 @@ def test_closed_loop_with_a_heart_conserves_blood_to_round_off(name):
     p_sr = sr.windkessel_pressures()
     p_mr = mr.windkessel_pressures()
     assert np.max(np.abs(p_mr - p_sr)) < 0.01 * np.max(np.abs(p_sr))
+
+
+def test_check_says_the_rates_that_run_uses(capsys):
+    """`vesselnet check` describes the multirate layout from a single-rate solver; it names
+    the counts of vessels per rate that the multirate solver then uses."""
+    from vesselnet.app.cli import main
+    net = vn.load_network("circle_of_willis")
+    mr = net.build_solver(multirate=True)
+    counts = {}
+    for r in mr.rates.values():
+        counts[r] = counts.get(r, 0) + 1
+    assert len(counts) >= 2
+    assert main(["check", "circle_of_willis"]) == 0
+    out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if ln.strip().startswith("multirate"))
+    for r, n in counts.items():
+        assert f"{n} at rate {r}" in line
