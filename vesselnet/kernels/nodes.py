@@ -33,7 +33,8 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      NI_LA, NI_LB, NI_LAW, LAW_LINK, LAW_DIODE, LAW_IDEAL, LAW_RL, LF_YK, LF_P,
                      LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
-                     S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M, NI_MR_LUMP)
+                     S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M,
+                     NI_MR_LUMP)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
 from .ghosts import end_stencil
@@ -167,6 +168,8 @@ def solve_nodes(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
     mass sum.  One Newton routine serves every type, which keeps the kernel small.
     In lane mode every lane iterates until it has converged and then keeps its values
     (masks), so each lane ends with the numbers a scalar run of its member gives.
+    Multirate (kernels/multirate.py): a node is solved once per rate of its ends that
+    steps at this base step, at that rate's stage times (_solve_node).
     """
     slot = b
     if k > 0:
