@@ -45,6 +45,9 @@ def diagnose(dev, vessels: list, nodes: list, ints: np.ndarray) -> SimulationErr
         bad = [x for x in cand if not (st[L.V_A, x] > 0 and np.all(np.abs(st[:, x]) < HUGE))]
         cell = (bad or cand)[0]
         t = float(badt[p, cand.index(cell)])
+    else:                                 # multirate: the cell's own step, r base steps
+        r = float(hostio.read(dev.par)[L.P_RATE, cell])
+        t += (r - 1.0) * float(hostio.read(dev.scal)[L.S_DT, 0])
     v, i = locate(vessels, cell)
     A, q, p = st[:, cell]
     return SimulationError(
