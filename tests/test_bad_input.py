@@ -66,3 +66,27 @@ def test_blow_up_is_reported_with_vessel_cell_position_and_time(workers):
     # the values shown are those of the rejected state (here p became NaN), not the last good one
     assert "nan" in msg.lower()
     assert err.value.vessels == ["soft"] and err.value.t > 0
+
+
+@pytest.mark.parametrize("length, match", [(1e-300, "too small or too large to compute with"),
+                                           (1e-9, "time steps per cycle")])
+def test_a_vessel_too_short_to_run_is_refused_before_the_run(length, match):
+    """A vessel of 1e-300 m (scales that underflow) or 1 nm (a time step that would take
+    days per cycle) gets one line naming it, not a ZeroDivisionError or a hang."""
+    import copy
+    import json
+    from pathlib import Path
+    data = json.loads((Path(__file__).resolve().parents[1] / "networks"
+                       / "circle_of_willis.json").read_text())
+    data = copy.deepcopy(data)
+    data["vessels"][0]["length"] = length
+    name = data["vessels"][0]["id"]
+    with pytest.raises(ValueError, match=match) as err:
+        vn.simulate(vn.Network.from_dict(data), cycles=1, dx=0.04, sample_rate=200)
+    assert name in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_step_limit_can_be_raised_or_lowered(monkeypatch):
+    monkeypatch.setenv("VESSELNET_MAX_STEPS_PER_CYCLE", "100")
+    with pytest.raises(ValueError, match="over the limit of 100"):
+        vn.simulate("boileau_b4_aortic_bifurcation", cycles=1)

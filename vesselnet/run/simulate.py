@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..kernels.layout import V_A, V_P, V_Q
+from ..limits import check_steps
 from ..network import Network, load_network
 from ..solver import hostio
 from .checkpoint import check_resumable, read_checkpoint, write_checkpoint
@@ -139,6 +140,11 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     t_setup = time.perf_counter()
     solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode, node_ghosts=node_ghosts,
                                   multirate=multirate)
+    own = solver.vessel_time_steps()
+    short = min(own, key=own.get)
+    vs = solver.vessels[list(own).index(short)]
+    check_steps(T / (solver.dt / solver.nmicro),
+                f"vessel {short!r} ({vs['length']:.3g} m, {vs['ncells']} cell(s)) sets it")
     ids = [v["name"] for v in solver.vessels]
     points, labels = [], []
     for vi, vid in enumerate(ids):

@@ -166,6 +166,10 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
         o, N = v["offset"], v["ncells"]
         cols = slice(o - NG, o + N + NG)
         scales = chain_scales[chain[iv]]
+        if not all(np.isfinite(x) and x > 0 for x in scales):
+            raise ValueError(f"vessel {v['name']!r}: its lumen ({np.mean(v['A0']):.3g} m^2) or "
+                             f"length ({v['length']:.3g} m) is too small or too large to "
+                             f"compute with")
         v["scales"] = scales
         padded = {k: flat[k][cols] for k in ("A0", "K0", "Kinf", "p0", "tau")}
         rpar = reconstruct_params(padded, scales, weno_eps, weno)
