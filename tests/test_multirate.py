@@ -110,7 +110,7 @@ def test_rates_follow_each_vessels_own_step():
     built = [ves("long", N=10).build(), ves("short", L=0.01, N=10).build(),
              ves("mid", N=40).build()]
     rates = MR.choose_rates(built, [], 0.9, 0.0)
-    # cells 2 cm, 1 mm and 5 mm: own steps 20x and 5x the shortest's (less the margin)
+    # cells 2 cm, 1 mm and 5 mm: own steps 20x and 5x the shortest's
     assert rates == [16, 1, 4]
     assert MR.choose_rates(built, [(0, 1)], 0.9, 0.0)[:2] == [1, 1]   # a chain shares one
 

@@ -2,13 +2,14 @@
 rates (and the end that takes their mass imbalance), and the cells of each rate.
 
 A vessel's rate r is the power of two of base steps it takes per step (kernels/multirate.py):
-the largest with r d <= dt_own / MARGIN, where dt_own is the step its own cells allow in
-the initial state (solver/timestep.py) and the base step d the one that needs the fewest
-cell-steps (choose_rates), at most MAX_RATE; a chain of joined vessels takes its smallest
-member's rate (its cells read across the joins).  The rates only decide how the work is shared out: every cell's step
+the largest with r d <= dt_own, where dt_own is the step its own cells allow in the initial
+state (solver/timestep.py) and the base step d the one that needs the fewest cell-steps
+(choose_rates), at most MAX_RATE; a chain of joined vessels takes its smallest member's
+rate (its cells read across the joins).  The rates only decide how the work is shared out: every cell's step
 stays within its own CFL limit whatever they are, because the base step is the smallest of
-the cells' CFL steps over their rates (kernels/timestep.py).  MARGIN leaves room for the
-wave speeds to grow with the pressure during the run.
+the cells' CFL steps over their rates, recomputed every macro step (kernels/timestep.py):
+no margin for the wave speeds growing with the pressure is needed (one would scale every
+candidate alike and leave the rates as they are).
 """
 from __future__ import annotations
 
@@ -20,7 +21,6 @@ from .topology import chains
 from .timestep import vessel_time_steps
 
 MAX_RATE = 1 << (L.NLEVELS - 1)
-MARGIN = 1.1
 STEP_CELLS = 40      # a base step's fixed work, in cell-steps (ADAN56, one thread: ~20 us)
 
 
@@ -68,11 +68,11 @@ def _smooth(rates: np.ndarray, groups: list, chain_groups: list) -> np.ndarray:
     return rates
 
 
-def choose_rates(built: list, joins: list, cfl: float, nu: float, margin: float = MARGIN,
-                 max_rate: int = MAX_RATE, pinned=(), groups=()) -> list:
+def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int = MAX_RATE,
+                 pinned=(), groups=()) -> list:
     """The rate of every built vessel (see the module docstring): for each candidate base
     step d (a vessel's own step over a power of two), every vessel takes the largest rate r
-    with r d <= dt_own / margin, and the candidate with the fewest cell-steps per unit of
+    with r d <= dt_own, and the candidate with the fewest cell-steps per unit of
     time wins, sum(cells / r) / d, with STEP_CELLS cells' worth added for the fixed work of
     each base step (node loops, barriers).  `pinned` vessels (lumped_vessels) take rate 1;
     the vessels of each of `groups` (the vessels at one node) differ by at most a factor of
@@ -80,7 +80,7 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, margin: float 
     rates 1 and 4 fail: extrapolating over four steps of the fast side is not stable), and
     a chain of joined vessels shares one rate."""
     pinned = set(pinned)
-    dts = np.array(vessel_time_steps(built, cfl, nu)) / margin
+    dts = np.array(vessel_time_steps(built, cfl, nu))
     cells = np.array([b["ncells"] for b in built], float)
     members = {}
     for i, c in enumerate(chains(len(built), joins)):
