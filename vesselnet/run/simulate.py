@@ -17,6 +17,7 @@ from ..kernels.layout import V_A, V_P, V_Q
 from ..limits import check_steps
 from ..network import Network, load_network
 from ..solver import hostio
+from ..solver.multirate import per_rate
 from .checkpoint import check_resumable, read_checkpoint, write_checkpoint
 from .haemodynamics import haemodynamics
 from .progress import cycle_done, progress_bar
@@ -67,14 +68,11 @@ def _multirate_report(solver, base_steps_per_cycle: float) -> dict:
     steps per cycle and the cell-steps per cycle (against one global step for all)."""
     if not solver.multirate:
         return {"on": False}
-    counts = {}
-    for r in solver.rates.values():
-        counts[str(r)] = counts.get(str(r), 0) + 1
     cells = {v["name"]: int(v["ncells"]) for v in solver.vessels}
     steps = {k: base_steps_per_cycle / r for k, r in solver.rates.items()}
     cell_steps = sum(cells[k] * n for k, n in steps.items())
     return {"on": True, "base_steps_per_macro_step": solver.nmicro,
-            "vessels_per_rate": dict(sorted(counts.items(), key=lambda kv: int(kv[0]))),
+            "vessels_per_rate": {str(r): n for r, n in per_rate(solver.rates.values()).items()},
             "steps_per_cycle": steps, "cell_steps_per_cycle": cell_steps,
             "cell_steps_fraction_of_single_rate": cell_steps / (sum(cells.values())
                                                                  * base_steps_per_cycle)}
@@ -140,11 +138,10 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     t_setup = time.perf_counter()
     solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode, node_ghosts=node_ghosts,
                                   multirate=multirate)
-    own = solver.vessel_time_steps()
-    short = min(own, key=own.get)
-    vs = solver.vessels[list(own).index(short)]
-    check_steps(T / (solver.dt / solver.nmicro),
-                f"vessel {short!r} ({vs['length']:.3g} m, {vs['ncells']} cell(s)) sets it")
+    steps_report = time_step_report(solver, T)
+    check_steps(T / solver.base_dt,
+                f"vessel {steps_report['limited_by']!r} ({steps_report['limited_by_length_m']:.3g} "
+                f"m, {steps_report['limited_by_cells']} cell(s)) sets it")
     ids = [v["name"] for v in solver.vessels]
     points, labels = [], []
     for vi, vid in enumerate(ids):
@@ -163,7 +160,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     lumped_ends, lumped_names, lumped_kinds = (solver.lumped_points() if solver.nlump
                                                else ([], [], []))
     if solver.nlump:
-        _warn_stiff_lumped(network, solver.dt / solver.nmicro)    # the 0D part's step
+        _warn_stiff_lumped(network, solver.base_dt)    # the 0D part's step
     pts = solver.sample_points(points, lumped_ends)
     out = solver.new_output(ns, len(points) + len(lumped_ends))
     vol0 = solver.volume() + solver.lumped_volume()
@@ -220,8 +217,8 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         "change_mmHg": history,
         "steps": solver.steps - steps0,
         "steps_per_cycle": (solver.steps - steps0) / max(done, 1),
-        "dt_s": solver.dt / solver.nmicro,       # multirate: the base step (steps count them)
-        "time_step": time_step_report(solver, T),
+        "dt_s": solver.base_dt,
+        "time_step": steps_report,
         "cells": int(sum(v["ncells"] for v in solver.vessels)),
         "vessels": len(solver.vessels),
         "wall_s": wall, "setup_s": setup_s,

@@ -178,9 +178,14 @@ def describe(solver, own: dict) -> str:
     base = min(own[k] / r for k, r in zip(names, rates))
     multi = sum(cells[k] / (r * base) for k, r in zip(names, rates))
     single = sum(cells.values()) / min(own.values())
-    per = {}
-    for r in rates:
-        per[r] = per.get(r, 0) + 1
-    levels = ", ".join(f"{n} at rate {r}" for r, n in sorted(per.items()))
+    levels = ", ".join(f"{n} at rate {r}" for r, n in per_rate(rates).items())
     return (f"(vesselnet run's default): vessels {levels} (a rate r vessel steps every r base "
             f"steps); {multi / single:.2f} of the cell-steps of one global step")
+
+
+def per_rate(rates) -> dict:
+    """{rate: vessels at that rate}, by rate."""
+    counts = {}
+    for r in rates:
+        counts[int(r)] = counts.get(int(r), 0) + 1
+    return dict(sorted(counts.items()))

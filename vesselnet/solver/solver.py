@@ -221,6 +221,12 @@ class Solver:
         multirate: the next macro step (nmicro base steps)."""
         return float(np.min(hostio.read(self._dev.scal)[L.S_DTNEXT]))
 
+    @property
+    def base_dt(self) -> float:
+        """The step the next base step will take [s]: dt, or under multirate dt / nmicro (the
+        step of a rate 1 vessel and of the 0D part; `steps` counts these)."""
+        return self.dt / self.nmicro
+
     def vessel_time_steps(self) -> dict:
         """{vessel name: the time step it would allow on its own} [s] in the initial state:
         the global step is the smallest, so that vessel sets the pace of all the others."""
