@@ -3,6 +3,7 @@
     python benchmarks/accuracy.py [--networks adan56 pwdb116] [--dx 0.04 0.02 0.01 0.005]
                                   [--ref-dx 0.0025] [--cycles 12] [--threads 1 0] [--quick]
                                   [--ghosts linear copy] [--stepping single multi]
+                                  [--pulse 15 20 25 30]
 
 For each network and mesh size dx, the network runs `--cycles` cardiac cycles (12: the
 last one is periodic to well below the errors measured) on each thread count of
@@ -17,7 +18,9 @@ gets slower or faster during the benchmark shifts both alike; timings are one ru
 on a noisy 2-core machine: compare within one output.
 
 `--stepping multi` runs every vessel with its own time step (Solver's multirate) against
-the same single-rate reference.
+the same single-rate reference.  `--pulse N ...` adds runs meshed by the pulse rule at N
+cells per wavelength of the pulse's highest harmonic (network/mesh.py: each vessel's dx
+follows its wave speed) beside the runs at one dx (the reference stays at one dx).
 
 JSON to benchmarks/output/accuracy.json (--out), a table on stdout.
 """
@@ -37,14 +40,19 @@ from machine_info import cpu_model          # noqa: E402  (benchmarks/ is on sys
 from vesselnet.run.refine import point_errors  # noqa: E402
 
 
-def one(network: str, dx: float, threads: int, cycles: int, out: str, ghosts: str,
+def one(network: str, mesh: str, threads: int, cycles: int, out: str, ghosts: str,
         stepping: str = "single") -> None:
-    """In a child process: one run; the probes' last cycle and the run's figures to `out`."""
+    """In a child process: one run; the probes' last cycle and the run's figures to `out`.
+    mesh: 'dx:D' (every vessel at dx = D m) or 'pulse:N' (the pulse rule, N cells per
+    wavelength)."""
     import vesselnet as vn
     from vesselnet import backend
     backend.init("cpu", threads=threads or None)
     net = vn.load_network(network)
-    res = vn.simulate(net, cycles=cycles, dx=dx, node_ghosts=ghosts,
+    kind, val = mesh.split(":")
+    dx = float(val) if kind == "dx" else None
+    cpw = float(val) if kind == "pulse" else None
+    res = vn.simulate(net, cycles=cycles, dx=dx, cells_per_wavelength=cpw, node_ghosts=ghosts,
                       multirate=stepping == "multi")
     s = res.summary
     names = [n for _, _, n in res.labels if n not in ("inlet", "mid", "outlet")]
@@ -54,14 +62,23 @@ def one(network: str, dx: float, threads: int, cycles: int, out: str, ghosts: st
         "cells": s["cells"], "steps_per_cycle": s["steps_per_cycle"], "dt_s": s["dt_s"],
         "wall_s_per_cycle": s["wall_s_per_cycle"], "workers": s["workers"],
         "threads": backend.cpu_threads(), "limited_by": s["time_step"]["limited_by"],
+        "mesh": s["mesh"], "cell_steps_per_cycle": _cell_steps(s),
         "limited_by_length_m": s["time_step"]["limited_by_length_m"],
         "median_own_steps_per_cycle": float(np.median(list(
             s["time_step"]["steps_per_cycle_own"].values())))}))
 
 
-def run_one(network, dx, threads, cycles, tmp, ghosts="linear", stepping="single"):
-    out = str(Path(tmp) / f"{network}_{dx}_{threads}_{ghosts}_{stepping}")
-    subprocess.run([sys.executable, __file__, "--one", network, repr(dx), str(threads),
+def _cell_steps(s) -> float:
+    """Cell-steps per cycle of a run's summary (multirate: its own count)."""
+    mr = s["multirate"]
+    return mr["cell_steps_per_cycle"] if mr.get("on") else s["cells"] * s["steps_per_cycle"]
+
+
+def run_one(network, mesh, threads, cycles, tmp, ghosts="linear", stepping="single"):
+    """mesh: a dx [m] or 'pulse:N'."""
+    mesh = mesh if isinstance(mesh, str) else f"dx:{mesh!r}"
+    out = str(Path(tmp) / f"{network}_{mesh.replace(':', '_')}_{threads}_{ghosts}_{stepping}")
+    subprocess.run([sys.executable, __file__, "--one", network, mesh, str(threads),
                     str(cycles), out, ghosts, stepping], check=True)
     with np.load(out + ".npz") as z:
         return {"P": z["P"], "names": list(z["names"])}, json.loads(Path(out + ".json").read_text())
@@ -84,6 +101,8 @@ def main():
                          "linear (the default scheme) and/or copy (before it)")
     ap.add_argument("--networks", nargs="+", default=["adan56", "pwdb116"])
     ap.add_argument("--dx", type=float, nargs="+", default=[0.04, 0.02, 0.01, 0.005])
+    ap.add_argument("--pulse", type=float, nargs="*", default=[],
+                    help="also mesh by the pulse rule at these cells per wavelength")
     ap.add_argument("--ref-dx", type=float, default=0.0025)
     ap.add_argument("--cycles", type=int, default=12)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 0])
@@ -93,7 +112,7 @@ def main():
     args = ap.parse_args()
     if args.one:
         net, dx, threads, cycles, out, ghosts, stepping = args.one
-        one(net, float(dx), int(threads), int(cycles), out, ghosts, stepping)
+        one(net, dx, int(threads), int(cycles), out, ghosts, stepping)
         return
     if args.quick:
         args.networks, args.dx, args.ref_dx, args.cycles, args.threads = (
@@ -107,14 +126,17 @@ def main():
                 ref, ref_info = run_one(network, args.ref_dx, args.threads[-1], args.cycles,
                                         tmp, ghosts)
                 rows = []
-                for dx, stepping in [(d, st) for d in args.dx for st in args.stepping]:
-                    row = {"dx_m": dx, "node_ghosts": ghosts, "stepping": stepping}
+                meshes = list(args.dx) + [f"pulse:{n:g}" for n in args.pulse]
+                for dx, stepping in [(d, st) for d in meshes for st in args.stepping]:
+                    row = {"dx_m": dx if not isinstance(dx, str) else None,
+                           "node_ghosts": ghosts, "stepping": stepping}
                     for th in args.threads:           # alternating thread counts per mesh
                         samples, info = run_one(network, dx, th, args.cycles, tmp, ghosts,
                                                 stepping)
                         assert samples["names"] == ref["names"]
                         row.setdefault("error", errors(samples["P"], ref["P"]))
                         row.update({k: info[k] for k in ("cells", "steps_per_cycle", "dt_s",
+                                                         "mesh", "cell_steps_per_cycle",
                                                          "limited_by", "limited_by_length_m",
                                                          "median_own_steps_per_cycle")})
                         key = "default" if th == 0 else th
@@ -125,8 +147,11 @@ def main():
                     times = "  ".join(f"{k.split('_', 3)[-1].replace('_threads', '')} thr "
                                       f"{v:.3f} s" for k, v in row.items()
                                       if k.startswith("s_per_cycle_"))
-                    print(f"{network:<10} {ghosts:<6} {stepping:<6} dx {dx * 100:5.2f} cm  {row['cells']:6d} "
-                          f"cells  {row['steps_per_cycle']:7.0f} steps/cycle (set by "
+                    where = (f"dx {dx * 100:5.2f} cm" if not isinstance(dx, str)
+                             else f"pulse N={dx.split(':')[1]:>4}")
+                    print(f"{network:<10} {ghosts:<6} {stepping:<6} {where}  {row['cells']:6d} "
+                          f"cells  {row['cell_steps_per_cycle']:9.0f} cell-steps/cycle  "
+                          f"{row['steps_per_cycle']:7.0f} steps/cycle (set by "
                           f"{row['limited_by']}, {row['limited_by_length_m'] * 1000:.1f} mm)  "
                           f"P error median {100 * e['median']:.3f}% worst "
                           f"{100 * e['worst']:.3f}%  {times}", flush=True)

@@ -1,14 +1,17 @@
 """Seconds per cycle of this checkout against an earlier commit, alternating, in one run.
 
     python benchmarks/against_commit.py [--commit 31a932c] [--network adan56]
-        [--old-dx 0.005] [--new-dx 0.01] [--cycles 4] [--rounds 3] [--threads 1 0]
+        [--old-dx 0.005] [--new-dx 0.01 | --new-pulse N] [--cycles 4] [--rounds 3]
+        [--threads 1 0]
 
 The earlier commit is checked out into a temporary git worktree and imported from there in
 its own processes (one ti.init per process); runs alternate old, new, old, new... per
 thread count (0: the default threads), so that a machine that drifts shifts both alike.
 Each run reports the median wall seconds of its cycles after the first (the first
 one compiles the sampling kernel).  The meshes are the ones each version needs for one error: pick them from
-benchmarks/accuracy.py (errors against each version's own finest run).
+benchmarks/accuracy.py (errors against each version's own finest run); `--new-pulse N`
+meshes this checkout's runs by the pulse rule (N cells per wavelength, network/mesh.py)
+instead of one dx.
 
 JSON to benchmarks/output/against_commit.json (--out), the ranges on stdout.
 """
@@ -30,7 +33,9 @@ from vesselnet import backend
 backend.init("cpu", threads=int(sys.argv[3]) or None)
 import vesselnet as vn
 ends = []
-res = vn.simulate(sys.argv[1], cycles=int(sys.argv[4]), dx=float(sys.argv[2]),
+kind, val = sys.argv[2].split(":")
+mesh = {"dx": float(val)} if kind == "dx" else {"cells_per_wavelength": float(val)}
+res = vn.simulate(sys.argv[1], cycles=int(sys.argv[4]), **mesh,
                   on_cycle=lambda c, ch: ends.append(time.perf_counter()))
 s = res.summary
 per = sorted(b - a for a, b in zip(ends[:-1], ends[1:]))   # cycles after the first
@@ -40,9 +45,10 @@ print(json.dumps({"wall_s_per_cycle": per[len(per) // 2], "fastest_cycle_s": per
 """
 
 
-def run(src: Path, network, dx, threads, cycles) -> dict:
+def run(src: Path, network, mesh, threads, cycles) -> dict:
+    """One run in its own process; mesh 'dx:D' or 'pulse:N'."""
     env = dict(os.environ, PYTHONPATH=str(src))
-    out = subprocess.run([sys.executable, "-c", CHILD, network, repr(dx), str(threads), str(cycles)],
+    out = subprocess.run([sys.executable, "-c", CHILD, network, mesh, str(threads), str(cycles)],
                          check=True, capture_output=True, text=True, env=env, cwd=str(src))
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -53,6 +59,8 @@ def main():
     ap.add_argument("--network", default="adan56")
     ap.add_argument("--old-dx", type=float, default=0.005)
     ap.add_argument("--new-dx", type=float, default=0.01)
+    ap.add_argument("--new-pulse", type=float, default=None, metavar="N",
+                    help="mesh the new runs by the pulse rule, N cells per wavelength")
     ap.add_argument("--cycles", type=int, default=6)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 0])
@@ -62,7 +70,11 @@ def main():
               "old": {"commit": args.commit, "dx_m": args.old_dx},
               "new": {"commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                                                capture_output=True, text=True).stdout.strip(),
-                      "dx_m": args.new_dx}, "runs": {}}
+                      "dx_m": None if args.new_pulse else args.new_dx,
+                      "cells_per_wavelength": args.new_pulse}, "runs": {}}
+    new_mesh = f"pulse:{args.new_pulse!r}" if args.new_pulse else f"dx:{args.new_dx!r}"
+    new_name = (f"{args.new_pulse:g} cells per wavelength" if args.new_pulse
+                else f"{args.new_dx * 1e3:g} mm")
     with tempfile.TemporaryDirectory() as tmp:
         old_src = Path(tmp) / "old"
         subprocess.run(["git", "worktree", "add", "--detach", str(old_src), args.commit], cwd=ROOT,
@@ -72,13 +84,14 @@ def main():
                 key = "default" if th == 0 else str(th)
                 rows = report["runs"][key] = {"old": [], "new": []}
                 for _ in range(args.rounds):
-                    rows["old"].append(run(old_src, args.network, args.old_dx, th, args.cycles))
-                    rows["new"].append(run(ROOT, args.network, args.new_dx, th, args.cycles))
+                    rows["old"].append(run(old_src, args.network, f"dx:{args.old_dx!r}", th,
+                                           args.cycles))
+                    rows["new"].append(run(ROOT, args.network, new_mesh, th, args.cycles))
                 o = [r["wall_s_per_cycle"] for r in rows["old"]]
                 n = [r["wall_s_per_cycle"] for r in rows["new"]]
                 rows["ratio_range"] = [min(o) / max(n), max(o) / min(n)]
                 print(f"{key} thread(s): old {args.commit} at {args.old_dx * 1e3:g} mm "
-                      f"{min(o):.3f}-{max(o):.3f} s/cycle, new at {args.new_dx * 1e3:g} mm "
+                      f"{min(o):.3f}-{max(o):.3f} s/cycle, new at {new_name} "
                       f"{min(n):.3f}-{max(n):.3f} s/cycle: {min(o) / max(n):.2f}-"
                       f"{max(o) / min(n):.2f}x (medians {sorted(o)[len(o) // 2] / sorted(n)[len(n) // 2]:.2f}x)",
                       flush=True)

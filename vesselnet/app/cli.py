@@ -23,6 +23,7 @@ import json
 import sys
 import warnings
 
+from .cli_check import add_check_parser, cells_per_wavelength_option
 from .cli_cohort import add_cohort_parsers, files_dir_option
 from .cli_interop import add_interop_parsers, export_network
 from .cli_report import add_report_parser
@@ -77,52 +78,6 @@ def _riemann(args):
     return 0
 
 
-def _check(args):
-    from ..model import tubelaw
-    from ..network import load_network
-    from ..run.simulate import time_step_report
-    from ..solver import multirate as MR
-    net = load_network(args.network, files_dir=args.files_dir)
-    lp = net.validate()._validated.get("lumped")
-    solver = net.build_solver(dx=args.dx) if net.data["vessels"] else None
-    print(f"{args.network}: network {net.name!r} is valid")
-    if solver is not None:
-        print(f"  vessels   {len(solver.vessels)}  ({sum(v['ncells'] for v in solver.vessels)} cells)")
-    if lp is not None:
-        comps = [f"{c.name} ({c.kind})" for c in lp["compartments"]]
-        elems = [f"{e.name} ({e.kind}: {e.a} -> {e.b})" for e in lp["elements"]]
-        print(f"  lumped    {len(comps)} compartments: {', '.join(comps)}")
-        print(f"            {len(elems)} elements: {', '.join(elems)}"
-              + ("; a closed loop" if lp["closed"] else ""))
-    if solver is None:
-        print(f"  period    {net.period:g} s (0D only: stepped on the host)")
-        return 0
-    roles = {}
-    for name, role in net.node_roles().items():
-        roles.setdefault(role, []).append(str(name))
-    for role in ("inlet", "junction", "join", "outlet", "lumped"):
-        names = roles.get(role, [])
-        if role == "lumped" and not names:
-            continue
-        label = "coupled" if role == "lumped" else role + "s"
-        print(f"  {label:<10}{len(names)}" + (f"  ({', '.join(names[:8])}{' ...' if len(names) > 8 else ''})" if names else ""))
-    print(f"  period    {net.period:g} s")
-    own = solver.vessel_time_steps()
-    ts = time_step_report(solver, net.period, own)
-    freer = sum(d >= 2 * ts["dt_at_rest_s"] for d in own.values())
-    print(f"  time step {solver.dt:.4g} s (CFL {solver.cfl}), {net.period / solver.dt:.0f} steps "
-          f"per cycle; set by vessel {ts['limited_by']!r} ({freer} of {len(own)} vessels would "
-          f"allow twice it or more on their own)")
-    print("  multirate " + MR.describe(solver, own))
-    if args.verbose:
-        for v in solver.vessels:
-            c = tubelaw.wave_speed(v["A0"], v["A0"], v["K0"], v["m"], v["n"], v["rho"])
-            print(f"    {v['name']:<24} L = {v['length'] * 100:7.2f} cm  cells {v['ncells']:4d}  "
-                  f"A0 = {v['A0'].mean() * 1e6:8.3f} mm^2  c0 = {c.mean():6.2f} m/s  "
-                  f"own dt {own[v['name']]:.3g} s")
-    return 0
-
-
 def _run(args):
     import time
     from pathlib import Path
@@ -132,6 +87,7 @@ def _run(args):
     from .figure_worker import FigureHelper, worth_a_helper
     opts = dict(cycles=args.cycles, until_periodic=args.until_periodic, tol_mmHg=args.tol,
                 sample_rate=args.sample_rate, snapshots=args.snapshots, dx=args.dx,
+                cells_per_wavelength=args.cells_per_wavelength,
                 multirate=False if args.single_rate else "auto")
     if args.resume:
         if args.network:
@@ -214,7 +170,8 @@ def _accuracy_target(args):
     if args.accuracy is None:
         return None
     from ..run.refine import parse_accuracy
-    for flag, value in (("--dx", args.dx), ("--until-periodic", args.until_periodic or None),
+    for flag, value in (("--dx", args.dx), ("--cells-per-wavelength", args.cells_per_wavelength),
+                        ("--until-periodic", args.until_periodic or None),
                         ("--resume", args.resume), ("--checkpoint-every", args.checkpoint_every)):
         if value is not None:
             raise ValueError(f"--accuracy chooses the mesh over several runs of equal cycles; "
@@ -245,6 +202,7 @@ def resume_options(path, args):
         raise ValueError(f"{path}: no checkpoint here (run with --checkpoint-every N first)")
     m = read_checkpoint(path)["meta"]
     for flag, value in (("--sample-rate", args.sample_rate), ("--dx", args.dx),
+                        ("--cells-per-wavelength", args.cells_per_wavelength),
                         ("--snapshots", args.snapshots or None)):
         if value is not None:
             raise ValueError(f"{flag} cannot change on --resume (the checkpoint fixes it)")
@@ -376,6 +334,7 @@ def main(argv=None) -> int:
                         "estimated pressure error (median over the recorded points, RMS over "
                         "the last cycle / pulse pressure) is at most ERR, e.g. 0.5%% "
                         "(docs/performance.md); not with --dx")
+    cells_per_wavelength_option(p)
     p.add_argument("--single-rate", action="store_true",
                    help="one time step for every cell (the smallest) instead of each vessel "
                         "its own (multirate, the default)")
@@ -390,12 +349,7 @@ def main(argv=None) -> int:
                    help="continue the run whose checkpoint is in DIR (to its --cycles, or more)")
     p.set_defaults(func=_run)
     add_report_parser(sub)
-    p = sub.add_parser("check", help="validate a network and print what it holds")
-    p.add_argument("network")
-    p.add_argument("--dx", type=float, default=None)
-    p.add_argument("-v", "--verbose", action="store_true", help="one line per vessel")
-    files_dir_option(p)
-    p.set_defaults(func=_check)
+    add_check_parser(sub)
     p = sub.add_parser("plot", help="figures of a results folder")
     p.add_argument("results", help="folder written by 'vesselnet run' (or by 'vesselnet sweep': "
                                     "box plots of the outputs per probe, outputs against the "

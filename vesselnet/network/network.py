@@ -162,6 +162,23 @@ class Network:
         calibration): same file, same folder for its waveform files."""
         return Network.from_dict(data, path=self.path, files_dir=self.files_dir)
 
+    def pulse_meshed(self, cells_per_wavelength: float | None = None) -> "Network":
+        """This network with every vessel meshed by the pulse rule (network/mesh.py):
+        `cells_per_wavelength` N cells per wavelength of the pulse's highest harmonic (None:
+        the file's simulation.cells_per_wavelength, else the default); the vessels' own
+        ncells and dx and simulation.dx are set aside."""
+        data = copy.deepcopy(self.data)
+        for v in data["vessels"]:
+            v.pop("ncells", None)
+            v.pop("dx", None)
+        for key in ("dx", "ncells"):
+            data.get("defaults", {}).pop(key, None)
+        sim = data.setdefault("simulation", {})
+        sim.pop("dx", None)
+        if cells_per_wavelength is not None:
+            sim["cells_per_wavelength"] = float(cells_per_wavelength)
+        return self.derived(data)
+
     @classmethod
     def from_graph(cls, G, *, inlets, outlets, name: str = "network", rho: float = RHO_BLOOD,
                    mu: float = MU_BLOOD, probes=()) -> "Network":

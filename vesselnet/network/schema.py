@@ -210,6 +210,8 @@ SCHEMA = {
                            "sample_rate": _pos, "cfl": {"type": "number", "exclusiveMinimum": 0,
                                                         "maximum": 1},
                            "periodic_tol_mmHg": _pos, "dx": _pos,
+                           "cells_per_wavelength": {"type": "number", "minimum": 1,
+                                                    "maximum": 10000},
                            "plausibility_warnings": {"type": "boolean"},
                            "dt": _pos},
             "additionalProperties": False,

@@ -11,7 +11,8 @@ from .errors import NetworkError, where
 from .lumped import validate_lumped
 from .plausibility import warn_implausible
 from .schema import SCHEMA, schema_check
-from .vessels import DEFAULT_DX, cells_for, law_exponents, wall_law
+from . import mesh
+from .vessels import cells_for, law_exponents, make_vessel, wall_law
 from .waveforms import waveform
 
 RCR_FIELDS = ("R1", "R2", "C")
@@ -187,18 +188,6 @@ def validate(data, path, files_dir=None) -> dict:
     for k, pr in enumerate(data.get("probes", [])):
         if pr["vessel"] not in vid_set:
             raise NetworkError(f"{W}probes[{k}]: unknown vessel {pr['vessel']!r}")
-    # mesh: cells per vessel
-    sim_dx = data.get("simulation", {}).get("dx")
-    for v in vessels:
-        if "ncells" not in v:
-            dx = v.get("dx", sim_dx)
-            v["ncells"] = cells_for(v["length"], dx if dx else DEFAULT_DX)
-    try:
-        for v in vessels:
-            check_cells(v["ncells"], f"vessel {v['id']!r}")
-        check_cells(sum(v["ncells"] for v in vessels), "the network")
-    except ValueError as exc:
-        raise NetworkError(f"{W}{exc}") from None
     inflows = {n: (nd["inlet"]["t"], nd["inlet"]["v"]) for n, nd in nodes.items()
                if nd["role"] == "inlet" and nd["inlet"]["type"] == "flow"}
     if data.get("simulation", {}).get("plausibility_warnings", True):
@@ -212,4 +201,42 @@ def validate(data, path, files_dir=None) -> dict:
     if period is None:
         raise NetworkError(f"{W}lumped.period: the network has no inlet, so it needs the beat "
                            f"length [s] here")
-    return {"vessels": vessels, "nodes": nodes, "period": period, "lumped": lumped}
+    mesh_rule = _mesh(vessels, data, nodes, period, W)
+    return {"vessels": vessels, "nodes": nodes, "period": period, "lumped": lumped,
+            "mesh": mesh_rule}
+
+
+def _mesh(vessels, data, nodes, period, W):
+    """Cells per vessel: its own ncells, else its dx or simulation.dx, else the pulse mesh
+    (network/mesh.py) at simulation.cells_per_wavelength; the pulse rule's numbers (None
+    when no vessel uses it)."""
+    sim = data.get("simulation", {})
+    sim_dx = sim.get("dx")
+    pulse = [v for v in vessels if "ncells" not in v and v.get("dx", sim_dx) is None]
+    rule = None
+    if pulse:
+        waves = [(nd["inlet"]["t"], nd["inlet"]["v"]) for nd in nodes.values()
+                 if nd["role"] == "inlet"]
+        H = mesh.pulse_harmonics(waves, period)
+        N = float(sim.get("cells_per_wavelength", mesh.CELLS_PER_WAVELENGTH))
+        rule = mesh.describe(H, N, period)
+    for v in vessels:
+        if "ncells" in v:
+            continue
+        dx = v.get("dx", sim_dx)
+        if dx is not None:
+            v["ncells"] = cells_for(v["length"], dx)
+            continue
+        try:
+            c = mesh.wave_speed_at_rest(make_vessel(dict(v, ncells=1), data))
+        except ValueError as exc:                  # NetworkError included
+            raise NetworkError(f"{W}{str(exc).removeprefix(W)}") from None
+        v["ncells"] = mesh.pulse_cells(v["length"], c, period, rule["harmonics"],
+                                       rule["cells_per_wavelength"])
+    try:
+        for v in vessels:
+            check_cells(v["ncells"], f"vessel {v['id']!r}")
+        check_cells(sum(v["ncells"] for v in vessels), "the network")
+    except ValueError as exc:
+        raise NetworkError(f"{W}{exc}") from None
+    return rule

@@ -11,7 +11,6 @@ from ..units import KV_RATIO, MU_BLOOD, RHO_BLOOD
 from .errors import NetworkError
 
 MIN_CELLS = 1      # cells of a vessel meshed by dx (short vessels would otherwise set the time step)
-DEFAULT_DX = 0.01  # mesh size [m] when neither the vessel nor the simulation gives one
 # ceil(length / dx) less this slack, so that a length of exactly k dx gives k cells
 MESH_SLACK = 1e-9
 

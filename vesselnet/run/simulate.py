@@ -78,13 +78,23 @@ def _multirate_report(solver, base_steps_per_cycle: float) -> dict:
                                                                  * base_steps_per_cycle)}
 
 
+def _mesh_report(network, dx) -> dict:
+    """How the vessels were meshed: one dx, the pulse rule (its numbers, network/mesh.py),
+    or the cells the file gives."""
+    if dx is not None:
+        return {"rule": "dx", "dx_m": float(dx)}
+    rule = network.validate()._validated["mesh"]
+    return dict(rule) if rule is not None else {"rule": "file"}
+
+
 def simulate(network, *, cycles: int | None = None, until_periodic: bool = False,
              tol_mmHg: float | None = None, sample_rate: float | None = None,
              snapshots: bool = False, cfl: float | None = None, dx: float | None = None,
              arch: str | None = None, mode: str = "auto", progress: bool = False,
              on_cycle=None, exact_sampling: bool = False, checkpoint=None,
              checkpoint_every: int = 1, resume: bool = False,
-             node_ghosts: str = "linear", multirate="auto") -> Results:
+             node_ghosts: str = "linear", multirate="auto",
+             cells_per_wavelength: float | None = None) -> Results:
     """Simulate `network` (a Network, a path to a JSON file, or a bundled network's name)
     over cardiac cycles.
 
@@ -96,6 +106,10 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     sample_rate : samples per second of the recorded waveforms (default 1000 Hz).
     snapshots : also record every cell of every vessel (space-time pictures).
     dx : override the mesh size [m] of every vessel.
+    cells_per_wavelength : mesh every vessel by the pulse rule with this many cells per
+        wavelength of the pulse's highest harmonic (network/mesh.py; the file's own mesh set
+        aside).  A vessel without a mesh of its own (ncells, dx, simulation.dx) gets the
+        pulse rule anyway, at the file's simulation.cells_per_wavelength or 30.
     progress : show a progress bar over cycles (stderr).
     on_cycle(cycle, change_mmHg) : called after each cycle.
     exact_sampling : land the time steps on every sample time (dt <= 1/sample_rate) instead
@@ -109,6 +123,11 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     """
     if not isinstance(network, Network):
         network = load_network(network)
+    if cells_per_wavelength is not None:
+        if dx is not None:
+            raise ValueError("give dx (one mesh size) or cells_per_wavelength (the pulse "
+                             "mesh), not both")
+        network = network.pulse_meshed(cells_per_wavelength)
     sim = network.data.get("simulation", {})
     cycles = cycles_asked(network, cycles)
     if cycles < 1:
@@ -220,6 +239,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
         "dt_s": solver.base_dt,
         "time_step": steps_report,
         "cells": int(sum(v["ncells"] for v in solver.vessels)),
+        "mesh": _mesh_report(network, dx),
         "vessels": len(solver.vessels),
         "wall_s": wall, "setup_s": setup_s,
         "wall_s_per_cycle": wall / max(done, 1),

@@ -1,0 +1,78 @@
+"""A mesh that resolves the pulse: each vessel's cells sized by its own wave speed.
+
+The pressure and flow pulses are sums of harmonics of the heart rate; the k-th travels
+along vessel v with wavelength c_v T / k (c_v its wave speed at rest, T the period).  A
+mesh with N cells per wavelength of the highest harmonic H that carries the pulse is
+
+    dx_v = c_v T / (H N),     ncells_v = ceil(length_v / dx_v)  (at least 1),
+
+so every vessel resolves the pulse alike: stiff peripheral arteries (c ~ 6-10 m/s) get
+longer cells than the aorta (c ~ 4-5 m/s) and 1D veins (1-3 m/s) shorter ones, where one
+dx everywhere over-resolves the first and under-resolves the last.  A cell is crossed by
+the wave in dx_v / c_v = T / (H N), the same in every vessel: the vessels' own CFL steps
+are then alike, except in vessels shorter than one such cell (multirate stepping gives
+those their own steps).
+
+H: the harmonics of the inlet waveforms (as the solver reads them: their samples joined
+by straight lines over one period) that hold ENERGY of the pulse's energy (the mean
+removed); a network without an inlet waveform (a heart model drives it) takes
+H_DEFAULT.  N: CELLS_PER_WAVELENGTH by default.  On ADAN56 and PWDB-116 alike (12 cycles,
+multirate, pressure at 12 sites against a run at dx = 2.5 mm; benchmarks/accuracy.py
+--pulse, docs/performance.md) N = 20, 25, 30 err 0.25, 0.18-0.19, 0.15% (median site),
+where one dx of 1 cm errs 0.22% on one and 0.16% on the other at more cell-steps.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import NetworkError
+
+CELLS_PER_WAVELENGTH = 30.0   # N: cells per wavelength of the H-th harmonic (the default)
+ENERGY = 0.999                # H: the harmonics that hold this fraction of the pulse's energy
+H_DEFAULT = 18                # H without an inlet waveform (ADAN56's inflow: 18)
+SPECTRUM_SAMPLES = 4096       # samples of one period for the inflow's spectrum
+MAX_HARMONIC = SPECTRUM_SAMPLES // 2 - 1
+
+
+def pulse_harmonics(inflows: list, period: float) -> int:
+    """H: the fewest harmonics that hold ENERGY of the energy of every inlet waveform
+    (t [s], values) read linearly over `period` [s], the mean removed; H_DEFAULT without
+    inlets; at least 1 (constant inlets) and at most MAX_HARMONIC (the samples' own limit)."""
+    H = 0
+    for t, v in inflows:
+        ts = np.arange(SPECTRUM_SAMPLES) * (period / SPECTRUM_SAMPLES)
+        y = np.interp(ts, np.asarray(t, float), np.asarray(v, float), period=period)
+        power = np.abs(np.fft.rfft(y)[1:]) ** 2
+        total = float(np.sum(power))
+        if total > 0.0:           # a constant inflow has no pulse to resolve
+            H = max(H, int(np.searchsorted(np.cumsum(power) / total, ENERGY)) + 1)
+    if not inflows:
+        return H_DEFAULT
+    return min(max(H, 1), MAX_HARMONIC)
+
+
+def wave_speed_at_rest(vessel) -> float:
+    """The smallest wave speed c = sqrt(K0 (m a^m - n a^n) / rho) at a = 1 over the cells
+    of a built solver Vessel (model/vessel.py) [m/s]."""
+    b = vessel.build()
+    c2 = np.asarray(b["K0"]) * (b["m"] - b["n"]) / b["rho"]
+    return float(np.sqrt(np.min(c2)))
+
+
+def pulse_cells(length: float, c: float, period: float, harmonics: int,
+                cells_per_wavelength: float) -> int:
+    """Cells of a vessel of `length` [m] and wave speed c [m/s] at N cells per wavelength
+    of harmonic H of a pulse of `period` [s]."""
+    dx = c * period / (harmonics * cells_per_wavelength)
+    n = length / dx - 1e-9
+    if not (np.isfinite(n) and n < 2 ** 62):
+        raise NetworkError(f"a vessel of {length:g} m with wave speed {c:g} m/s meshed at "
+                           f"{cells_per_wavelength:g} cells per wavelength has too many cells")
+    return max(1, int(np.ceil(n)))
+
+
+def describe(harmonics: int, cells_per_wavelength: float, period: float) -> dict:
+    """The rule's numbers, for summaries and `vesselnet check`."""
+    return {"rule": "pulse", "harmonics": int(harmonics),
+            "cells_per_wavelength": float(cells_per_wavelength),
+            "cell_transit_time_s": float(period / (harmonics * cells_per_wavelength))}
