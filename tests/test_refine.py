@@ -16,27 +16,31 @@ def _rms_over_pulse(P, ref):
 def test_the_estimate_is_the_difference_with_the_coarser_mesh_and_bounds_the_true_error():
     res = simulate_to_accuracy(NET, 0.003, cycles=3)
     acc = res.summary["mesh_by_accuracy"]
-    # 4 cm has no estimate; 2 cm is the first mesh whose estimate meets 0.3%
-    assert [m["dx_m"] for m in acc["meshes"]] == [0.04, 0.02]
-    assert acc["reached"] and acc["dx_m"] == 0.02 and acc["estimated_error"] <= 0.003
+    # 7.5 cells per wavelength has no estimate, 15 estimates 0.36%; 30 is the first mesh
+    # whose estimate meets 0.3%
+    assert [m["cells_per_wavelength"] for m in acc["meshes"]] == [7.5, 15.0, 30.0]
+    assert acc["reached"] and acc["cells_per_wavelength"] == 30.0
+    assert acc["estimated_error"] <= 0.003
     assert res.summary["cells"] == acc["meshes"][-1]["cells"]
-    # the estimate, recomputed from two plain runs (p = 1 with two meshes: e = d / (2 - 1))
-    coarse = vn.simulate(NET, cycles=3, dx=0.04)
-    fine = vn.simulate(NET, cycles=3, dx=0.02)
+    # the estimate, recomputed from two plain runs (p = 1: the order observed over three
+    # meshes is capped at 1, e = d / (2 - 1))
+    assert acc["meshes"][-1]["order"] == 1.0
+    coarse = vn.simulate(NET, cycles=3, cells_per_wavelength=15)
+    fine = vn.simulate(NET, cycles=3, cells_per_wavelength=30)
     assert np.array_equal(fine.values("P"), res.values("P"))          # the result is that run
     d = np.median(_rms_over_pulse(coarse.values("P"), fine.values("P")))
     assert acc["estimated_error"] == pytest.approx(d, rel=1e-12)
     # against a run 8 times finer the error is below the estimate (the cautious side) but
     # of its size (an estimate, not a loose bound)
-    ref = vn.simulate(NET, cycles=3, dx=0.0025)
+    ref = vn.simulate(NET, cycles=3, cells_per_wavelength=240)
     true = np.median(_rms_over_pulse(res.values("P"), ref.values("P")))
     assert acc["estimated_error"] / 3 < true <= acc["estimated_error"]
 
 
 def test_an_unreachable_target_stops_at_the_finest_mesh_and_says_so():
-    res = simulate_to_accuracy(NET, 1e-6, cycles=2, dx_start=0.04, dx_min=0.01)
+    res = simulate_to_accuracy(NET, 1e-6, cycles=2, n_start=7.5, n_max=30)
     acc = res.summary["mesh_by_accuracy"]
-    assert [m["dx_m"] for m in acc["meshes"]] == [0.04, 0.02, 0.01]
+    assert [m["cells_per_wavelength"] for m in acc["meshes"]] == [7.5, 15.0, 30.0]
     assert not acc["reached"] and acc["estimated_error"] > 1e-6
     # three meshes: the order is observed (between 0.5 and 1, the cautious side)
     assert 0.5 <= acc["meshes"][-1]["order"] <= 1.0
@@ -60,8 +64,13 @@ def test_cli_accuracy_runs_and_refuses_dx(tmp_path, capsys):
     assert main(["run", NET, "--accuracy", "0.3%", "--cycles", "2", "--quiet", "--out",
                  str(out)]) == 0
     text = capsys.readouterr().out
-    assert "mesh by accuracy: dx = 2 cm" in text
+    assert "mesh by accuracy: 30 cells per wavelength" in text
     assert (out / "summary.json").exists()
     assert main(["run", NET, "--accuracy", "0.3%", "--dx", "0.01", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "--accuracy" in err and "--dx" in err and len(err.strip().splitlines()) == 1
+    assert main(["run", NET, "--accuracy", "0.3%", "--cells-per-wavelength", "20", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "--cells-per-wavelength" in err and len(err.strip().splitlines()) == 1
+    with pytest.raises(ValueError, match="cells_per_wavelength"):
+        simulate_to_accuracy(NET, 0.01, cycles=1, cells_per_wavelength=20)

@@ -109,8 +109,8 @@ def _run(args):
     try:
         if target is not None:
             from ..run.refine import simulate_to_accuracy
-            opts.pop("dx")
-            opts.pop("until_periodic")
+            for key in ("dx", "cells_per_wavelength", "until_periodic"):
+                opts.pop(key)
             res = simulate_to_accuracy(net, target, arch=args.arch, progress=not args.quiet,
                                        **opts)
         else:
@@ -137,7 +137,8 @@ def _run(args):
     acc = s.get("mesh_by_accuracy")
     if acc is not None:
         est = acc["estimated_error"]
-        print(f"  mesh by accuracy: dx = {100 * acc['dx_m']:g} cm after {len(acc['meshes'])} "
+        print(f"  mesh by accuracy: {acc['cells_per_wavelength']:g} cells per wavelength "
+              f"({s['cells']} cells) after {len(acc['meshes'])} "
               f"meshes, estimated pressure error {100 * est:.3g}% (median over the recorded "
               f"points; target {100 * acc['target']:g}%"
               + ("" if acc["reached"] else ", NOT reached at the finest mesh tried") + ")")
@@ -330,10 +331,11 @@ def main(argv=None) -> int:
     p.add_argument("--snapshots", action="store_true", help="record every cell (space-time plots)")
     p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
     p.add_argument("--accuracy", default=None, metavar="ERR",
-                   help="choose dx by the error it gives: halve it from 4 cm until the "
-                        "estimated pressure error (median over the recorded points, RMS over "
-                        "the last cycle / pulse pressure) is at most ERR, e.g. 0.5%% "
-                        "(docs/performance.md); not with --dx")
+                   help="choose the mesh by the error it gives: double the pulse mesh's cells "
+                        "per wavelength from 7.5 (every dx halved) until the estimated "
+                        "pressure error (median over the recorded points, RMS over the last "
+                        "cycle / pulse pressure) is at most ERR, e.g. 0.5%% "
+                        "(docs/performance.md); not with --dx or --cells-per-wavelength")
     cells_per_wavelength_option(p)
     p.add_argument("--single-rate", action="store_true",
                    help="one time step for every cell (the smallest) instead of each vessel "
@@ -402,11 +404,6 @@ def main(argv=None) -> int:
     p.add_argument("cases", nargs="*", help=f"{cases} (default all)")
     p.add_argument("--data", default=None, help="folder holding data_raw/ (default ../shared)")
     p.add_argument("--dx", type=float, default=None, help="mesh size [m] for every vessel")
-    p.add_argument("--accuracy", default=None, metavar="ERR",
-                   help="choose dx by the error it gives: halve it from 4 cm until the "
-                        "estimated pressure error (median over the recorded points, RMS over "
-                        "the last cycle / pulse pressure) is at most ERR, e.g. 0.5%% "
-                        "(docs/performance.md); not with --dx")
     p.add_argument("--out", default=None, help="output folder (default results/boileau)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_bench)
