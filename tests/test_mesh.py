@@ -7,7 +7,7 @@ import pytest
 
 import vesselnet as vn
 from vesselnet.network import mesh
-from vesselnet.network.errors import NetworkError
+from vesselnet.network.errors import NetworkError, NetworkWarning
 
 RHO = 1060.0
 
@@ -141,3 +141,14 @@ def test_cli_check_and_run_with_cells_per_wavelength(tmp_path, capsys):
                  "--out", str(tmp_path / "r2")]) != 0
     assert "not both" in capsys.readouterr().err
     assert not (tmp_path / "r2").exists()
+
+
+def test_a_noisy_inflow_is_meshed_finely_with_a_warning():
+    net = _network()
+    rng = np.random.default_rng(1)
+    t = np.arange(2000) * (0.9 / 2000)
+    net.data["inlets"][0]["waveform"] = {"t": list(t), "q": list(1e-5 * (1 + 0.3 * rng.standard_normal(2000)))}
+    with pytest.warns(NetworkWarning, match="harmonics"):
+        val = net.validate()._validated
+    assert val["mesh"]["harmonics"] > mesh.HARMONICS_WARN
+    assert _cells(net) == _expected(net, mesh.CELLS_PER_WAVELENGTH)

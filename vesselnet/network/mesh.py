@@ -31,6 +31,8 @@ CELLS_PER_WAVELENGTH = 30.0   # N: cells per wavelength of the H-th harmonic (th
 ENERGY = 0.999                # H: the harmonics that hold this fraction of the pulse's energy
 H_DEFAULT = 18                # H without an inlet waveform (ADAN56's inflow: 18)
 SPECTRUM_SAMPLES = 4096       # samples of one period for the inflow's spectrum
+HARMONICS_WARN = 100          # more harmonics than this: a warning (a noisy waveform?); a
+                              # single pulse over a long period (Boileau's B1) needs 60
 MAX_HARMONIC = SPECTRUM_SAMPLES // 2 - 1
 
 

@@ -2,12 +2,13 @@
 conditions, connectivity, waveforms and the mesh.  Returns the validated pieces."""
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 from ..limits import check_cells
 from ..units import GAMMA_PROFILE
 
-from .errors import NetworkError, where
+from .errors import NetworkError, NetworkWarning, where
 from .lumped import validate_lumped
 from .plausibility import warn_implausible
 from .schema import SCHEMA, schema_check
@@ -220,6 +221,12 @@ def _mesh(vessels, data, nodes, period, W):
         H = mesh.pulse_harmonics(waves, period)
         N = float(sim.get("cells_per_wavelength", mesh.CELLS_PER_WAVELENGTH))
         rule = mesh.describe(H, N, period)
+        if H > mesh.HARMONICS_WARN and sim.get("plausibility_warnings", True):
+            warnings.warn(f"{W}inlets: 99.9% of the inflow's energy lies only within its first "
+                          f"{H} harmonics (noisy samples?): the pulse mesh resolves them all "
+                          f"(a cell crossed by the wave in {rule['cell_transit_time_s'] * 1e3:.3g} "
+                          f"ms); give simulation.dx or cells_per_wavelength for a coarser mesh",
+                          NetworkWarning, stacklevel=3)
     for v in vessels:
         if "ncells" in v:
             continue
