@@ -152,3 +152,27 @@ def test_a_noisy_inflow_is_meshed_finely_with_a_warning():
         val = net.validate()._validated
     assert val["mesh"]["harmonics"] > mesh.HARMONICS_WARN
     assert _cells(net) == _expected(net, mesh.CELLS_PER_WAVELENGTH)
+
+
+def test_the_pulse_mesh_errs_less_than_one_dx_at_equal_cells():
+    """A compliant vessel (c = 4 m/s) feeding a stiff one (c = 8 m/s), 3 cycles: at the same
+    total cells the pulse mesh gives the compliant vessel twice the stiff one's cells (the
+    same cells per wavelength), and the pressure errs less, at the worst and at the median
+    recorded point, than with one dx everywhere (both against a run 8 times finer).
+    Measured: 4.1 / 1.9% against 4.9 / 2.3%."""
+    def run(net):
+        res = vn.simulate(net, cycles=3, multirate=False)
+        return res.values("P"), res.summary["cells"]
+
+    def err(P, ref):
+        e = np.sqrt(np.mean((P - ref) ** 2, axis=1)) / np.ptp(ref, axis=1)
+        return np.array([np.max(e), np.median(e)])
+    K = (2 * RHO * 4.0 ** 2, 2 * RHO * 8.0 ** 2)          # c = 4 and 8 m/s at rest
+    pulse = _network(K=K, lengths=(0.6, 0.6)).pulse_meshed(32)
+    P_pulse, n = run(pulse)
+    assert _cells(pulse) == {"a": 16, "b": 8}
+    P_dx, n_dx = run(_network(K=K, lengths=(0.6, 0.6), simulation={"dx": 1.2 / n}))
+    assert n_dx == n
+    ref, _ = run(_network(K=K, lengths=(0.6, 0.6)).pulse_meshed(256))
+    e_pulse, e_dx = err(P_pulse, ref), err(P_dx, ref)
+    assert np.all(e_pulse < 0.9 * e_dx), (e_pulse, e_dx)
