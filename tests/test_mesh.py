@@ -135,6 +135,7 @@ def test_cli_check_and_run_with_cells_per_wavelength(tmp_path, capsys):
     assert "pulse rule: 40 cells per wavelength" in out
     assert main(["run", str(f), "--cells-per-wavelength", "40", "--cycles", "1", "--quiet",
                  "--out", str(tmp_path / "r")]) == 0
+    assert "cells (40 per wavelength of harmonic" in capsys.readouterr().out
     s = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert s["mesh"]["cells_per_wavelength"] == 40
     assert main(["run", str(f), "--cells-per-wavelength", "40", "--dx", "0.01", "--quiet",

@@ -131,8 +131,11 @@ def _run(args):
     mr = s.get("multirate", {})
     every = (f", each vessel every {'/'.join(mr['vessels_per_rate'])} of them" if mr.get("on")
              and len(mr["vessels_per_rate"]) > 1 else "")
+    mesh = s.get("mesh", {})
+    how = (f" ({mesh['cells_per_wavelength']:g} per wavelength of harmonic {mesh['harmonics']})"
+           if mesh.get("rule") == "pulse" else "")
     print(f"{net.name}: {s['cycles']} cycles, {s['steps']} steps (dt {s['dt_s']:.3g} s{every}), "
-          f"{s['cells']} cells, {time.perf_counter() - t0:.1f} s wall "
+          f"{s['cells']} cells{how}, {time.perf_counter() - t0:.1f} s wall "
           f"({s['wall_s_per_cycle']:.3g} s per cycle)")
     acc = s.get("mesh_by_accuracy")
     if acc is not None:
