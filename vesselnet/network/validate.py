@@ -238,8 +238,11 @@ def _mesh(vessels, data, nodes, period, W):
             c = mesh.wave_speed_at_rest(make_vessel(dict(v, ncells=1), data))
         except ValueError as exc:                  # NetworkError included
             raise NetworkError(f"{W}{str(exc).removeprefix(W)}") from None
-        v["ncells"] = mesh.pulse_cells(v["length"], c, period, rule["harmonics"],
-                                       rule["cells_per_wavelength"])
+        try:
+            v["ncells"] = mesh.pulse_cells(v["length"], c, period, rule["harmonics"],
+                                           rule["cells_per_wavelength"])
+        except NetworkError as exc:
+            raise NetworkError(f"{W}vessel {v['id']!r}: {exc}") from None
     try:
         for v in vessels:
             check_cells(v["ncells"], f"vessel {v['id']!r}")
