@@ -177,3 +177,20 @@ def test_the_pulse_mesh_errs_less_than_one_dx_at_equal_cells():
     ref, _ = run(_network(K=K, lengths=(0.6, 0.6)).pulse_meshed(256))
     e_pulse, e_dx = err(P_pulse, ref), err(P_dx, ref)
     assert np.all(e_pulse < 0.9 * e_dx), (e_pulse, e_dx)
+
+
+def test_a_cohort_keeps_the_nominal_pulse_mesh():
+    """Variants that change the wave speed (stiffness, radius) or the length keep the
+    nominal network's pulse mesh, so the members share one mesh (lanes pack them); a vessel
+    meshed by a dx keeps ceil(length / dx)."""
+    from vesselnet.run.variants import scaled
+    net = _network(b={"dx": 0.05})
+    base = _cells(net)
+    for var in ({"stiffness": 4.0}, {"radius": 0.5}, {"length": 2.0}):
+        cells = _cells(scaled(net, var))
+        assert cells["a"] == base["a"], var
+        assert cells["b"] == (12 if "length" in var else 6), var
+    # the same scalings on the network itself (not a cohort) move the pulse mesh
+    d = json.loads(json.dumps(net.data))
+    d["vessels"][0]["stiffness"]["K"] *= 4.0
+    assert _cells(vn.Network.from_dict(d))["a"] == pytest.approx(base["a"] / 2, abs=1)

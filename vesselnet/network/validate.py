@@ -202,15 +202,15 @@ def validate(data, path, files_dir=None) -> dict:
     if period is None:
         raise NetworkError(f"{W}lumped.period: the network has no inlet, so it needs the beat "
                            f"length [s] here")
-    mesh_rule = _mesh(vessels, data, nodes, period, W)
+    mesh_rule, pulse_meshed = _mesh(vessels, data, nodes, period, W)
     return {"vessels": vessels, "nodes": nodes, "period": period, "lumped": lumped,
-            "mesh": mesh_rule}
+            "mesh": mesh_rule, "pulse_meshed": pulse_meshed}
 
 
 def _mesh(vessels, data, nodes, period, W):
     """Cells per vessel: its own ncells, else its dx or simulation.dx, else the pulse mesh
-    (network/mesh.py) at simulation.cells_per_wavelength; the pulse rule's numbers (None
-    when no vessel uses it)."""
+    (network/mesh.py) at simulation.cells_per_wavelength.  Returns the pulse rule's numbers
+    (None when no vessel uses it) and the ids of the vessels it meshed."""
     sim = data.get("simulation", {})
     sim_dx = sim.get("dx")
     pulse = [v for v in vessels if "ncells" not in v and v.get("dx", sim_dx) is None]
@@ -249,4 +249,4 @@ def _mesh(vessels, data, nodes, period, W):
         check_cells(sum(v["ncells"] for v in vessels), "the network")
     except ValueError as exc:
         raise NetworkError(f"{W}{exc}") from None
-    return rule
+    return rule, [v["id"] for v in pulse]

@@ -32,6 +32,14 @@ def scaled(network: Network, variant: dict) -> Network:
         if not (np.isfinite(val) and val > 0):
             raise ValueError(f"variant {variant.get('name', '')!r}: {k} must be > 0, got {val!r}")
     d = copy.deepcopy(network.data)
+    # the nominal network's pulse mesh stays: the members of a cohort share one mesh (SIMD
+    # lanes pack only members of one mesh, and a stiffness or radius scaling would move
+    # every member's cells with its wave speed); vessels meshed by a dx keep it
+    nominal = {v["id"]: v["ncells"] for v in network.validate()._validated["vessels"]}
+    frozen = set(network.validate()._validated["pulse_meshed"])
+    for v in d["vessels"]:
+        if v["id"] in frozen:
+            v["ncells"] = nominal[v["id"]]
     for v in d["vessels"]:
         w = v.get("wall")
         if w:
