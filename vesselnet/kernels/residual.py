@@ -21,11 +21,14 @@ from .weno import weno_cell, weno_left, weno_right
 @ti.func
 def residual(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.template(),
              bs: ti.template(), slot, i, ie, cfg: ti.template(), full: ti.template(), use, cf, cC,
-             cV):
+             cV, law):
     """Residual parts of cell i for the state in `slot`.
 
     Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR); with full = False only Lpnc and Fbar
     are computed (they depend on A and q only).  See reference/scheme.py for the formulas.
+    law = 0 (run time): the tube law at the Gauss points is not evaluated, and the Lpnc and
+    Fbar returned mean nothing (the full passes of stages 2 and 3 do not use them: the
+    implicit p takes them from the p-only pass).
 
     Face reuse (loops over blocks of cells): with use = 1 the left face of cell i is taken from the
     previous cell's right face (cf: its reconstructed values on both sides, cC, cV: its
@@ -100,15 +103,16 @@ def residual(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.t
     Fbar = zero(cfg)
     for g in ti.static(range(2)):
         Ag = wA[2 + g]
-        qs = wq[4 + g]
-        A0g = par[P_A0 + AT_GAUSS_M + g, i]
-        K0g = par[P_K0 + AT_GAUSS_M + g, i]
-        Kig = par[P_KI + AT_GAUSS_M + g, i]
-        p0g = par[P_P0 + AT_GAUSS_M + g, i]
-        alpha, inv_Ag = alpha_inv_area(Ag, A0g)
-        e, lg = law_terms(alpha, m, n)            # one evaluation for d(A) and F(A)
-        Ip += 0.5 * K0g * lg * inv_Ag * qs
-        Fbar += 0.5 * (p0g + Kig * e)
+        if law:
+            qs = wq[4 + g]
+            A0g = par[P_A0 + AT_GAUSS_M + g, i]
+            K0g = par[P_K0 + AT_GAUSS_M + g, i]
+            Kig = par[P_KI + AT_GAUSS_M + g, i]
+            p0g = par[P_P0 + AT_GAUSS_M + g, i]
+            alpha, inv_Ag = alpha_inv_area(Ag, A0g)
+            e, lg = law_terms(alpha, m, n)        # one evaluation for d(A) and F(A)
+            Ip += 0.5 * K0g * lg * inv_Ag * qs
+            Fbar += 0.5 * (p0g + Kig * e)
         if ti.static(full):
             Iq += 0.5 * Ag * inv_rho * (sp0, sp1)[g]
     Lpnc = -1.0 * (0.5 * row(CL, 2, cfg) * (1.0 - bLf) + 0.5 * row(CR, 2, cfg) * (1.0 - bRf)

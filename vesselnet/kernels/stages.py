@@ -192,8 +192,13 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
                 Fbar = relaxed_law(st, par, src, bf, slot, s, ie, cfg)
                 cs = -10
             else:
+                # the full passes of stages 2 and 3 need no Lpnc, Fbar (see residual)
+                law = 1
+                if ti.static(full):
+                    if k > 0:
+                        law = 0
                 LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, src, bf, bs, slot, s, ie,
-                                                              cfg, full, use, cf, cC, cV)
+                                                              cfg, full, use, cf, cC, cV, law)
                 cs = s
                 cf = fR
                 cC = CR
