@@ -100,7 +100,8 @@ def main():
                     help="node-end ghosts of the runs (each against its own reference): "
                          "linear (the default scheme) and/or copy (before it)")
     ap.add_argument("--networks", nargs="+", default=["adan56", "pwdb116"])
-    ap.add_argument("--dx", type=float, nargs="+", default=[0.04, 0.02, 0.01, 0.005])
+    ap.add_argument("--dx", type=float, nargs="*", default=[0.04, 0.02, 0.01, 0.005],
+                    help="meshes of one dx [m] (none: only the --pulse meshes)")
     ap.add_argument("--pulse", type=float, nargs="*", default=[],
                     help="also mesh by the pulse rule at these cells per wavelength")
     ap.add_argument("--ref-dx", type=float, default=0.0025)
