@@ -129,9 +129,13 @@ def test_closed_loop_with_a_heart_conserves_blood_to_round_off(name):
     """Closed loops: the vessels at the heart step with the base step (as the 0D part does),
     the others at their rates, among them beds and veins at the venous compartments
     (their mass difference put right after each macro step) and mixed junctions (some
-    across joins); ADAN86 has 1D veins."""
+    across joins, and joins between vessels of different rates solved as junctions);
+    ADAN86 has 1D veins.  Its Windkessel pressures are those of single rate to 1% at 2 cm
+    (measured 0.18% and 0.39%; at 4 cm, where ADAN86's 34 such joins sit between vessels of
+    one or two cells, 2.3%, and at 1 cm 0.21%: the junctions' coupling is another
+    discretisation than the joins' cells, converging to it)."""
     net = vn.load_network(name)
-    mr = net.build_solver(dx=0.04, multirate=True)
+    mr = net.build_solver(dx=0.02, multirate=True)
     assert mr.nmicro >= 4
     pinned = MR.lumped_vessels(mr.nodes)
     assert pinned and all(mr.rates[mr.vessels[vi]["name"]] == 1 for vi in pinned)
@@ -141,10 +145,10 @@ def test_closed_loop_with_a_heart_conserves_blood_to_round_off(name):
     V0 = mr.volume() + mr.lumped_volume()
     mr.run(0.3)
     assert abs(mr.volume() + mr.lumped_volume() - V0) / V0 < 1e-13
-    sr = net.build_solver(dx=0.04, multirate=False)
+    sr = net.build_solver(dx=0.02, multirate=False)
     sr.run(0.3)
     p_sr = sr.windkessel_pressures()
-    p_mr = mr.windkessel_pressures()
+    p_mr = mr.windkessel_pressures()[:len(p_sr)]     # multirate appends the joins it split
     assert np.max(np.abs(p_mr - p_sr)) < 0.01 * np.max(np.abs(p_sr))
 
 
@@ -163,3 +167,48 @@ def test_check_says_the_rates_that_run_uses(capsys):
     line = next(ln for ln in out.splitlines() if ln.strip().startswith("multirate"))
     for r, n in counts.items():
         assert f"{n} at rate {r}" in line
+
+
+def _joined_loop(multirate, junction=False, scale=1):
+    """The loop of _loop with vessel a's outlet joined to a finely meshed vessel d (its
+    cells 8x shorter) instead of meeting the junction itself; junction=True: that join
+    given as a junction node (the file format's coupling "riemann"); scale: cells x scale."""
+    a = ves("a", N=40 * scale)
+    vs = [ves("a", N=40 * scale, A=_pulse_area(a)), ves("b", L=0.04, N=20 * scale, r=0.007),
+          ves("c", N=40 * scale, r=0.006, E=8e5), ves("d", L=0.05, N=80 * scale)]
+    nodes = [Node("n1", "junction", [(0, -1), (1, 1), (2, 1)]),
+             Node("n2", "junction", [(3, 1), (1, -1), (2, -1)])]
+    joins = [(0, 3)]
+    if junction:
+        nodes.append(Node("j", "junction", [(0, 1), (3, -1)]))
+        joins = []
+    return vn.Solver(vs, joins=joins, nodes=nodes, multirate=multirate)
+
+
+def _p(s):
+    return np.concatenate([s.state(k)["p"] for k in range(4)])
+
+
+def test_a_join_between_different_rates_is_solved_as_a_junction():
+    """Single rate keeps the join (one chain); multirate solves it as a junction, so the
+    coarse vessel keeps its own rate.  Blood stays conserved to round-off; the pressures are
+    those of the single-rate run with that junction to 0.2% of the pulse (measured 0.08%);
+    and the junction's answer converges to the join's with the mesh (31 Pa apart, then 12 Pa
+    with twice the cells: the two couplings are two discretisations of one problem)."""
+    single, multi = _joined_loop(False), _joined_loop(True)
+    assert single.joins == [(0, 3)] and multi.joins == []
+    assert multi.rates["a"] > multi.rates["d"] == 1
+    assert any(nd.name == "join a - d" and nd.kind == "junction" for nd in multi.nodes)
+    v0 = multi.volume()
+    multi.run(0.05)
+    assert abs(multi.volume() - v0) < 1e-12 * v0
+    junction = _joined_loop(False, junction=True)
+    junction.run(0.05)
+    assert np.max(np.abs(_p(multi) - _p(junction))) < 0.002 * 2000.0
+    gaps = []
+    for scale in (1, 2):
+        join, jn = _joined_loop(False, scale=scale), _joined_loop(False, junction=True, scale=scale)
+        join.run(0.05)
+        jn.run(0.05)
+        gaps.append(np.max(np.abs(_p(join) - _p(jn))))
+    assert gaps[1] < gaps[0] / 2, gaps

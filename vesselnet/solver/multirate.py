@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..kernels import layout as L
+from ..model.nodes import Node
 from .layout import NG
 from .topology import chains
 from .timestep import vessel_time_steps
@@ -101,6 +102,28 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
     return [int(r) for r in best[1]]
 
 
+def split_joins(built: list, joins: list, nodes: list, cfl: float, nu: float) -> tuple:
+    """(joins, nodes): the joins whose two vessels would step at different rates become
+    junctions (a node with their two ends, the file format's coupling "riemann").  A join's
+    cells read across it, so a chain of joined vessels steps at its slowest member's rate; a
+    junction couples its ends through the node solve and lets each keep its own rate, as at
+    any node.  The rates that decide are those the vessels would take if every join were
+    such a node.  ADAN56 on the pulse mesh (N = 21): 6 of its 16 joins, 14% fewer cell-steps,
+    the same errors (0.239 / 0.393% median / worst against 0.239 / 0.397%)."""
+    if not joins:
+        return list(joins), list(nodes)
+    free = choose_rates(built, [], cfl, nu, pinned=lumped_vessels(nodes),
+                        groups=node_groups(nodes) + [list(j) for j in joins])
+    keep, added = [], []
+    for a, b in joins:
+        if free[a] == free[b]:
+            keep.append((a, b))
+        else:               # (a, b): a's outlet meets b's inlet
+            added.append(Node(f"join {built[a]['name']} - {built[b]['name']}", "junction",
+                              [(a, 1), (b, -1)]).check())
+    return keep, list(nodes) + added
+
+
 def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.ndarray,
                node_i: np.ndarray, src: np.ndarray, bf: np.ndarray) -> int:
     """Every end's rate (ends row END_RATE), the nodes between a vessel of rate > 1 and the
@@ -171,8 +194,9 @@ def describe(solver, own: dict) -> str:
     """What multirate stepping (vesselnet run's default) makes of a single-rate solver's
     vessels, at rest (own: Solver.vessel_time_steps()): the vessels at each rate and the
     cell-steps against one global step."""
-    rates = choose_rates(solver.vessels, solver.joins, solver.cfl, solver.nu,
-                         pinned=lumped_vessels(solver.nodes), groups=node_groups(solver.nodes))
+    joins, nodes = split_joins(solver.vessels, solver.joins, solver.nodes, solver.cfl, solver.nu)
+    rates = choose_rates(solver.vessels, joins, solver.cfl, solver.nu,
+                         pinned=lumped_vessels(nodes), groups=node_groups(nodes))
     names = [v["name"] for v in solver.vessels]
     cells = {v["name"]: v["ncells"] for v in solver.vessels}
     base = min(own[k] / r for k, r in zip(names, rates))

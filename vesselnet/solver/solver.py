@@ -92,9 +92,9 @@ class Solver:
         vessel steps with its own step, a power of two (at most 16) of a base step
         (kernels/multirate.py, solver/multirate.py), coupled at the nodes so that the
         volume is conserved to round-off; a lumped (0D) part steps with the base step, and
-        so do the vessels at its heart chambers, valves and rl elements.  Not with SIMD
-        lanes or copied node ghosts.
-        A step (steps, step(n)) is then a base step.
+        so do the vessels at its heart chambers, valves and rl elements; a join between
+        vessels of different rates is solved as a junction (nodes gets it).  Not with SIMD
+        lanes or copied node ghosts.  A step (steps, step(n)) is then a base step.
     """
 
     def __init__(self, vessels, *, joins: Sequence = (), nodes: Sequence[Node] = (),
@@ -136,6 +136,7 @@ class Solver:
         rates = None
         if self.multirate:
             _check_multirate(self.lanes, self.linear_ghosts)
+            self.joins, self.nodes = MR.split_joins(self.vessels, self.joins, self.nodes, cfl, nu)
             rates = MR.choose_rates(self.vessels, self.joins, cfl, nu,
                                     pinned=MR.lumped_vessels(self.nodes),
                                     groups=MR.node_groups(self.nodes))
