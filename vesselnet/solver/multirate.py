@@ -5,7 +5,8 @@ A vessel's rate r is the power of two of base steps it takes per step (kernels/m
 the largest with r d <= dt_own, where dt_own is the step its own cells allow in the initial
 state (solver/timestep.py) and the base step d the one that needs the fewest cell-steps
 (choose_rates), at most MAX_RATE; a chain of joined vessels takes its smallest member's
-rate (its cells read across the joins).  The rates only decide how the work is shared out: every cell's step
+rate (its cells read across the joins), after the joins between vessels of different rates
+have been made junctions (split_joins).  The rates only decide how the work is shared out: every cell's step
 stays within its own CFL limit whatever they are, because the base step is the smallest of
 the cells' CFL steps over their rates, recomputed every macro step (kernels/timestep.py):
 no margin for the wave speeds growing with the pressure is needed (one would scale every
