@@ -35,8 +35,9 @@ def scaled(network: Network, variant: dict) -> Network:
     # the nominal network's pulse mesh stays: the members of a cohort share one mesh (SIMD
     # lanes pack only members of one mesh, and a stiffness or radius scaling would move
     # every member's cells with its wave speed); vessels meshed by a dx keep it
-    nominal = {v["id"]: v["ncells"] for v in network.validate()._validated["vessels"]}
-    frozen = set(network.validate()._validated["pulse_meshed"])
+    val = network.validate()._validated
+    nominal = {v["id"]: v["ncells"] for v in val["vessels"]}
+    frozen = set(val["pulse_meshed"])
     for v in d["vessels"]:
         if v["id"] in frozen:
             v["ncells"] = nominal[v["id"]]

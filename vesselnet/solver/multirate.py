@@ -23,7 +23,11 @@ from .topology import chains
 from .timestep import vessel_time_steps
 
 MAX_RATE = 1 << (L.NLEVELS - 1)
-STEP_CELLS = 40      # a base step's fixed work, in cell-steps (ADAN56, one thread: ~20 us)
+# a base step's work besides its cells, in cell-steps: it stands for the node solves too
+# (ADAN56 on one thread: a cell-step ~0.35 us, a node solve ~0.3-0.45 us per node and
+# stage, the rest of a base step ~1 us); 5 plus 2 per node end-solve chose smaller base
+# steps and more cell-steps at the same speed (docs/performance.md)
+STEP_CELLS = 40
 
 
 def node_groups(nodes: list) -> list:
@@ -103,6 +107,17 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
     return [int(r) for r in best[1]]
 
 
+def plan(built: list, joins: list, nodes: list, cfl: float, nu: float) -> tuple:
+    """(joins, nodes, rates) of a multirate run: the joins between vessels of different
+    rates split into junctions (split_joins), then every vessel's rate (choose_rates), the
+    vessels at the heart pinned to the base step and the ends of a node within a factor of
+    two."""
+    joins, nodes = split_joins(built, joins, nodes, cfl, nu)
+    rates = choose_rates(built, joins, cfl, nu, pinned=lumped_vessels(nodes),
+                         groups=node_groups(nodes))
+    return joins, nodes, rates
+
+
 def split_joins(built: list, joins: list, nodes: list, cfl: float, nu: float) -> tuple:
     """(joins, nodes): the joins whose two vessels would step at different rates become
     junctions (a node with their two ends, the file format's coupling "riemann").  A join's
@@ -180,7 +195,7 @@ def level_starts(built: list, rates: list, ncells: int) -> list:
     return out
 
 
-def node_work(nodes: list, end_of: dict, rates: list, nmicro: int) -> list:
+def node_work(nodes: list, rates: list, nmicro: int) -> list:
     """Each node's share of a macro step's node work, to share the nodes out between the
     fused workers: its ends times the solves it takes (one per base step of each rate of
     its ends: nmicro / r)."""
@@ -195,9 +210,8 @@ def describe(solver, own: dict) -> str:
     """What multirate stepping (vesselnet run's default) makes of a single-rate solver's
     vessels, at rest (own: Solver.vessel_time_steps()): the vessels at each rate and the
     cell-steps against one global step."""
-    joins, nodes = split_joins(solver.vessels, solver.joins, solver.nodes, solver.cfl, solver.nu)
-    rates = choose_rates(solver.vessels, joins, solver.cfl, solver.nu,
-                         pinned=lumped_vessels(nodes), groups=node_groups(nodes))
+    _joins, _nodes, rates = plan(solver.vessels, solver.joins, solver.nodes, solver.cfl,
+                                 solver.nu)
     names = [v["name"] for v in solver.vessels]
     cells = {v["name"]: v["ncells"] for v in solver.vessels}
     base = min(own[k] / r for k, r in zip(names, rates))

@@ -136,10 +136,7 @@ class Solver:
         rates = None
         if self.multirate:
             _check_multirate(self.lanes, self.linear_ghosts)
-            self.joins, self.nodes = MR.split_joins(self.vessels, self.joins, self.nodes, cfl, nu)
-            rates = MR.choose_rates(self.vessels, self.joins, cfl, nu,
-                                    pinned=MR.lumped_vessels(self.nodes),
-                                    groups=MR.node_groups(self.nodes))
+            self.joins, self.nodes, rates = MR.plan(self.vessels, self.joins, self.nodes, cfl, nu)
         self.rates = dict(zip(self._names, rates or [1] * len(self.vessels)))
         flat = build_layout(self.vessels, self.joins, cfl=cfl, nu=nu, weno_eps=weno_eps,
                             weno=weno, node_ends=[e for nd in self.nodes for e in nd.ends],
@@ -175,7 +172,7 @@ class Solver:
         self._control = WorkerControl(counts) if len(counts) > 1 else None
         ends_k = [len(nd.ends) for nd in self.nodes[:self._dev.nnodes]]
         if self.multirate:           # a node's work per macro step: its ends times its solves
-            ends_k = MR.node_work(self.nodes, packed.end_of, rates, self.nmicro)
+            ends_k = MR.node_work(self.nodes, rates, self.nmicro)
         self._parts = {nw: partition(nw, ncells_k, ends_k, levels) for nw in counts}
         self._part_nw = None
         self._use_workers(self._workers)
