@@ -104,7 +104,9 @@ EB_A, EB_U, EB_G3, EB_A0, EB_K0, EB_AIT, EB_UIT, EB_CB, EB_H, EB_DH = range(10)
 EB_T1, EB_T2, EB_TN, EB_V1, EB_V2, EB_M = 10, 11, 12, 13, 16, 19
 # and, at an NI_MR_LUMP node, the mass the 0D part has received from the end
 EB_R = 20
-NEB = 21
+# the junction Newton's du/dA at the iterate (its last step is taken along it)
+EB_DU = 21
+NEB = 22
 
 # ----------------------------------------------------------------------- nodes
 NODE_JUNCTION, NODE_FLOW, NODE_PRESSURE, NODE_RCR, NODE_RESIST, NODE_REFLECT = range(1, 7)

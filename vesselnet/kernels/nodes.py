@@ -34,7 +34,7 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
                      S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M,
-                     NI_MR_LUMP)
+                     NI_MR_LUMP, EB_DU)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
 from .ghosts import end_stencil
@@ -44,6 +44,11 @@ from .weno import weno_right
 MAX_OUTER = 40       # junction Newton iterations (areas and head together)
 MAX_INNER = 40       # per-end Newton iterations on A (single-end nodes)
 TOL = 1e-14          # relative step of the per-end Newton on A (the last step is not applied)
+# a Newton step below this fraction of the area is taken and ends the iteration: Newton
+# converges quadratically, so what remains after it is of order step^2 / A (the tube laws'
+# A h''/h' is at most ~10, at the veins' collapse), below 1e-14 of A; u moves along its
+# derivative, to the same order.  It saves the evaluation that only confirmed convergence
+TOL_QUAD = 1e-8
 TOL_MASS = 1e-13     # junction mass residual relative to sum A c
 # a junction also stops when its head update is below this fraction of the pressure
 # scale rho c^2: a round-off limit, reached where the mass residual cannot get smaller
@@ -131,6 +136,7 @@ def _junction_newton(par: ti.template(), ends: ti.template(), eb: ti.template(),
                 eb[EB_UIT, e] = ti.select(act, u, eb[EB_UIT, e])
                 eb[EB_H, e] = h
                 eb[EB_DH, e] = dh
+                eb[EB_DU, e] = -1.0 * s * cs / A
                 small = small * ti.select(vabs(h / dh) <= TOL * A, 1, 0)
                 g += s * A * u
                 qp = s * (u - s * cs)
@@ -139,15 +145,24 @@ def _junction_newton(par: ti.template(), ends: ti.template(), eb: ti.template(),
             rn = vabs(g) / qscale
             dH = (g - sr) / sw                         # the head moves by -dH
             now = (small == 1) & ((rn < TOL_MASS) | (vabs(dH) < TOL_HEAD * pscale))
+            # the last step, when every end's is below TOL_QUAD of its area (and the head's
+            # of rho c^2): taken, u along du/dA, and the iteration ends
+            quad = act & ~now & (vabs(dH) <= TOL_QUAD * pscale)
+            for e in range(e0, e0 + ne):
+                dA = (dH + eb[EB_H, e]) / eb[EB_DH, e]
+                quad = quad & (vabs(dA) <= TOL_QUAD * eb[EB_AIT, e])
             resid = ti.select(act, rn, resid)
-            converged = ti.select(act & now, 1, converged)
+            converged = ti.select(act & (now | quad), 1, converged)
             upd = act & ~now
             H = ti.select(upd, H - dH, H)
             for e in range(e0, e0 + ne):
                 A = eb[EB_AIT, e]
-                A_new = A - (dH + eb[EB_H, e]) / eb[EB_DH, e]
+                dA = (dH + eb[EB_H, e]) / eb[EB_DH, e]
+                A_new = A - dA
                 A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
                 eb[EB_AIT, e] = ti.select(upd, A_new, A)
+                eb[EB_UIT, e] = ti.select(quad, eb[EB_UIT, e] - eb[EB_DU, e] * dA,
+                                          eb[EB_UIT, e])
     return converged, resid
 
 
@@ -332,15 +347,17 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
                     for _i in range(MAX_INNER + 1):
                         if not all_lanes(ok, cfg):
                             it = ok == 0
-                            un, _c, h, dh = _end_eval(A, Ab, cb, ub, G3, A0, K0, m, n, rho, s,
+                            un, cn, h, dh = _end_eval(A, Ab, cb, ub, G3, A0, K0, m, n, rho, s,
                                                       cQ, cP, cK, cU, c0)
                             step = h / dh
                             done = vabs(step) <= TOL * A     # keep A: u and c belong to it
+                            # a step below TOL_QUAD: taken (u along du/dA = -s c / A), the last
+                            last = ~done & (vabs(step) <= TOL_QUAD * A)
                             A_new = A - step
                             A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
-                            u = ti.select(it, un, u)
+                            u = ti.select(it, ti.select(last, un + s * cn / A * step, un), u)
                             A = ti.select(it & ~done, A_new, A)
-                            ok = ti.select(it & done, 1, ok)
+                            ok = ti.select(it & (done | last), 1, ok)
                     inner_ok = inner_ok * ok
                     eb[EB_UIT, e] = ti.select(act, u, eb[EB_UIT, e])
                     eb[EB_AIT, e] = ti.select(act, A, eb[EB_AIT, e])
