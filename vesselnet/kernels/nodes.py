@@ -34,7 +34,7 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
                      S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M,
-                     NI_MR_LUMP, EB_DU)
+                     NI_MR_LUMP, EB_DU, EB_TN, EB_T2, EB_V2)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
 from .ghosts import end_stencil
@@ -200,14 +200,20 @@ def solve_nodes(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
         mixed = node_i[NI_SINK, nd] >= 0
         if mixed and k == 0:
             # multirate: the ends' histories move on to their new states (kernels/multirate.py)
+            # (an end's state is reconstructed only where its line moves on: once per
+            # step of its own, not at every base step)
             for e in range(e0, e0 + ne):
-                c, s, _m, _n, _rho = _end_law(par, ends, e, cfg)
-                Ab, ub, pb, _A0, _K0 = _end_state(st, par, bf, b, c, s, ie, cfg)
                 re = ends[END_RATE, e]
                 own = zero(cfg)
                 if steps_now(ints, re):
                     own = dtf * scal[S_DT, pk] * ti.cast(re, ti.f64)
-                record(eb, e, Ab, Ab * ub, pb, scal[S_T, pk], own)
+                if all_lanes(eb[EB_TN, e] <= eb[EB_T2, e], cfg):
+                    record(eb, e, eb[EB_V2 + V_A, e], eb[EB_V2 + V_Q, e], eb[EB_V2 + V_P, e],
+                           scal[S_T, pk], own)
+                else:
+                    c, s, _m, _n, _rho = _end_law(par, ends, e, cfg)
+                    Ab, ub, pb, _A0, _K0 = _end_state(st, par, bf, b, c, s, ie, cfg)
+                    record(eb, e, Ab, Ab * ub, pb, scal[S_T, pk], own)
         # one solve per rate of the node's ends that steps now, led by its first end
         for g in range(ne):
             rg = ends[END_RATE, e0 + g]
