@@ -8,7 +8,8 @@ The earlier commit is checked out into a temporary git worktree and imported fro
 its own processes (one ti.init per process); runs alternate old, new, old, new... per
 thread count (0: the default threads), so that a machine that drifts shifts both alike.
 Each run reports the median wall seconds of its cycles after the first (the first
-one compiles the sampling kernel).  The meshes are the ones each version needs for one error: pick them from
+one compiles the sampling kernel).  A one-thread run is pinned to one CPU (Linux): unpinned,
+the same build took 100 or 170 us per base step from one process to the next here.  The meshes are the ones each version needs for one error: pick them from
 benchmarks/accuracy.py (errors against each version's own finest run); `--new-pulse N`
 meshes this checkout's runs by the pulse rule (N cells per wavelength, network/mesh.py)
 instead of one dx.
@@ -28,7 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 from machine_info import cpu_model          # noqa: E402  (benchmarks/ is on sys.path as a script)
 
 CHILD = """
-import json, sys, time
+import json, os, sys, time
+if int(sys.argv[3]) == 1 and hasattr(os, "sched_setaffinity"):
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})      # one thread: one CPU
 from vesselnet import backend
 backend.init("cpu", threads=int(sys.argv[3]) or None)
 import vesselnet as vn
