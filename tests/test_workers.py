@@ -68,3 +68,28 @@ def test_workers_reports_the_controllers_choice_not_its_last_trial():
     s.run(s.t + 0.005)
     assert s._part_nw == 1 and s.workers == 2             # ran on 1, the choice is still 2
     ctl.plan = plan
+
+
+def test_cells_are_shared_out_by_the_work_they_need():
+    """The ghosts beyond node ends cost nothing (the cell loops skip them): each worker gets
+    an equal share of the positions that compute, within one, at every level."""
+    from vesselnet.kernels import layout as L
+    from vesselnet.solver.modes import cell_costs, partition
+    rng = np.random.default_rng(3)
+    bf = np.full((2, 400), -1, np.int32)
+    bf[:, rng.choice(400, 170, replace=False)] = L.GHOST_SKIP
+    bf[:, :60] = L.GHOST_SKIP                    # a run of skipped ghosts at the start
+    cost = cell_costs(bf)
+    levels = [0, 150, 400] + [400] * (L.NLEVELS - 2)
+    for nw in (2, 3):
+        part = partition(nw, 400, [3, 1, 2], levels, cost)
+        for row, (a, b) in [(0, (0, 400))] + [(2 + lv, (levels[lv], levels[lv + 1]))
+                                               for lv in range(2)]:
+            cuts = part[row, :nw + 1]
+            assert cuts[0] == a and cuts[-1] == b and np.all(np.diff(cuts) >= 0)
+            shares = [cost[cuts[w]:cuts[w + 1]].sum() for w in range(nw)]
+            assert max(shares) - min(shares) <= 1.0, (row, shares)
+            assert sum(shares) == cost[a:b].sum()
+        # by count the same split would be far off: the skipped run sits in one share
+    by_count = partition(2, 400, [3, 1, 2], levels)
+    assert abs(cost[:by_count[0, 1]].sum() - cost[by_count[0, 1]:].sum()) > 20

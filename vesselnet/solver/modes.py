@@ -8,6 +8,7 @@ import taichi as ti
 
 from .. import backend
 from ..kernels import entry as K
+from ..kernels import layout as L
 from ..kernels.layout import NLEVELS
 from ..kernels.workers import NPART, PART_CELLS, PART_LEVEL0, PART_NODES, SYNC_STRIDE
 from . import hostio
@@ -68,27 +69,44 @@ def choose_mode(mode: str, workers, *, ncells: int, lanes: int):
     return mode, concurrent_workers(int(workers)) if workers > 1 else 1
 
 
-def partition(nw: int, ncells: int, node_ends: list, levels=None) -> np.ndarray:
+def partition(nw: int, ncells: int, node_ends: list, levels=None, cost=None) -> np.ndarray:
     """Each fused worker's cells (row PART_CELLS: first cell of worker w, and the end) and
     nodes (row PART_NODES).  Cells and nodes are solved in different phases between
-    barriers, so each is shared out on its own: cells by count, nodes by their number of
-    vessel ends (the cost of a node solve grows with its ends).  node_ends: the ends of
-    each node the kernels see.  levels: the first cell of each multirate level and the end
+    barriers, so each is shared out on its own: cells by their cost (`cost`: the work of
+    each position of the flat layout, None: 1 each), nodes by their number of vessel ends
+    (the cost of a node solve grows with its ends).  node_ends: the ends of each node the
+    kernels see.  levels: the first cell of each multirate level and the end
     (solver/multirate.level_starts; None: every cell at level 0); each level's cells are
-    shared out by count on their own (rows PART_LEVEL0 + lv), since a base step may step
-    some levels only."""
+    shared out on their own (rows PART_LEVEL0 + lv), since a base step may step some
+    levels only."""
     part = np.zeros((NPART, MAX_WORKERS + 1), np.int32)
-    part[PART_CELLS, :nw + 1] = [w * ncells // nw for w in range(nw + 1)]
+    part[PART_CELLS, :nw + 1] = _split(0, ncells, nw, cost)
     if levels is None:
         levels = [0] + [ncells] * NLEVELS
     for lv in range(NLEVELS):
-        a, n = levels[lv], levels[lv + 1] - levels[lv]
-        part[PART_LEVEL0 + lv, :nw + 1] = [a + w * n // nw for w in range(nw + 1)]
+        part[PART_LEVEL0 + lv, :nw + 1] = _split(levels[lv], levels[lv + 1], nw, cost)
     ends = np.concatenate([[0], np.cumsum(node_ends)])
     part[PART_NODES, :nw + 1] = [np.argmin(np.abs(ends - w * ends[-1] / nw))
                                  for w in range(nw + 1)]
     part[PART_NODES, nw] = len(node_ends)
     return part
+
+
+def _split(a: int, b: int, nw: int, cost=None) -> list:
+    """Bounds of nw consecutive shares of the positions a <= j < b, of equal count or, with
+    `cost`, of about equal summed cost."""
+    if cost is None or b <= a:
+        return [a + w * (b - a) // nw for w in range(nw + 1)]
+    cum = np.concatenate([[0.0], np.cumsum(np.asarray(cost, float)[a:b])])
+    cuts = [a + int(np.searchsorted(cum, w * cum[-1] / nw)) for w in range(1, nw)]
+    return [a] + cuts + [b]
+
+
+def cell_costs(bf: np.ndarray) -> np.ndarray:
+    """The work of each position of the flat layout: 0 for a ghost beyond a node end that the
+    cell loops skip (bf = GHOST_SKIP; ADAN56 at N = 21 has about as many as cells), 1 for a
+    position they compute (a cell, or a ghost across a join that repeats its cell's work)."""
+    return np.where(bf[0] == L.GHOST_SKIP, 0.0, 1.0)
 
 
 class WorkerControl:
