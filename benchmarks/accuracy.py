@@ -77,7 +77,8 @@ def _cell_steps(s) -> float:
 def run_one(network, mesh, threads, cycles, tmp, ghosts="linear", stepping="single"):
     """mesh: a dx [m] or 'pulse:N'."""
     mesh = mesh if isinstance(mesh, str) else f"dx:{mesh!r}"
-    out = str(Path(tmp) / f"{network}_{mesh.replace(':', '_')}_{threads}_{ghosts}_{stepping}")
+    out = str(Path(tmp) / f"{Path(network).stem}_{mesh.replace(':', '_')}_{threads}_{ghosts}_"
+                          f"{stepping}")
     subprocess.run([sys.executable, __file__, "--one", network, mesh, str(threads),
                     str(cycles), out, ghosts, stepping], check=True)
     with np.load(out + ".npz") as z:
