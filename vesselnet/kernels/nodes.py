@@ -116,8 +116,10 @@ def _junction_newton(par: ti.template(), ends: ti.template(), eb: ti.template(),
     is solved in closed form: dH = -(g - sum q_i' h_i / h_i') / sum q_i' / h_i',
     dA_i = (dH - h_i) / h_i'.  Converged when every end's own Newton step is below TOL of its
     area and the mass residual is at round-off (or the head update is below round-off of
-    the pressure scale rho c^2); the iterate that passes is kept with its u.  Returns
-    (converged, relative mass residual)."""
+    the pressure scale rho c^2): the iterate that passes is kept with its u; or when every
+    step is below TOL_QUAD of its area (and of rho c^2): that step is taken, each u moved
+    along its du/dA, and the iteration ends.  Returns (converged, relative mass residual
+    before the last step)."""
     converged = izero(cfg)
     resid = zero(cfg)
     for _it in range(MAX_OUTER):
