@@ -52,7 +52,7 @@ def cell_rate(par: ti.template(), j, cfg: ti.template()):
 @ti.func
 def steps_now(ints: ti.template(), r):
     """Whether something of rate r starts a step at this base step."""
-    return ints[I_MICRO] % r == 0
+    return (ints[I_MICRO] & (r - 1)) == 0     # m % r for a power of two r, without a division
 
 
 @ti.func

@@ -61,7 +61,7 @@ def _level_passes(st: ti.template(), res: ti.template(), par: ti.template(), src
     for lv in range(NLEVELS):
         c0 = wr[WR_LEVEL0 + 2 * lv]
         c1 = wr[WR_LEVEL0 + 2 * lv + 1]
-        if c1 > c0 and (ints[I_MICRO] % (1 << lv) == 0 or carry == 1):
+        if c1 > c0 and ((ints[I_MICRO] & ((1 << lv) - 1)) == 0 or carry == 1):
             cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, full, b, cfg)
 
 
