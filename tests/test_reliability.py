@@ -77,16 +77,33 @@ def test_resume_in_python_continues_to_more_cycles(tmp_path):
 
 
 @pytest.mark.slow
+def _ctrl_c_reaches_the_child():
+    """In the child before it runs (a Ctrl-C from a terminal reaches a program with SIGINT
+    at its default and unblocked): a pytest worker may hand its child SIGINT ignored or
+    blocked, both of which outlive exec, and the child would never see the interrupt."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _sigint_state() -> str:
+    """This process's blocked and ignored signal sets (Linux), for a failure message."""
+    try:
+        return " ".join(line.strip() for line in Path("/proc/self/status").read_text().splitlines()
+                        if line.startswith(("SigBlk", "SigIgn")))
+    except OSError:
+        return "?"
+
+
 def test_ctrl_c_stops_cleanly_and_keeps_the_checkpoint(tmp_path):
     p = _cli("run", "adan56", "--dx", "0.02", "--cycles", "50", "--quiet", "--checkpoint-every",
-             "1", "--out", str(tmp_path / "r"))
+             "1", "--out", str(tmp_path / "r"), preexec_fn=_ctrl_c_reaches_the_child)
     ck = tmp_path / "r" / "checkpoint.npz"
     deadline = time.time() + 300
     while not ck.exists() and time.time() < deadline:
         time.sleep(0.05)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=120)
-    assert p.returncode == 130
+    assert p.returncode == 130, (p.returncode, _sigint_state(), err[-500:])
     assert "interrupted" in err and "--resume" in err and "Traceback" not in err
     assert read_checkpoint(ck)["meta"]["cycles_done"] >= 1
 
