@@ -149,7 +149,10 @@ LF_R, LF_L, LF_RMIN, LF_RMAX, LF_K = range(19, 24)
 LF_YK, LF_P, LF_ACC, NF_Q2 = range(24, 28)
 # an rl element's Bernoulli loss B [Pa s^2/m^6] and 1.0 when it is one-way (a valve)
 LF_B, LF_ONEWAY = 28, 29
-NNF = 30
+# a junction's head at its last solve and the acoustic estimate it started from (the next
+# solve starts from the one shifted by the change of the other)
+NF_HJ, NF_HA = 30, 31
+NNF = 32
 WAVE_T, WAVE_V = 0, 1
 
 # ----------------------------------------------------------------------- configuration

@@ -34,7 +34,7 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
                      S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M,
-                     NI_MR_LUMP, EB_DU, EB_TN, EB_T2, EB_V2)
+                     NI_MR_LUMP, EB_DU, EB_TN, EB_T2, EB_V2, NF_HA, NF_HJ)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
 from .ghosts import end_stencil
@@ -119,7 +119,7 @@ def _junction_newton(par: ti.template(), ends: ti.template(), eb: ti.template(),
     the pressure scale rho c^2): the iterate that passes is kept with its u; or when every
     step is below TOL_QUAD of its area (and of rho c^2): that step is taken, each u moved
     along its du/dA, and the iteration ends.  Returns (converged, relative mass residual
-    before the last step)."""
+    before the last step, the head)."""
     converged = izero(cfg)
     resid = zero(cfg)
     for _it in range(MAX_OUTER):
@@ -165,7 +165,7 @@ def _junction_newton(par: ti.template(), ends: ti.template(), eb: ti.template(),
                 eb[EB_AIT, e] = ti.select(upd, A_new, A)
                 eb[EB_UIT, e] = ti.select(quad, eb[EB_UIT, e] - eb[EB_DU, e] * dA,
                                           eb[EB_UIT, e])
-    return converged, resid
+    return converged, resid, H
 
 
 @ti.func
@@ -257,12 +257,16 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
             Ab = history(eb, e, V_A, tk)
             ub = history(eb, e, V_Q, tk) / Ab
             pb = history(eb, e, V_P, tk)
+        # the Newton starts from this end's last star state shifted by the change of its
+        # boundary-extrapolated area since (the jump across the node changes slowly), or
+        # from Ab at the first solve (eb starts at zero)
+        guess = Ab + (eb[EB_AIT, e] - eb[EB_A, e])
         eb[EB_A, e] = Ab
         eb[EB_U, e] = ub
         eb[EB_G3, e] = pb - T.psi(Ab, A0, K0, m, n)        # Gamma_3
         eb[EB_A0, e] = A0
         eb[EB_K0, e] = K0
-        eb[EB_AIT, e] = Ab                                   # Newton iterate
+        eb[EB_AIT, e] = ti.select(guess > 0.5 * Ab, guess, Ab)   # Newton iterate
         cb = T.celerity(Ab, A0, K0, m, n, rho)
         eb[EB_CB, e] = cb
         w = Ab / (rho * cb)
@@ -334,8 +338,14 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
     converged = izero(cfg)
     resid = zero(cfg)
     if typ == NODE_JUNCTION:
-        converged, resid = _junction_newton(par, ends, eb, e0, ne, H, cP, cK, qscale, pscale,
-                                            cfg)
+        # the head likewise: the last one shifted by the change of the acoustic estimate
+        Ha = H
+        warm = node_f[NF_HA, nd] != 0.0
+        H = ti.select(warm, node_f[NF_HJ, nd] + (Ha - node_f[NF_HA, nd]), Ha)
+        converged, resid, H = _junction_newton(par, ends, eb, e0, ne, H, cP, cK, qscale,
+                                               pscale, cfg)
+        node_f[NF_HA, nd] = Ha
+        node_f[NF_HJ, nd] = H
     else:
         for _it in range(nouter):
             if not all_lanes(converged, cfg):
