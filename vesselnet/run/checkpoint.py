@@ -17,7 +17,9 @@ import numpy as np
 from ..files import write_atomic
 
 FORMAT = "vesselnet-checkpoint"
-VERSION = 1
+# 2: the node solver's state grew (a junction's last head, the Newton's du/dA rows), so a
+# checkpoint of 1 cannot continue bit for bit
+VERSION = 2
 
 
 def write_checkpoint(path, state: dict, prev: np.ndarray, meta: dict) -> None:
