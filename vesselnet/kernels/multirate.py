@@ -9,8 +9,9 @@ stability limit (solver/multirate.py picks the rates from each vessel's own step
 
 A node whose ends all have one rate is solved as in single-rate stepping, at that rate's
 stage times.  At a node whose ends step at different rates (a "mixed" node, NI_SINK >= 0)
-each rate's ends get their own solve at their own stage times; in it the ends of the other
-rates take their boundary-extrapolated state (A, q, p) from its history, the line through
+each rate's ends get their own solve at their own stage times (at the first stage, where
+every rate that starts a step is at t_m, one solve for all of them); in it the ends of the
+other rates take their boundary-extrapolated state (A, q, p) from its history, the line through
 its values at its last two step times T1 < T2 (interpolation where the other vessel is
 ahead, extrapolation where it is behind):
 

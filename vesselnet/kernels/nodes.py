@@ -216,16 +216,35 @@ def solve_nodes(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
                     c, s, _m, _n, _rho = _end_law(par, ends, e, cfg)
                     Ab, ub, pb, _A0, _K0 = _end_state(st, par, bf, b, c, s, ie, cfg)
                     record(eb, e, Ab, Ab * ub, pb, scal[S_T, pk], own)
-        # one solve per rate of the node's ends that steps now, led by its first end
-        for g in range(ne):
-            rg = ends[END_RATE, e0 + g]
-            lead = steps_now(ints, rg)
-            for e in range(e0, e0 + g):
-                if ends[END_RATE, e] == rg:
-                    lead = False
-            if lead:
+        # one solve per rate of the node's ends that steps now, led by its first end; at
+        # the first stage every rate that starts a step now is at the same time, t_m, with
+        # the same states, so one solve (rg = 0) serves them all
+        if mixed and k == 0:
+            starts = False
+            for e in range(e0, e0 + ne):
+                if steps_now(ints, ends[END_RATE, e]):
+                    starts = True
+            if starts:
                 _solve_node(st, par, bf, bs, node_i, node_f, ends, eb, wave, scal, ints, k,
-                            slot, dtf, cfg, nd, pk, ie, typ, ne, e0, rg, mixed)
+                            slot, dtf, cfg, nd, pk, ie, typ, ne, e0, 0, mixed)
+        else:
+            for g in range(ne):
+                rg = ends[END_RATE, e0 + g]
+                lead = steps_now(ints, rg)
+                for e in range(e0, e0 + g):
+                    if ends[END_RATE, e] == rg:
+                        lead = False
+                if lead:
+                    _solve_node(st, par, bf, bs, node_i, node_f, ends, eb, wave, scal, ints,
+                                k, slot, dtf, cfg, nd, pk, ie, typ, ne, e0, rg, mixed)
+
+
+@ti.func
+def _in_solve(ends: ti.template(), ints: ti.template(), e, rg):
+    """Whether end e is one of a solve's own (its rate rg; rg = 0: every rate that
+    starts a step now, at a mixed node's first stage)."""
+    r = ends[END_RATE, e]
+    return (r == rg) | ((rg == 0) & steps_now(ints, r))
 
 
 @ti.func
@@ -234,8 +253,9 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
                 eb: ti.template(), wave: ti.template(), scal: ti.template(), ints: ti.template(),
                 k, slot, dtf, cfg: ti.template(), nd, pk, ie, typ, ne, e0, rg, mixed):
     """The star states of node nd's ends of rate rg at their stage k (the ends of other
-    rates, at a mixed node, enter with their histories at that time)."""
-    dt = dtf * scal[S_DT, pk] * ti.cast(rg, ti.f64)
+    rates, at a mixed node, enter with their histories at that time; rg = 0, at k = 0 only:
+    the ends of every rate that starts a step now)."""
+    dt = dtf * scal[S_DT, pk] * ti.cast(rg, ti.f64)      # (0 for rg = 0: k = 0 needs none)
     tk = scal[S_T, pk] + ce_at(k) * dt
     static = node_i[NI_STATIC, nd]
     # boundary-extrapolated states, Gamma_3, and the initial head of a junction
@@ -251,7 +271,7 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
         Ab = zero(cfg)
         ub = zero(cfg)
         pb = zero(cfg)
-        if ends[END_RATE, e] == rg:
+        if _in_solve(ends, ints, e, rg):
             Ab, ub, pb, A0, K0 = _end_state(st, par, bf, slot, c, s, ie, cfg)
         else:                             # multirate: an end of another rate, its history
             Ab = history(eb, e, V_A, tk)
@@ -398,8 +418,9 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
                         cQ = ti.select(back, node_f[LF_RMAX, nd] * s, cQ)
                     converged = ti.select(back, 0, converged)
     for e in range(e0, e0 + ne):
-        if ends[END_RATE, e] != rg:
+        if not _in_solve(ends, ints, e, rg):
             continue                          # multirate: that rate's own solve
+        dte = dtf * scal[S_DT, pk] * ti.cast(ends[END_RATE, e], ti.f64)   # this end's step
         c, s, m, n, _rho = _end_law(par, ends, e, cfg)
         A = eb[EB_AIT, e]
         u = eb[EB_UIT, e]
@@ -408,13 +429,13 @@ def _solve_node(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
         bs[V_P, e] = eb[EB_G3, e] + T.psi(A, eb[EB_A0, e], eb[EB_K0, e], m, n)
         mr_lump = node_i[NI_MR_LUMP, nd] == 1     # multirate: a slow end at the 0D part
         if mixed or (mr_lump and typ == NODE_COUPLED):
-            eb[EB_M, e] = eb[EB_M, e] + dt * final_weight(k) * s * A * u
+            eb[EB_M, e] = eb[EB_M, e] + dte * final_weight(k) * s * A * u
         if typ == NODE_RCR:
             node_f[NF_F + k, nd] = (s * A * u - (PC - node_f[NF_POUT, nd])
                                        / node_f[NF_R2, nd]) / node_f[NF_C, nd]
             node_f[NF_Q2, nd] = (PC - node_f[NF_POUT, nd]) / node_f[NF_R2, nd]
             if mr_lump:
-                eb[EB_M, e] = eb[EB_M, e] + dt * final_weight(k) * node_f[NF_Q2, nd]
+                eb[EB_M, e] = eb[EB_M, e] + dte * final_weight(k) * node_f[NF_Q2, nd]
     # a failure sticks (the step's later stages must not hide which node and lane failed,
     # nor the residual it failed with)
     failed = node_f[NF_FAIL, nd] > 0.0
