@@ -89,6 +89,13 @@ def record(eb: ti.template(), e, A, q, p, t, dt_own):
         eb[EB_V2 + v, e] = ti.select(new, x, eb[EB_V2 + v, e])
     eb[EB_T1, e] = ti.select(new, eb[EB_T2, e], eb[EB_T1, e])
     eb[EB_T2, e] = ti.select(new, eb[EB_TN, e], eb[EB_T2, e])
+    record_start(eb, e, t, dt_own)
+
+
+@ti.func
+def record_start(eb: ti.template(), e, t, dt_own):
+    """record's part where the line stays (no step has ended since): the end time of the
+    step the end starts now (dt_own > 0)."""
     eb[EB_TN, e] = ti.select(dt_own > 0.0, t + dt_own, eb[EB_TN, e])
 
 

@@ -34,11 +34,11 @@ from .layout import (AT_LEFT, AT_RIGHT, EB_A, EB_A0, EB_AIT, EB_CB, EB_DH, EB_G3
                      LF_R, LF_RMIN, LF_RMAX,
                      NF_Q2, nlanes, P_A0, P_K0, P_M, P_N, P_RHO, P_SA, P_SP, P_SQ,
                      S_DT, S_IEPS, S_T, STATUS_NODE, V_A, V_P, V_Q, END_RATE, NI_SINK, EB_M,
-                     NI_MR_LUMP, EB_DU, EB_TN, EB_T2, EB_V2, NF_HA, NF_HJ)
+                     NI_MR_LUMP, EB_DU, EB_TN, EB_T2, NF_HA, NF_HJ)
 from .tableau import AE, NEXPLICIT, ae_at, ce_at
 from .waveform import waveform
 from .ghosts import end_stencil
-from .multirate import final_weight, history, record, steps_now
+from .multirate import final_weight, history, record, record_start, steps_now
 from .weno import weno_right
 
 MAX_OUTER = 40       # junction Newton iterations (areas and head together)
@@ -152,6 +152,7 @@ def _junction_newton(par: ti.template(), ends: ti.template(), eb: ti.template(),
             quad = act & ~now & (vabs(dH) <= TOL_QUAD * pscale)
             for e in range(e0, e0 + ne):
                 dA = (dH + eb[EB_H, e]) / eb[EB_DH, e]
+                eb[EB_H, e] = dA                       # h is not needed again: the step
                 quad = quad & (vabs(dA) <= TOL_QUAD * eb[EB_AIT, e])
             resid = ti.select(act, rn, resid)
             converged = ti.select(act & (now | quad), 1, converged)
@@ -159,7 +160,7 @@ def _junction_newton(par: ti.template(), ends: ti.template(), eb: ti.template(),
             H = ti.select(upd, H - dH, H)
             for e in range(e0, e0 + ne):
                 A = eb[EB_AIT, e]
-                dA = (dH + eb[EB_H, e]) / eb[EB_DH, e]
+                dA = eb[EB_H, e]
                 A_new = A - dA
                 A_new = ti.select(A_new <= 0.0, 0.5 * A, A_new)   # stay in A > 0
                 eb[EB_AIT, e] = ti.select(upd, A_new, A)
@@ -210,8 +211,7 @@ def solve_nodes(st: ti.template(), par: ti.template(), bf: ti.template(), bs: ti
                 if steps_now(ints, re):
                     own = dtf * scal[S_DT, pk] * ti.cast(re, ti.f64)
                 if all_lanes(eb[EB_TN, e] <= eb[EB_T2, e], cfg):
-                    record(eb, e, eb[EB_V2 + V_A, e], eb[EB_V2 + V_Q, e], eb[EB_V2 + V_P, e],
-                           scal[S_T, pk], own)
+                    record_start(eb, e, scal[S_T, pk], own)
                 else:
                     c, s, _m, _n, _rho = _end_law(par, ends, e, cfg)
                     Ab, ub, pb, _A0, _K0 = _end_state(st, par, bf, b, c, s, ie, cfg)
