@@ -120,8 +120,8 @@ def test_multirate_refuses_what_it_does_not_cover():
     nodes = [Node("j", "junction", [(0, 1), (1, -1)])]
     with pytest.raises(ValueError, match="node_ghosts='linear'"):
         vn.Solver(vs, nodes=nodes, multirate=True, node_ghosts="copy")
-    with pytest.raises(ValueError, match="lanes"):
-        vn.Solver(vs * 8, nodes=[], multirate=True, members=8, lanes=8)
+    with pytest.raises(ValueError, match="one vector of members"):
+        vn.Solver(vs * 16, nodes=[], multirate=True, members=16, lanes=8)
 
 
 @pytest.mark.parametrize("name", ["adan56_closed_loop", "adan86_closed_loop"])

@@ -60,10 +60,16 @@ def check_topology(sh, src, bf, ends, node_i, par):
         ni[:, layout.NI_LA] = np.where(ni[:, layout.NI_LA] >= 0, ni[:, layout.NI_LA] - k * sh.nn, -1)
         elem = ni[:, layout.NI_TYPE] == layout.NODE_ELEMENT
         ni[:, layout.NI_LB] = np.where(elem, ni[:, layout.NI_LB] - k * sh.nn, ni[:, layout.NI_LB])
+        # multirate: a mixed node's sink end and the ghosts that repeat its cell
+        ni[:, layout.NI_SINK] = np.where(ni[:, layout.NI_SINK] >= 0,
+                                         ni[:, layout.NI_SINK] - k * sh.ne, -1)
+        g = slice(layout.NI_SINK_G, layout.NI_SINK_G + layout.NSINK_G)
+        ni[:, g] = np.where(ni[:, g] >= 0, ni[:, g] - k[:, :, None] * sh.nc, -1)
         has = ni[:, layout.NI_WAVEN] > 0
         ni[:, layout.NI_WAVE0] = np.where(has, ni[:, layout.NI_WAVE0] - k * sh.nw, ni[:, layout.NI_WAVE0])
         same("nodes (type, ends or number of waveform samples)", ni)
-    for row, name in ((layout.P_M, "tube-law exponent m"), (layout.P_N, "tube-law exponent n")):
+    for row, name in ((layout.P_M, "tube-law exponent m"), (layout.P_N, "tube-law exponent n"),
+                      (layout.P_RATE, "multirate rates")):
         same(name, par[row].reshape(B, sh.nc))
 
 

@@ -128,17 +128,19 @@ def _line(v0, v1, k, positive):
 
 def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps: float,
                  weno: str, node_ends=(), linear_ghosts: bool = True,
-                 rates=None) -> FlatLayout:
+                 rates=None, members: int = 1) -> FlatLayout:
     """Lay out built vessels (dicts of Vessel.build); sets each one's "offset" (its first
     cell in the flat array) and "scales" (its reconstruction scales A, q, p).  node_ends:
     the (vessel, side) pairs at boundary nodes, whose wall parameters' ghosts are linear
     extrapolations when linear_ghosts (kernels/ghosts.py).  rates: each vessel's multirate
     rate (solver/multirate.py; None: 1 for all); the vessels are laid out by rate (a
-    stable sort), so that each rate's cells are one range."""
+    stable sort), so that each rate's cells are one range; `members` > 1 (SIMD lanes,
+    solver/lanes.py): within each member, whose cells stay one block."""
     node_ends = set(node_ends)
     rates = [1] * len(vessels) if rates is None else list(rates)
     off = 0
-    for iv in sorted(range(len(vessels)), key=lambda i: rates[i]):
+    nv = len(vessels) // members
+    for iv in sorted(range(len(vessels)), key=lambda i: (i // nv, rates[i])):
         v = vessels[iv]
         v["offset"] = off + NG
         off += v["ncells"] + 2 * NG

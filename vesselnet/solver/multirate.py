@@ -107,6 +107,64 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
     return [int(r) for r in best[1]]
 
 
+def check_options(lanes: int, members: int, linear_ghosts: bool) -> None:
+    """Refuse what multirate stepping does not cover yet, with one line each (in SIMD
+    lanes, the kernels' cells must be one member's, laid out by rate: one vector)."""
+    if lanes and members != lanes:
+        raise ValueError(f"multirate stepping in SIMD lanes takes one vector of members "
+                         f"(members = lanes = {lanes}), got {members} members")
+    if not linear_ghosts:
+        raise ValueError("multirate stepping needs node_ghosts='linear'")
+
+
+def setup(built: list, joins: list, nodes: list, cfl: float, nu: float, given=None,
+          members: int = 1) -> tuple:
+    """(joins, nodes, rates) of a Solver's multirate run.  given: the rates of a plan made
+    elsewhere, one per vessel (an ensemble's base network: every member steps alike, in
+    whatever batch it runs), checked (check_rates); else plan().  members > 1 (SIMD lanes):
+    the members are copies of one topology and step with the rates of member 0's plan,
+    which must split no join (the ensemble splits them in every member beforehand)."""
+    if given is not None:
+        rates = check_rates(built, joins, nodes, given)
+        return list(joins), list(nodes), rates
+    if members == 1:
+        return plan(built, joins, nodes, cfl, nu)
+    nv, nn = len(built) // members, len(nodes) // members
+    joins0 = [j for j in joins if j[0] < nv]
+    _j, nodes0, rates0 = plan(built[:nv], joins0, nodes[:nn], cfl, nu)
+    if len(nodes0) != nn:
+        raise ValueError("lanes and multirate: the joins between vessels of different rates "
+                         "must be made junctions first (vesselnet.run.ensemble does it)")
+    return list(joins), list(nodes), list(rates0) * members
+
+
+def check_rates(built: list, joins: list, nodes: list, given) -> list:
+    """The given rates as ints, or ValueError: one per vessel, powers of two up to
+    MAX_RATE, equal across every join, within a factor of two at every node, 1 at the
+    vessels of lumped_vessels (the rules plan() follows)."""
+    rates = list(given)
+    if len(rates) != len(built):
+        raise ValueError(f"multirate: {len(rates)} rates given for {len(built)} vessels")
+    for v, r in zip(built, rates):
+        if not (isinstance(r, (int, np.integer)) and 1 <= r <= MAX_RATE and r & (r - 1) == 0):
+            raise ValueError(f"multirate: vessel {v['name']!r}: rate {r!r} is not a power of "
+                             f"two from 1 to {MAX_RATE}")
+    for a, b in joins:
+        if rates[a] != rates[b]:
+            raise ValueError(f"multirate: vessels {built[a]['name']!r} and {built[b]['name']!r} "
+                             f"are joined but have rates {rates[a]} and {rates[b]}")
+    for nd in nodes:
+        rs = [rates[vi] for vi, _side in nd.ends]
+        if rs and max(rs) > 2 * min(rs):
+            raise ValueError(f"multirate: the ends at node {nd.name!r} have rates {rs}: they "
+                             f"may differ by a factor of two at most")
+    for vi in lumped_vessels(nodes):
+        if rates[vi] != 1:
+            raise ValueError(f"multirate: vessel {built[vi]['name']!r} meets the 0D part "
+                             f"where it changes fast and steps with the base step (rate 1)")
+    return [int(r) for r in rates]
+
+
 def plan(built: list, joins: list, nodes: list, cfl: float, nu: float) -> tuple:
     """(joins, nodes, rates) of a multirate run: the joins between vessels of different
     rates split into junctions (split_joins), then every vessel's rate (choose_rates), the
@@ -130,14 +188,30 @@ def split_joins(built: list, joins: list, nodes: list, cfl: float, nu: float) ->
         return list(joins), list(nodes)
     free = choose_rates(built, [], cfl, nu, pinned=lumped_vessels(nodes),
                         groups=node_groups(nodes) + [list(j) for j in joins])
-    keep, added = [], []
-    for a, b in joins:
-        if free[a] == free[b]:
-            keep.append((a, b))
-        else:               # (a, b): a's outlet meets b's inlet
-            added.append(Node(f"join {built[a]['name']} - {built[b]['name']}", "junction",
-                              [(a, 1), (b, -1)]).check())
+    split = [(a, b) for a, b in joins if free[a] != free[b]]
+    return apply_split([v["name"] for v in built], joins, nodes, split)
+
+
+def apply_split(names: list, joins: list, nodes: list, split: list) -> tuple:
+    """(joins, nodes) with the joins (a, b) of `split` made junctions (a's outlet meets b's
+    inlet), appended to the nodes; names: the vessels' names."""
+    split = {tuple(j) for j in split}
+    keep = [tuple(j) for j in joins if tuple(j) not in split]
+    added = [Node(f"join {names[a]} - {names[b]}", "junction", [(a, 1), (b, -1)]).check()
+             for a, b in (tuple(j) for j in joins) if (a, b) in split]
     return keep, list(nodes) + added
+
+
+def base_plan(built: list, joins: list, nodes: list, cfl: float, nu: float) -> dict:
+    """An ensemble's multirate plan, made once on its base network and applied to every
+    member (run/ensemble.py), so that a member steps alike in whatever batch it runs:
+    {"split": the joins made junctions, "rates": one per vessel}.  Any rates are stable
+    (the base step is the smallest of the cells' CFL steps over their rates, per member);
+    a member far from the base network only steps less efficiently."""
+    kept, _nodes, rates = plan(built, joins, nodes, cfl, nu)
+    kept = set(kept)
+    return {"split": [tuple(j) for j in joins if tuple(j) not in kept],
+            "rates": [int(r) for r in rates]}
 
 
 def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.ndarray,
@@ -181,9 +255,12 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
     return nmixed
 
 
-def level_starts(built: list, rates: list, ncells: int) -> list:
+def level_starts(built: list, rates: list, ncells: int, members: int = 1) -> list:
     """The first flat cell of each level (rate 2^lv) and the end: the vessels are laid
-    out by rate (solver/layout.py), each with its ghost cells."""
+    out by rate (solver/layout.py), each with its ghost cells; members > 1 (SIMD lanes):
+    those of member 0, whose cells are the kernels' (each member laid out by rate)."""
+    nv = len(built) // members
+    built, rates, ncells = built[:nv], rates[:nv], ncells // members
     starts = []
     for lv in range(L.NLEVELS):
         cells = [v["offset"] - NG for v, r in zip(built, rates) if r == 1 << lv]

@@ -47,14 +47,6 @@ WENO_EPS_RANGE = (1e-30, 1e30)   # the kernels scale the smoothness indicators b
 INTERP_CAP = 1 << 30             # steps per sampling launch when the workers are fixed
 
 
-def _check_multirate(lanes: int, linear_ghosts: bool) -> None:
-    """Refuse what multirate stepping does not cover yet, with one line each."""
-    if lanes:
-        raise ValueError("multirate stepping runs without SIMD lanes (lanes=0)")
-    if not linear_ghosts:
-        raise ValueError("multirate stepping needs node_ghosts='linear'")
-
-
 class Solver:
     """Advance vessels, optionally coupled by joins and boundary nodes, with the AP IMEX
     finite-volume scheme.
@@ -93,15 +85,16 @@ class Solver:
         (kernels/multirate.py, solver/multirate.py), coupled at the nodes so that the
         volume is conserved to round-off; a lumped (0D) part steps with the base step, and
         so do the vessels at its heart chambers, valves and rl elements; a join between
-        vessels of different rates is solved as a junction (nodes gets it).  Not with SIMD
-        lanes or copied node ghosts.  A step (steps, step(n)) is then a base step.
+        vessels of different rates is solved as a junction (nodes gets it).  Or the rates
+        themselves, one per vessel (multirate.check_rates).  SIMD lanes: members = lanes,
+        at member 0's rates.  Not with copied node ghosts.  A step is then a base step.
     """
 
     def __init__(self, vessels, *, joins: Sequence = (), nodes: Sequence[Node] = (),
                  cfl: float = 0.9, nu: float = 0.0, weno_eps: float = 1e-6, weno: str = "z",
                  mode: str = "auto", arch: Optional[str] = None, workers: Optional[int] = None,
                  members: int = 1, lanes: int = 0, node_ghosts: str = "linear",
-                 multirate: bool = False):
+                 multirate=False):
         if isinstance(vessels, Vessel):
             vessels = [vessels]
         if not vessels:
@@ -132,15 +125,18 @@ class Solver:
         self.nodes = [nd.check() for nd in nodes]
         check_topology(self.vessels, self.joins, self.nodes)
         self.linear_ghosts = node_ghosts == "linear"
-        self.multirate = bool(multirate)
-        rates = None
+        given = None if multirate is None or isinstance(multirate, (bool, np.bool_)) else multirate
+        self.multirate = given is not None or bool(multirate)
+        rates, lane_members = None, members if self.lanes else 1
         if self.multirate:
-            _check_multirate(self.lanes, self.linear_ghosts)
-            self.joins, self.nodes, rates = MR.plan(self.vessels, self.joins, self.nodes, cfl, nu)
+            MR.check_options(self.lanes, members, self.linear_ghosts)
+            self.joins, self.nodes, rates = MR.setup(self.vessels, self.joins, self.nodes, cfl,
+                                                     nu, given, lane_members)
         self.rates = dict(zip(self._names, rates or [1] * len(self.vessels)))
         flat = build_layout(self.vessels, self.joins, cfl=cfl, nu=nu, weno_eps=weno_eps,
                             weno=weno, node_ends=[e for nd in self.nodes for e in nd.ends],
-                            linear_ghosts=self.linear_ghosts, rates=rates)
+                            linear_ghosts=self.linear_ghosts, rates=rates,
+                            members=lane_members)
         packed = pack_nodes(self.vessels, self.nodes, flat.ncells, flat.st0,
                             skip_ghosts=self.linear_ghosts)
         self.nmicro = 1
@@ -149,7 +145,7 @@ class Solver:
             MR.mark_nodes(self.vessels, self.nodes, packed.end_of, rates, packed.ends,
                           packed.node_i, flat.src, packed.bf)
             self.nmicro = max(rates)
-            levels = MR.level_starts(self.vessels, rates, flat.ncells)
+            levels = MR.level_starts(self.vessels, rates, flat.ncells, lane_members)
         self.ncells_total, self.nnodes, self.nends = flat.ncells, packed.nnodes, packed.nends
         self._end_of = packed.end_of
         self._src = flat.src
@@ -172,7 +168,7 @@ class Solver:
         self._control = WorkerControl(counts) if len(counts) > 1 else None
         ends_k = [len(nd.ends) for nd in self.nodes[:self._dev.nnodes]]
         if self.multirate:           # a node's work per macro step: its ends times its solves
-            ends_k = MR.node_work(self.nodes, rates, self.nmicro)
+            ends_k = MR.node_work(self.nodes[:self._dev.nnodes], rates, self.nmicro)
         cost = None if sh else cell_costs(packed.bf)
         self._parts = {nw: partition(nw, ncells_k, ends_k, levels, cost) for nw in counts}
         self._part_nw = None
