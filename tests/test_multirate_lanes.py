@@ -1,5 +1,7 @@
-"""Multirate stepping in SIMD lanes: each lane's member gets the numbers of its run alone at
-the same rates, bit for bit; rates given by hand are checked."""
+"""Multirate stepping in SIMD lanes and in ensembles: each lane's member gets the numbers of
+its run alone at the same rates, bit for bit; an ensemble's members step at the rates of
+the base network's plan, so a member's row does not depend on the batch it runs in, and
+stays close to its single-rate row; rates given by hand are checked."""
 from pathlib import Path
 
 import numpy as np
@@ -98,3 +100,49 @@ def test_multirate_lanes_and_given_rates_refuse_what_they_do_not_cover():
     assert len(alone.nodes) > len(parts[0][2])
     with pytest.raises(ValueError, match="must be made junctions first"):
         vn.Solver(vessels, joins=joins, nodes=nodes, members=LANES, lanes=LANES, multirate=True)
+
+
+def test_ensemble_members_step_at_the_base_plan_whatever_their_batch():
+    """The stented thoracic aorta (joins between vessels of rates 1 and 2, made junctions in
+    every member), 9 members in vectors of 8: a member's row is the same, bit for bit, when
+    the variants come in the reverse order (other batches, other lanes) and when it runs
+    alone without lanes, and within 1% of its single-rate row (simulate differs by 0.47%
+    at the upstream probe: the junctions that replace the stent's joins)."""
+    net = vn.load_network(NET / "thoracic_aorta_stented.json")
+    variants = [{"name": f"v{k}", "stiffness": 1.0 + 0.03 * k, "R": 1.0 - 0.02 * k}
+                for k in range(LANES + 1)]
+    kw = dict(cycles=2, sample_rate=400, dt_spread=None)
+    mr = vn.simulate_ensemble(net, variants, multirate=True, lanes=LANES, **kw)
+    back = vn.simulate_ensemble(net, variants[::-1], multirate=True, lanes=LANES, **kw)
+    one = vn.simulate_ensemble(net, variants, lanes=LANES, **kw)
+    assert mr.summary["multirate"] and not one.summary["multirate"]
+    assert mr.summary["lanes"] == [LANES, LANES]
+    keys = [key for key in mr.rows[0] if key.endswith("_mmHg") and "change" not in key]
+    assert len(keys) >= 6
+    for k in range(len(variants)):
+        a, b, c = mr.rows[k], back.rows[len(variants) - 1 - k], one.rows[k]
+        assert a["name"] == b["name"] == c["name"] and a["status"] == "ok"
+        for key in keys:
+            assert a[key] == b[key], (k, key)
+            assert abs(a[key] - c[key]) < 1e-2 * abs(c[key]), (k, key, a[key], c[key])
+    for k in (0, LANES):
+        alone = vn.simulate_ensemble(net, [variants[k]], multirate=True, lanes=0, **kw).rows[0]
+        assert all(alone[key] == mr.rows[k][key] for key in keys), k
+
+
+def test_sweep_command_runs_multirate(tmp_path, capsys):
+    """vesselnet sweep --multirate (in this process): the summary says so and the rows are
+    those of simulate_ensemble(multirate=True)."""
+    from vesselnet.app.cli import main
+    net = NET / "thoracic_aorta_stented.json"
+    var = tmp_path / "v.csv"
+    var.write_text("name,stiffness\na,1\nb,1.1\n")
+    rc = main(["sweep", str(net), str(var), "--out", str(tmp_path / "out"), "--cycles", "2",
+               "--workers", "0", "--multirate", "--quiet"])
+    assert rc == 0 and "multirate" in capsys.readouterr().out
+    header, *rows = (tmp_path / "out" / "summary.csv").read_text().splitlines()
+    col = header.split(",").index("U:P_sys_mmHg")
+    want = vn.simulate_ensemble(net, [{"name": "a"}, {"name": "b", "stiffness": 1.1}], cycles=2,
+                                multirate=True)
+    assert [float(r.split(",")[col]) for r in rows] == pytest.approx(
+        [r["U:P_sys_mmHg"] for r in want.rows], abs=1e-4)         # the CSV's 4 decimals

@@ -37,7 +37,8 @@ def _sweep(args):
         try:
             res = sweep(net, variants, Path(args.out), client=client, cycles=args.cycles,
                         dx=args.dx, sample_rate=args.sample_rate, waveforms=args.waveforms,
-                        lanes=lanes, resume=args.resume, progress=not args.quiet, arch=args.arch)
+                        lanes=lanes, multirate=args.multirate, resume=args.resume,
+                        progress=not args.quiet, arch=args.arch)
         finally:
             close_client(client)           # a running scheduler (--scheduler) stays up
         out = Path(args.out)
@@ -46,12 +47,14 @@ def _sweep(args):
             raise ValueError("--resume needs the Dask engine (the default; not --workers 0)")
         res = simulate_ensemble(net, variants, cycles=args.cycles, dx=args.dx,
                                 sample_rate=args.sample_rate, waveforms=args.waveforms,
-                                progress=not args.quiet, arch=args.arch, lanes=lanes)
+                                progress=not args.quiet, arch=args.arch, lanes=lanes,
+                                multirate=args.multirate)
         out = res.save(Path(args.out))
     s = res.summary
     lanes = sorted(set(s["lanes"]))
     print(f"{net.name}: {s['members']} members in {s['batches']} batch(es) [{engine}] "
-          f"({'lanes ' + '/'.join(map(str, lanes)) if any(lanes) else 'no lanes'}), {s['cells']} cells, {s['steps']} steps, "
+          f"({'lanes ' + '/'.join(map(str, lanes)) if any(lanes) else 'no lanes'}"
+          f"{', multirate' if s.get('multirate') else ''}), {s['cells']} cells, {s['steps']} steps, "
           f"{s['wall_s']:.1f} s ({s['member_cycles_per_s']:.2f} member-cycles/s); "
           f"summary in {out}/summary.csv")
     if s["failed"]:
@@ -179,6 +182,10 @@ def add_cohort_parsers(sub) -> None:
     p.add_argument("--lanes", default="auto",
                    help="members per SIMD vector: auto (8 on the CPU for batches of >= 8 members "
                         "of one mesh), 0 (off) or an integer >= 2")
+    p.add_argument("--multirate", action="store_true",
+                   help="every vessel with its own time step, at the rates the network itself "
+                        "takes (each member alike, in vectors of 8 members): about 2.3x the "
+                        "member-cycles per second on ADAN56 (benchmarks/ensemble_rates.py)")
     p.add_argument("--workers", type=int, default=None,
                    help="Dask LocalCluster worker processes (default: one per CPU / "
                         "--threads-per-worker); 0: run in this process, without Dask")

@@ -87,8 +87,8 @@ def close_client(client) -> None:
 def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate: float = 1000.0,
                       dx: float | None = None, cfl: float | None = None, mode: str = "auto",
                       arch: str | None = None, waveforms: bool = False, progress: bool = False,
-                      dt_spread: float | None = 1.25, lanes="auto", client=None
-                      ) -> EnsembleResults:
+                      dt_spread: float | None = 1.25, lanes="auto", multirate: bool = False,
+                      client=None) -> EnsembleResults:
     """Run the variants of `network` (a Network or a path) together; see the module doc.
 
     variants : list of dicts {scaling: factor, "name": optional label}.
@@ -97,15 +97,19 @@ def simulate_ensemble(network, variants: list, *, cycles: int = 10, sample_rate:
         a stiff member does not slow the whole ensemble down).  None: one batch.
     lanes : members per SIMD vector ("auto": LANES on the CPU for batches of at least LANES
         members of one mesh, else 0 = none; an integer >= 2 forces it, 0 turns it off).
+    multirate : every vessel with its own time step (Solver's multirate), at the rates of
+        the base network's plan for every member (so a member's numbers do not depend on
+        its batch); in SIMD lanes one vector of LANES members per batch.  False (default):
+        one time step per member, the smallest.
     client : a dask.distributed Client: the batches run as tasks on its workers
         (run/cohort.py), with the same rows as in-process.
     Returns EnsembleResults with one summary row per member (in the order of variants)."""
     if not isinstance(network, Network):
         network = load_network(network)
     pl = plan(network, variants, dx=dx, cfl=cfl, mode=mode, arch=arch, dt_spread=dt_spread,
-              lanes=lanes)
+              lanes=lanes, multirate=multirate)
     opts = dict(cycles=cycles, sample_rate=sample_rate, cfl=pl["cfl"], mode=mode, arch=arch,
-                waveforms=waveforms)
+                waveforms=waveforms, multirate=pl["multirate"])
     if client is not None:
         outs = run_plan(client, network, variants, pl, dx=dx, progress=progress, **opts)
     else:
@@ -217,8 +221,8 @@ def _from_json(d: dict) -> dict:
 def sweep(network: Network, variants: list, out_dir, *, client=None, **kw):
     """A sweep on Dask that streams its rows to out_dir (module docstring); returns the
     EnsembleResults, also saved in out_dir.  Without a client: on a new LocalCluster.
-    kw: cycles, dx, sample_rate, waveforms, lanes, resume, progress, size (members per
-    task; default chunk_size), arch, retries."""
+    kw: cycles, dx, sample_rate, waveforms, lanes, multirate, resume, progress, size
+    (members per task; default chunk_size), arch, retries."""
     if client is not None:
         return _sweep_on(client, network, variants, out_dir, **kw)
     client = make_client()
@@ -230,8 +234,8 @@ def sweep(network: Network, variants: list, out_dir, *, client=None, **kw):
 
 def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int = 10,
               dx=None, sample_rate: float = 1000.0, waveforms: bool = False, lanes="auto",
-              resume: bool = False, progress: bool = False, size: int | None = None,
-              arch=None, retries: int = 2):
+              multirate: bool = False, resume: bool = False, progress: bool = False,
+              size: int | None = None, arch=None, retries: int = 2):
     out = Path(out_dir)
     cdir = out / "chunks"
     cdir.mkdir(parents=True, exist_ok=True)
@@ -241,7 +245,8 @@ def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int 
         size = json.loads(mpath.read_text()).get("options", {}).get("size")
     if size is None:
         size = chunk_size(len(variants), len(client.scheduler_info()["workers"]) or 1)
-    pl = plan(network, variants, dx=dx, mode="auto", arch=arch, lanes=lanes)
+    pl = plan(network, variants, dx=dx, mode="auto", arch=arch, lanes=lanes,
+              multirate=multirate)
     tasks = chunks(pl, size)
     keys = [[member_key(k, variants[k]) for k in g] for g, _ in tasks]
     manifest = {"network": hashlib.sha1(json.dumps(network.to_dict(), sort_keys=True)
@@ -249,6 +254,8 @@ def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int 
                 "options": {"cycles": cycles, "dx": dx, "sample_rate": sample_rate,
                             "waveforms": waveforms, "lanes": lanes, "size": size},
                 "chunks": keys}
+    if multirate:         # only then: a sweep started before the option resumes as it was
+        manifest["options"]["multirate"] = True
     done = {}
     if resume and mpath.exists():
         old = json.loads(mpath.read_text())
@@ -272,7 +279,7 @@ def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int 
     outs = run_plan(client, network, variants, pl, dx=dx, progress=progress, size=size,
                     done=done, on_chunk=save_chunk, retries=retries, cycles=cycles,
                     sample_rate=sample_rate, cfl=pl["cfl"], mode="auto", arch=arch,
-                    waveforms=waveforms)
+                    waveforms=waveforms, multirate=pl["multirate"])
     res = assemble(variants, outs, cycles)
     res.summary.update(engine="dask", chunks=len(tasks), resumed_chunks=len(done))
     res.save(out)

@@ -20,6 +20,11 @@ alone, bit for bit, whatever batch it is in; the grouping by time step then only
 speed (a vector advances at its slowest member's pace), and the members of a batch are
 packed in order of their time step.  Flat batches (lanes=0, or a GPU) share one time step.
 
+multirate=True: every vessel steps with its own step (Solver's multirate) at the rates of
+the base network's plan, the same for every member (solver/multirate.base_plan; the joins
+it makes junctions are made so in every member), so a member's row does not depend on its
+batch either; multirate lanes take one vector of LANES members per batch.
+
 Per member the summary holds, at every probe, the systolic, diastolic and mean pressure
 [mmHg] over its last cycle, the local pulse wave velocity PWV (Bramwell-Hill: the wave
 speed of the tube law at the probe's mean area, instantaneous modulus) and the
@@ -46,6 +51,7 @@ from ..files import write_atomic
 from ..model import tubelaw
 from ..network import Network
 from ..solver import SimulationError, Solver, hostio
+from ..solver import multirate as MR
 from ..solver.timestep import cfl_time_step
 from .progress import progress_bar
 from .stats import cycle_change_mmHg, foot_time, heart_stats, pressure_stats
@@ -134,10 +140,12 @@ def stack(parts):
 
 
 def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "auto",
-         arch=None, dt_spread: float | None = 1.25, lanes="auto") -> dict:
+         arch=None, dt_spread: float | None = 1.25, lanes="auto", multirate: bool = False
+         ) -> dict:
     """The batches of an ensemble, decided once (in-process and distributed runs share it, so
     that their rows are the same): {"members", "parts", "groups": [(member indices, lanes)],
-    "cfl", "dts"}.  See simulate_ensemble for dt_spread and lanes."""
+    "cfl", "dts", "multirate": the base network's plan (solver/multirate.base_plan) or
+    None}.  See simulate_ensemble for dt_spread, lanes and multirate."""
     if not variants:
         raise ValueError("simulate_ensemble needs at least one variant")
     members = [scaled(network, v) for v in variants]
@@ -177,23 +185,36 @@ def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "au
         nl = auto if (lanes != "auto" or len(g) >= LANES) else 0
         if nl:          # vectors of members with similar time steps (results do not depend on it)
             g = sorted(g, key=lambda k: -dts[k])
-        out.append((g, nl))
-    return {"members": members, "parts": parts, "groups": out, "cfl": cfl_, "dts": dts}
+        if nl and multirate:     # multirate lanes take one vector per batch (Solver)
+            out += [(g[i:i + nl], nl) for i in range(0, len(g), nl)]
+        else:
+            out.append((g, nl))
+    mr = None
+    if multirate:
+        vs, js, ns = network.build_parts(dx=dx)
+        mr = MR.base_plan([v.build() for v in vs], js, ns, cfl_, 0.0)
+    return {"members": members, "parts": parts, "groups": out, "cfl": cfl_, "dts": dts,
+            "multirate": mr}
 
 
 def run_group(network: Network, variants: list, members: dict, parts: dict, g: list, nl: int,
               *, cycles: int, sample_rate: float, cfl: float, mode: str, arch, waveforms: bool,
-              progress: bool) -> dict:
+              progress: bool, multirate: dict | None = None) -> dict:
     """One batch of the plan: members g (global indices; variants, members and parts are
-    indexed by them) in nl lanes.  Returns {"rows": {k: row}, "failed": {k: message},
-    "probes", "summary" (None when every member failed), "waveforms": {"m<k>": ...}}."""
+    indexed by them) in nl lanes; multirate: the plan's (its joins made junctions in every
+    member, its rates).  Returns {"rows": {k: row}, "failed": {k: message}, "probes",
+    "summary" (None when every member failed), "waveforms": {"m<k>": ...}}."""
     failed = {}
+    if multirate:
+        parts = {k: (parts[k][0], *MR.apply_split([v.name for v in parts[k][0]], parts[k][1],
+                                                  parts[k][2], multirate["split"])) for k in g}
     owner = {item.name: k for k in g for item in (*parts[k][0], *parts[k][2])}
     res, g = _run_isolating_failures(
         g, failed, owner, lambda gg: _run_batch(
             network, [variants[k] for k in gg], [members[k] for k in gg],
             [parts[k] for k in gg], cycles=cycles, sample_rate=sample_rate, cfl=cfl,
-            mode=mode, arch=arch, waveforms=waveforms, progress=progress, lanes=nl))
+            mode=mode, arch=arch, waveforms=waveforms, progress=progress, lanes=nl,
+            rates=multirate["rates"] if multirate else None))
     out = {"rows": {}, "failed": failed, "probes": None, "summary": None, "waveforms": {}}
     if res is None:
         return out
@@ -241,6 +262,7 @@ def assemble(variants: list, outs: list, cycles: int) -> EnsembleResults:
                "member_cycles": mc, "member_cycles_per_s": mc / wall if wall > 0 else None,
                "dt_s": [p["dt_s"] for p in batches], "mode": [p["mode"] for p in batches],
                "lanes": [p["lanes"] for p in batches],
+               "multirate": any(p.get("multirate") for p in batches),
                "failed": len(failed)}
     return EnsembleResults(rows, probes, summary, wf or None)
 
@@ -266,15 +288,17 @@ def _run_isolating_failures(group, failed, owner, run):
 
 
 def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, mode, arch,
-               waveforms, progress, lanes=0):
+               waveforms, progress, lanes=0, rates=None):
     """One batch: the members side by side in one solver, one common time step; with
     lanes, padded with copies of the last member to a multiple of `lanes` (same names: a
-    failure of a copy is one of that member, whose lane comes first)."""
+    failure of a copy is one of that member, whose lane comes first).  rates: every
+    member's vessels step at these multirate rates (None: one rate)."""
     pad = (-len(parts)) % lanes if lanes else 0
     vessels, joins, nodes, offsets = stack(list(parts) + [parts[-1]] * pad)
     t0 = time.perf_counter()
     solver = Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, mode=mode, arch=arch,
-                    members=len(parts) + pad, lanes=lanes)
+                    members=len(parts) + pad, lanes=lanes,
+                    multirate=list(rates) * (len(parts) + pad) if rates else False)
     setup = time.perf_counter() - t0
     ids = network.vessel_ids
     probes = [(p.get("name", f"probe{i}"), p["vessel"], float(p["s"]))
@@ -363,5 +387,5 @@ def _run_batch(network, variants, members, parts, *, cycles, sample_rate, cfl, m
                "dt_s": solver.dt, "wall_s": wall, "setup_s": setup, "cycles": cycles,
                "member_cycles": float(np.sum(t_end / periods)),
                "member_cycles_per_s": float(np.sum(t_end / periods)) / wall if wall > 0 else None,
-               "mode": solver.mode, "lanes": lanes}
+               "mode": solver.mode, "lanes": lanes, "multirate": solver.multirate}
     return EnsembleResults(rows, probes, summary, wf or None)
