@@ -43,8 +43,8 @@ from vesselnet.run.refine import point_errors  # noqa: E402
 def one(network: str, mesh: str, threads: int, cycles: int, out: str, ghosts: str,
         stepping: str = "single") -> None:
     """In a child process: one run; the probes' last cycle and the run's figures to `out`.
-    mesh: 'dx:D' (every vessel at dx = D m) or 'pulse:N' (the pulse rule, N cells per
-    wavelength)."""
+    mesh: 'dx:D' (every vessel at dx = D m), 'pulse:N' (the pulse rule, N cells per
+    wavelength) or 'file:' (the network file's own mesh)."""
     import vesselnet as vn
     from vesselnet import backend
     backend.init("cpu", threads=threads or None)
