@@ -274,12 +274,16 @@ def level_starts(built: list, rates: list, ncells: int, members: int = 1) -> lis
 
 def node_work(nodes: list, rates: list, nmicro: int) -> list:
     """Each node's share of a macro step's node work, to share the nodes out between the
-    fused workers: its ends times the solves it takes (one per base step of each rate of
-    its ends: nmicro / r)."""
+    fused workers: its ends times the solves it takes.  At the first stage one solve
+    serves every rate that starts a step (kernels/nodes.py), so nmicro / r_min of them;
+    at the other two, one per step of each rate of its ends, nmicro / r each."""
     work = []
     for nd in nodes:
         rs = {rates[vi] for vi, _side in nd.ends}
-        work.append(len(nd.ends) * sum(nmicro // r for r in rs))
+        if not rs:                     # a lumped item: no vessel end
+            work.append(0)
+            continue
+        work.append(len(nd.ends) * (nmicro // min(rs) + 2 * sum(nmicro // r for r in rs)))
     return work
 
 
