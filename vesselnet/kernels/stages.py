@@ -43,7 +43,7 @@ def _explicit_update(st: ti.template(), res: ti.template(), s, k: ti.template(),
 
 @ti.func
 def implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k: ti.template(),
-               b, dt, Lpnc_k, F_k, p4):
+               b, dt, Lpnc_k, F_k, p4, cfg: ti.template()):
     """p of stage k+1 (0-based k = 1..4) at cell s: the closed form of eq. (40), with X and
     S of the module docstring from the stored residuals of stages 1..min(k, 3).
 
@@ -54,17 +54,22 @@ def implicit_p(st: ti.template(), res: ti.template(), par: ti.template(), s, k: 
     X = st[b, V_P, s]
     S = tau * 0.0                         # a zero of the mode's type (scalar or lanes)
     for j in ti.static(range(min(k, 3))):
-        if ti.static(AE[k][j] != 0.0):
-            X += dt * AE[k][j] * res[R_LPD + j, s]
-    for j in ti.static(range(min(k, 3))):
         if ti.static(AI[k][j] != 0.0):
-            X += dt * AI[k][j] * res[R_LPNC + j, s]
             S += AI[k][j] * res[R_REL + j, s]
     if ti.static(k == 4):
-        X += dt * (AI[4][3] + AI[4][4]) * Lpnc_k
         S += AI[4][3] * (p4 - F_k)
-    else:
-        X += dt * AI[k][k] * Lpnc_k
+    if not all_lanes(tau == 0.0, cfg):
+        # X enters multiplied by tau: an elastic cell (tau = 0) needs none of it
+        for j in ti.static(range(min(k, 3))):
+            if ti.static(AE[k][j] != 0.0):
+                X += dt * AE[k][j] * res[R_LPD + j, s]
+        for j in ti.static(range(min(k, 3))):
+            if ti.static(AI[k][j] != 0.0):
+                X += dt * AI[k][j] * res[R_LPNC + j, s]
+        if ti.static(k == 4):
+            X += dt * (AI[4][3] + AI[4][4]) * Lpnc_k
+        else:
+            X += dt * AI[k][k] * Lpnc_k
     return _relaxed_p(tau, X, S, F_k, dt, AI[k][k])
 
 
@@ -96,9 +101,9 @@ def _after_full(st: ti.template(), res: ti.template(), s, j, k: ti.template(), b
 
 @ti.func
 def _after_p(st: ti.template(), res: ti.template(), par: ti.template(), s, j, k: ti.template(),
-             b, dt, Lpnc, Fbar):
+             b, dt, Lpnc, Fbar, cfg: ti.template()):
     """Implicit p of stage k (k = 1, 2), from the p-transport term of stage-k A, q."""
-    p = implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar, 0.0)
+    p = implicit_p(st, res, par, s, k, b, dt, Lpnc, Fbar, 0.0, cfg)
     if s == j:
         res[R_LPNC + k, j] = Lpnc
         res[R_REL + k, j] = p - Fbar
@@ -111,8 +116,8 @@ def _after_last(st: ti.template(), res: ti.template(), par: ti.template(), scal:
     """Stage 4 p, then stage 5 (= Q^{n+1}) pointwise; next dt (a macro step: the cell's
     own step times fac, multirate.py) and physical checks."""
     nb = 1 - b
-    p4 = implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4, 0.0)
-    p5 = implicit_p(st, res, par, s, 4, b, dt, Lpnc4, F4, p4)
+    p4 = implicit_p(st, res, par, s, 3, b, dt, Lpnc4, F4, 0.0, cfg)
+    p5 = implicit_p(st, res, par, s, 4, b, dt, Lpnc4, F4, p4, cfg)
     A = st[SLOT_STAGE4, V_A, j]
     q = st[SLOT_STAGE4, V_Q, j]
     st[nb, V_A, j] = A
@@ -212,9 +217,9 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
                     _after_full(st, res, s, j, 2, b, dt, LA, Lq, Lpnc, Lpd, Fbar)
             else:
                 if k == 0:
-                    _after_p(st, res, par, s, j, 1, b, dt, Lpnc, Fbar)
+                    _after_p(st, res, par, s, j, 1, b, dt, Lpnc, Fbar, cfg)
                 elif k == 1:
-                    _after_p(st, res, par, s, j, 2, b, dt, Lpnc, Fbar)
+                    _after_p(st, res, par, s, j, 2, b, dt, Lpnc, Fbar, cfg)
                 else:
                     _after_last(st, res, par, scal, ints, s, j, b, dt, Lpnc, Fbar,
                                 macro_factor(ints, r), cfg)
