@@ -185,7 +185,8 @@ def add_cohort_parsers(sub) -> None:
     p.add_argument("--multirate", action="store_true",
                    help="every vessel with its own time step, at the rates the network itself "
                         "takes (each member alike, in vectors of 8 members): about 2.3x the "
-                        "member-cycles per second on ADAN56 (benchmarks/ensemble_rates.py)")
+                        "member-cycles per second on ADAN56 at 21 cells per wavelength, less "
+                        "on fine meshes (benchmarks/ensemble_rates.py)")
     p.add_argument("--workers", type=int, default=None,
                    help="Dask LocalCluster worker processes (default: one per CPU / "
                         "--threads-per-worker); 0: run in this process, without Dask")
