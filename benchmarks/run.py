@@ -7,7 +7,9 @@ built at the given mesh, the kernels are called once (compile_s: the first call,
 a load from Taichi's offline cache when the kernels were compiled before; the cold figure
 is measured once with the cache off), then the run goes through `measure_s` of simulated
 time with the standard sample points recorded at 1 kHz, as `vesselnet run` does, and the
-figures are scaled to one cardiac cycle.  A trivial fused stencil kernel over the same
+figures are scaled to one cardiac cycle; at one time step for every cell and (the
+"multirate" entry) with every vessel at its own step, `vesselnet run`'s default, each the
+faster of two runs, one after the other.  A trivial fused stencil kernel over the same
 number of cells (three fields, a 3-point update, many steps per launch, on as many threads
 as the case uses) is timed in the same process: `fraction_of_stencil` is the scheme's
 cell-stage update rate over the stencil's cell update rate, i.e. how close to "what Taichi
@@ -123,23 +125,31 @@ def one_case(name, wall):
     if wall == "sls":
         data = sls_variant(data)
     net = vn.Network.from_dict(data, path=NET / fname)
-    solver = net.build_solver(dx=dx)
     T = net.period
     measure = measure or T
-    points = [(i, s) for i in range(len(solver.vessels)) for s in (0.0, 0.5, 1.0)]
-    pts = solver.sample_points(points)
-    ns = int(round(measure * 1000))
-    out = ti.ndarray(ti.f64, shape=(ns, 3, len(points)))
-    t0 = time.perf_counter()
-    solver.run_sampled([1e-6], pts, ti.ndarray(ti.f64, shape=(1, 3, len(points))))
-    compile_s = time.perf_counter() - t0
-    t_start = solver.t
-    steps0 = solver.steps
-    times = t_start + (np.arange(ns) + 1) * (measure / ns)
-    t0 = time.perf_counter()
-    solver.run_sampled(times, pts, out)
-    wall_s = time.perf_counter() - t0
-    steps = solver.steps - steps0
+
+    def sampled(solver):
+        """(first-call s, wall s and steps of `measure` s sampled at 1 kHz) of a solver."""
+        points = [(i, s) for i in range(len(solver.vessels)) for s in (0.0, 0.5, 1.0)]
+        pts = solver.sample_points(points)
+        ns = int(round(measure * 1000))
+        out = ti.ndarray(ti.f64, shape=(ns, 3, len(points)))
+        t0 = time.perf_counter()
+        solver.run_sampled([1e-6], pts, ti.ndarray(ti.f64, shape=(1, 3, len(points))))
+        first = time.perf_counter() - t0
+        t_start, steps0 = solver.t, solver.steps
+        times = t_start + (np.arange(ns) + 1) * (measure / ns)
+        t0 = time.perf_counter()
+        solver.run_sampled(times, pts, out)
+        return first, time.perf_counter() - t0, solver.steps - steps0
+    solver = net.build_solver(dx=dx)
+    compile_s, wall_s, steps = sampled(solver)
+    # the same mesh with every vessel at its own step (vesselnet run's default); then the
+    # one-rate run again: each figure the faster of two (the first run also warms the machine)
+    mr = net.build_solver(dx=dx, multirate=True)
+    _first, mr_wall, mr_steps = sampled(mr)
+    wall_s = min(wall_s, sampled(net.build_solver(dx=dx))[1])
+    mr_wall = min(mr_wall, sampled(net.build_solver(dx=dx, multirate=True))[1])
     cells = solver.ncells_total
     real_cells = int(sum(v["ncells"] for v in solver.vessels))
     rate = real_cells * steps * STAGES / wall_s
@@ -150,6 +160,9 @@ def one_case(name, wall):
             "wall_s_per_cycle": wall_s * T / measure, "measured_s": measure,
             "cell_stage_updates_per_s": rate, "compile_s": compile_s,
             "stencil_updates_per_s": st, "fraction_of_stencil": rate / st,
+            "multirate": {"wall_s_per_cycle": mr_wall * T / measure,
+                          "base_steps_per_cycle": mr_steps * T / measure,
+                          "rates": sorted(set(mr.rates.values()))},
             "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
@@ -261,7 +274,8 @@ def main():
             if not args.json:
                 c = result["cases"][key]
                 print(f"{key:32s} {c['cells']:6d} cells  {c['steps_per_cycle']:8.0f} steps/cycle  "
-                      f"{c['wall_s_per_cycle']:9.4f} s/cycle  {c['cell_stage_updates_per_s']:.3g} "
+                      f"{c['wall_s_per_cycle']:9.4f} s/cycle (multirate "
+                      f"{c['multirate']['wall_s_per_cycle']:.4f})  {c['cell_stage_updates_per_s']:.3g} "
                       f"cell-stage/s ({100 * c['fraction_of_stencil']:.1f}% of stencil)  compile "
                       f"{c['compile_s']:.2f} s  {c['peak_mem_mb']:.0f} MB", flush=True)
     for wall in ("elastic", "sls"):
