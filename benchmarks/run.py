@@ -113,7 +113,7 @@ def sls_variant(data):
     return data
 
 
-def one_case(name, wall):
+def one_case(name, wall, rates="both"):
     import numpy as np
     import taichi as ti
 
@@ -144,12 +144,17 @@ def one_case(name, wall):
         return first, time.perf_counter() - t0, solver.steps - steps0
     solver = net.build_solver(dx=dx)
     compile_s, wall_s, steps = sampled(solver)
-    # the same mesh with every vessel at its own step (vesselnet run's default); then the
-    # one-rate run again: each figure the faster of two (the first run also warms the machine)
-    mr = net.build_solver(dx=dx, multirate=True)
-    _first, mr_wall, mr_steps = sampled(mr)
-    wall_s = min(wall_s, sampled(net.build_solver(dx=dx))[1])
-    mr_wall = min(mr_wall, sampled(net.build_solver(dx=dx, multirate=True))[1])
+    multirate = None
+    if rates == "both":
+        # the same mesh with every vessel at its own step (vesselnet run's default); then the
+        # one-rate run again: each figure the faster of two (the first also warms the machine)
+        mr = net.build_solver(dx=dx, multirate=True)
+        _first, mr_wall, mr_steps = sampled(mr)
+        wall_s = min(wall_s, sampled(net.build_solver(dx=dx))[1])
+        mr_wall = min(mr_wall, sampled(net.build_solver(dx=dx, multirate=True))[1])
+        multirate = {"wall_s_per_cycle": mr_wall * T / measure,
+                     "base_steps_per_cycle": mr_steps * T / measure,
+                     "rates": sorted(set(mr.rates.values()))}
     cells = solver.ncells_total
     real_cells = int(sum(v["ncells"] for v in solver.vessels))
     rate = real_cells * steps * STAGES / wall_s
@@ -160,9 +165,7 @@ def one_case(name, wall):
             "wall_s_per_cycle": wall_s * T / measure, "measured_s": measure,
             "cell_stage_updates_per_s": rate, "compile_s": compile_s,
             "stencil_updates_per_s": st, "fraction_of_stencil": rate / st,
-            "multirate": {"wall_s_per_cycle": mr_wall * T / measure,
-                          "base_steps_per_cycle": mr_steps * T / measure,
-                          "rates": sorted(set(mr.rates.values()))},
+            "multirate": multirate,
             "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
 
@@ -216,7 +219,7 @@ def busy_machine(case="adan56_openbf_mesh", rounds=3):
             try:
                 order = (None, 1) if r % 2 == 0 else (1, None)
                 for threads in order:
-                    c = _sub(["--one", case, "elastic"], threads=threads)
+                    c = _sub(["--one", case, "elastic", "single"], threads=threads)
                     key = f"{'busy' if busy else 'alone'}_{'default' if threads is None else '1_thread'}"
                     runs[key].append(c["wall_s_per_cycle"])
             finally:
@@ -232,7 +235,7 @@ def busy_machine(case="adan56_openbf_mesh", rounds=3):
 def cold_compile_s():
     """First call with Taichi's offline cache off (a true compile), B4 network."""
     env = dict(os.environ, TI_OFFLINE_CACHE="0")
-    r = subprocess.run([sys.executable, __file__, "--one", "B4_bifurcation", "elastic"],
+    r = subprocess.run([sys.executable, __file__, "--one", "B4_bifurcation", "elastic", "single"],
                        capture_output=True, text=True, env=env)
     return json.loads(r.stdout.strip().splitlines()[-1])["compile_s"] if r.returncode == 0 else None
 
@@ -242,7 +245,7 @@ def main():
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help=f"only {', '.join(QUICK)}; small ensemble")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "output" / "run.json"))
-    ap.add_argument("--one", nargs=2, metavar=("CASE", "WALL"), help=argparse.SUPPRESS)
+    ap.add_argument("--one", nargs="+", metavar="CASE WALL [single]", help=argparse.SUPPRESS)
     ap.add_argument("--busy", action="store_true",
                     help="only the busy-machine case: ADAN56 at openBF's mesh, default threads "
                          "and one thread, alone and beside a CPU-bound process")
