@@ -206,7 +206,9 @@ def _sub(args, threads=None):
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-BUSY_LOOP = "while True: pass"        # a CPU-bound process: what a busy machine looks like
+# a CPU-bound process (what a busy machine looks like) that ends when this one does, also
+# when this one is killed before it can stop it (a hog left behind skews every later timing)
+BUSY_LOOP = "import os\nparent = os.getppid()\nwhile os.getppid() == parent: pass"
 
 
 def busy_machine(case="adan56_openbf_mesh", rounds=3):
