@@ -65,6 +65,23 @@ def test_dask_sweep_rows_equal_in_process_bit_for_bit(client, tmp_path):
 
 
 @pytest.mark.slow
+def test_dask_multirate_sweep_rows_equal_in_process_bit_for_bit(client, tmp_path):
+    """Multirate on Dask: the workers rebuild the members and make the plan's joins
+    junctions themselves (the stented aorta's joins, between rates 1 and 2); the rows are the
+    in-process ones, and a resumed sweep needs the option again."""
+    net = vn.load_network("thoracic_aorta_stented")
+    var = variants(16)
+    kw = dict(cycles=2, multirate=True)
+    ref = vn.simulate_ensemble(net, var, **kw)
+    from vesselnet.run.cohort import sweep
+    res = sweep(net, var, tmp_path / "sw", client=client, size=8, **kw)
+    same_rows(ref.rows, res.rows)
+    assert res.summary["multirate"] and res.summary["chunks"] == 2
+    with pytest.raises(ValueError, match="same network, variants and options"):
+        sweep(net, var, tmp_path / "sw", client=client, size=8, cycles=2, resume=True)
+
+
+@pytest.mark.slow
 def test_killed_worker_loses_and_duplicates_nothing(client, tmp_path):
     """SIGKILL one worker process while the sweep runs: Dask runs its task again on a
     restarted worker; every member's row is there exactly once, equal to in-process."""
