@@ -68,16 +68,20 @@ def test_blow_up_is_reported_with_vessel_cell_position_and_time(workers):
     assert err.value.vessels == ["soft"] and err.value.t > 0
 
 
-@pytest.mark.parametrize("length, match", [(1e-300, "too small or too large to compute with"),
-                                           (1e-9, "time steps per cycle")])
-def test_a_vessel_too_short_to_run_is_refused_before_the_run(length, match):
-    """A vessel of 1e-300 m (scales that underflow) or 1 nm (a time step that would take
-    days per cycle) gets one line naming it, not a ZeroDivisionError or a hang."""
+@pytest.mark.parametrize("network, length, match", [
+    ("boileau_b3_thoracic_aorta", 1e-300, "too small or too large to compute with"),
+    ("circle_of_willis", 1e-300, "time steps per cycle"),
+    ("circle_of_willis", 1e-9, "time steps per cycle")])
+def test_a_vessel_too_short_to_run_is_refused_before_the_run(network, length, match):
+    """A one-vessel network of 1e-300 m (scales that underflow: a network's vessels share
+    the scales of its whole length), or a vessel of 1e-300 m or 1 nm among others (a time
+    step that would take days per cycle) gets one line naming it, not a ZeroDivisionError
+    or a hang."""
     import copy
     import json
     from pathlib import Path
     data = json.loads((Path(__file__).resolve().parents[1] / "networks"
-                       / "circle_of_willis.json").read_text())
+                       / f"{network}.json").read_text())
     data = copy.deepcopy(data)
     data["vessels"][0]["length"] = length
     name = data["vessels"][0]["id"]

@@ -11,8 +11,14 @@ and the per-cell constants of the time-step rule (section 4.1):
 
     dt = max( CFL dx / max|u +- c| ,  nu (dx / L)^2 Tbar )
 
-The reconstruction scales make the variables dimensionless as in the paper's appendix:
-A by the mean area of the chain, q by A U and p by rho_bar U^2 with U = L / Tbar.
+The reconstruction scales make the variables dimensionless as in the paper's appendix
+(section A.1): A by the mean area of the domain, q by A U and p by rho_bar U^2 with
+U = L / Tbar and L the length of the domain.  The paper's domain is one vessel; a network's
+is the connected 1D network (topology.domains: the vessels joined or meeting at nodes),
+so all its vessels share one set of characteristic values, as one problem: L the sum of
+their lengths, A their mean area over that length.  (Per chain of joined vessels instead,
+a 3 mm segment had p scaled by 0.01 Pa and a 40 cm artery by 170 Pa, so the WENO weights'
+epsilon meant something else in every vessel; docs/numerics.md.)
 """
 from __future__ import annotations
 
@@ -23,7 +29,7 @@ import numpy as np
 from ..kernels import layout as L
 from ..model.weno import reconstruct_params
 from ..units import RHO_PAPER
-from .topology import chains
+from .topology import domains
 
 NG = 2             # ghost cells per side (the WENO3 stencil of a face needs two)
 RHO_BAR = RHO_PAPER   # reference density of the dimensionless form [kg/m^3]
@@ -128,9 +134,10 @@ def _line(v0, v1, k, positive):
 
 def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps: float,
                  weno: str, node_ends=(), linear_ghosts: bool = True,
-                 rates=None, members: int = 1) -> FlatLayout:
+                 rates=None, members: int = 1, node_groups=()) -> FlatLayout:
     """Lay out built vessels (dicts of Vessel.build); sets each one's "offset" (its first
-    cell in the flat array) and "scales" (its reconstruction scales A, q, p).  node_ends:
+    cell in the flat array) and "scales" (its reconstruction scales A, q, p, those of its
+    domain: see the module docstring; node_groups: the vessels at each node).  node_ends:
     the (vessel, side) pairs at boundary nodes, whose wall parameters' ghosts are linear
     extrapolations when linear_ghosts (kernels/ghosts.py).  rates: each vessel's multirate
     rate (solver/multirate.py; None: 1 for all); the vessels are laid out by rate (a
@@ -156,18 +163,14 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
     cell_values = {k: flat[k].copy() for k in ("A0", "K0")}
     if linear_ghosts:
         node_ghost_values(vessels, joins, flat, node_ends)
-    chain = chains(len(vessels), joins)
-    chain_scales = {}
-    for c in set(chain):
-        members = [vessels[i] for i in range(len(vessels)) if chain[i] == c]
-        Abar = float(np.mean(np.concatenate([v["A"] for v in members])))
-        U = sum(v["length"] for v in members) / T_BAR
-        chain_scales[c] = (Abar, Abar * U, RHO_BAR * U * U)
+    domain = domains(len(vessels), joins, node_groups)
+    domain_scales = {d: _domain_scales([v for v, dv in zip(vessels, domain) if dv == d])
+                     for d in set(domain)}
     par = np.zeros((L.NPAR, n))
     for iv, v in enumerate(vessels):
         o, N = v["offset"], v["ncells"]
         cols = slice(o - NG, o + N + NG)
-        scales = chain_scales[chain[iv]]
+        scales = domain_scales[domain[iv]]
         if not all(np.isfinite(x) and x > 0 for x in scales):
             raise ValueError(f"vessel {v['name']!r}: its lumen ({np.mean(v['A0']):.3g} m^2) or "
                              f"length ({v['length']:.3g} m) is too small or too large to "
@@ -190,6 +193,16 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
         par[:, cols] = P
     st0 = np.stack([flat["A"], flat["q"], flat["p"]])
     return FlatLayout(ncells=n, src=src, par=par, st0=st0)
+
+
+def _domain_scales(members: list) -> tuple:
+    """(A, q, p) reconstruction scales of one domain's vessels (the module docstring): its
+    mean initial area over its length, the paper's mean[A(x, 0)]; a vessel's cells have one
+    dx, so its part is the sum of its cells' areas times dx."""
+    length = sum(v["length"] for v in members)
+    Abar = float(sum(np.sum(v["A"]) * v["dx"] for v in members) / length)
+    U = length / T_BAR
+    return (Abar, Abar * U, RHO_BAR * U * U)
 
 
 def locate(vessels: list, cell: int):

@@ -135,7 +135,8 @@ class Solver:
         flat = build_layout(self.vessels, self.joins, cfl=cfl, nu=nu, weno_eps=weno_eps,
                             weno=weno, node_ends=[e for nd in self.nodes for e in nd.ends],
                             linear_ghosts=self.linear_ghosts, rates=rates,
-                            members=lane_members)
+                            members=lane_members,
+                            node_groups=[[vi for vi, _side in nd.ends] for nd in self.nodes])
         packed = pack_nodes(self.vessels, self.nodes, flat.ncells, flat.st0,
                             skip_ghosts=self.linear_ghosts)
         self.nmicro = 1

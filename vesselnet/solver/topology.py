@@ -1,4 +1,5 @@
-"""Checks of how vessels are coupled, and the chains of vessels glued by joins."""
+"""Checks of how vessels are coupled, the chains of vessels glued by joins and the
+connected domains they make with the junctions."""
 from __future__ import annotations
 
 
@@ -41,14 +42,30 @@ def check_topology(vessels: list, joins: list, nodes: list) -> None:
 
 
 def chains(nvessels: int, joins: list) -> list:
-    """Vessel index -> chain id (vessels glued by joins share reconstruction scales)."""
-    parent = list(range(nvessels))
+    """Vessel index -> chain id (vessels glued by joins: their cells read across)."""
+    return _components(nvessels, [tuple(j) for j in joins])
+
+
+def domains(nvessels: int, joins: list, node_groups=()) -> list:
+    """Vessel index -> domain id: the vessels connected through joins and through the nodes
+    whose ends they share (node_groups: the vessels at each node), i.e. one connected 1D
+    network (its vessels share the reconstruction scales, solver/layout.py).  An ensemble's
+    members, stacked in one solver, are domains of their own."""
+    pairs = [tuple(j) for j in joins]
+    for g in node_groups:
+        pairs += [(g[0], vi) for vi in g[1:]]
+    return _components(nvessels, pairs)
+
+
+def _components(n: int, pairs: list) -> list:
+    """Index -> the root of its connected component of the graph with edges `pairs`."""
+    parent = list(range(n))
 
     def root(i):
         while parent[i] != i:
             parent[i] = parent[parent[i]]
             i = parent[i]
         return i
-    for a, b in joins:
+    for a, b in pairs:
         parent[root(a)] = root(b)
-    return [root(i) for i in range(nvessels)]
+    return [root(i) for i in range(n)]
