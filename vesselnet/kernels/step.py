@@ -52,8 +52,12 @@ def _level_passes(st: ti.template(), res: ti.template(), par: ti.template(), src
                   bf: ti.template(), bs: ti.template(), scal: ti.template(), ints: ti.template(),
                   k, full: ti.template(), b, cfg: ti.template(), wr):
     """Worker wr's pass over its cells of every multirate level that steps now (level lv:
-    rate 2^lv; single rate: level 0 only), and in the step's last pass over the others too
-    (they carry their state on to the next slot)."""
+    rate 2^lv; single rate: level 0 only), and in the step's last pass over the levels that
+    stepped at the base step before (they carry their new state on to the other slot).
+    A level idles for 2^lv - 1 base steps after each of its steps; after the first of them
+    both state slots hold its state, so the copies of the later ones would change nothing
+    and are not made (nothing else writes an idle cell's state: the reflux of
+    kernels/multirate.py comes at the end of a macro step, which every level starts)."""
     carry = 0
     if ti.static(not full):
         if k == 2:
@@ -61,7 +65,8 @@ def _level_passes(st: ti.template(), res: ti.template(), par: ti.template(), src
     for lv in range(NLEVELS):
         c0 = wr[WR_LEVEL0 + 2 * lv]
         c1 = wr[WR_LEVEL0 + 2 * lv + 1]
-        if c1 > c0 and ((ints[I_MICRO] & ((1 << lv) - 1)) == 0 or carry == 1):
+        phase = ints[I_MICRO] & ((1 << lv) - 1)
+        if c1 > c0 and (phase == 0 or (carry == 1 and phase == 1)):
             cell_pass(st, res, par, src, bf, bs, scal, ints, c0, c1, k, full, b, cfg)
 
 

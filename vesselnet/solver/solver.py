@@ -392,7 +392,9 @@ class Solver:
                                  f"{' and > 0' if var == L.V_A else ''}")
             row = full[b, var]
             row[cells] = vals
-            full[b, var] = row[self._src]    # ghosts repeat their source cell (layout.py)
+            # ghosts repeat their source cell (layout.py); both state slots, as an idle
+            # multirate level keeps them (kernels/step.py _level_passes)
+            full[0, var] = full[1, var] = row[self._src]
         hostio.write(dev.st, full if dev.sh is None else LN.pack(full, dev.sh.nc, dev.sh))
         if self.multirate:              # the ends' histories restart from the new state
             eb = hostio.read(dev.eb)
