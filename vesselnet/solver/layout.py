@@ -164,8 +164,10 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
     if linear_ghosts:
         node_ghost_values(vessels, joins, flat, node_ends)
     domain = domains(len(vessels), joins, node_groups)
-    domain_scales = {d: _domain_scales([v for v, dv in zip(vessels, domain) if dv == d])
-                     for d in set(domain)}
+    members_of = {}
+    for v, d in zip(vessels, domain):
+        members_of.setdefault(d, []).append(v)
+    domain_scales = {d: _domain_scales(vs) for d, vs in members_of.items()}
     par = np.zeros((L.NPAR, n))
     for iv, v in enumerate(vessels):
         o, N = v["offset"], v["ncells"]
