@@ -6,8 +6,9 @@ Q(s) = Q_L + s (Q_R - Q_L), the fluctuations are D+- = (C +- V)/2 with
     C = int_0^1 M(Q(s)) ds (Q_R - Q_L),     V = int_0^1 |M(Q(s))| ds (Q_R - Q_L),
 
 M the system matrix of (A, Au, p) with the instantaneous modulus E0, integrated by
-3-point Gauss-Legendre.  |M| = a1 M + a2 M^2 with the eigenvalues u - c, 0, u + c, so no
-eigenvectors are needed.  The NumPy twin is vesselnet/reference/dot.py.
+2-point Gauss-Legendre (exact for cubics along the path; the paper does not fix the rule,
+and 3 points gave the same errors to three digits, 6% slower: docs/numerics.md).
+|M| = a1 M + a2 M^2 with the eigenvalues u - c, 0, u + c, so no eigenvectors are needed.  The NumPy twin is vesselnet/reference/dot.py.
 """
 import taichi as ti
 
@@ -15,14 +16,14 @@ from .lanemath import vsign
 from .lanes import pack3, zero
 from .tubelaw import alpha_inv_area, law_terms
 
-GL3_S = (0.5 - 15 ** 0.5 / 10, 0.5, 0.5 + 15 ** 0.5 / 10)
-GL3_W = (5 / 18, 8 / 18, 5 / 18)
+GL_S = (0.5 - 0.5 / 3 ** 0.5, 0.5 + 0.5 / 3 ** 0.5)      # nodes on [0, 1]
+GL_W = (0.5, 0.5)
 
 
 @ti.func
 def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, inv_rho, full: ti.template(),
               cfg: ti.template()):
-    """C = sum w M dQ and V = sum w |M| dQ on the segment path (3-point Gauss-Legendre),
+    """C = sum w M dQ and V = sum w |M| dQ on the segment path (2-point Gauss-Legendre),
     as pack3 containers; inv_rho = 1/rho.
 
     With full = False only the p row of C (which needs A and q only) is computed.
@@ -32,9 +33,9 @@ def dot_parts(AL, qL, pL, AR, qR, pR, A0L, K0L, A0R, K0R, m, n, inv_rho, full: t
     dp = pR - pL
     C0, C1, C2 = zero(cfg), zero(cfg), zero(cfg)
     V0, V1, V2 = zero(cfg), zero(cfg), zero(cfg)
-    for g in ti.static(range(3)):
-        s = GL3_S[g]
-        w = GL3_W[g]
+    for g in ti.static(range(len(GL_S))):
+        s = GL_S[g]
+        w = GL_W[g]
         A = AL + s * dA
         A0 = A0L + s * (A0R - A0L)
         K0 = K0L + s * (K0R - K0L)

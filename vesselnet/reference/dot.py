@@ -5,7 +5,7 @@ non-conservative products B: (A/rho) dp/dx in momentum and d(A) dq/dx in the p e
 d = E0 G(A) = K0 (m alpha^m - n alpha^n)/A.  Eigenvalues u - c, 0, u + c with c^2 = A d/rho;
 |M| in closed form as a polynomial in M (no eigenvectors, see matrix_absM).
 
-The straight segment path Psi(s) = QL + s (QR - QL) is integrated with 3-point
+The straight segment path Psi(s) = QL + s (QR - QL) is integrated with 2-point
 Gauss-Legendre; the wall parameters (A0, K0) move along the same linear path.  We return
 the two parts of the fluctuations separately,
 
@@ -17,8 +17,8 @@ and the p row of V (numerical dissipation) explicitly.
 """
 import numpy as np
 
-GL3_S = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
-GL3_W = np.array([5 / 18, 8 / 18, 5 / 18])
+GL_S = np.array([0.5 - 0.5 / np.sqrt(3), 0.5 + 0.5 / np.sqrt(3)])    # nodes on [0, 1]
+GL_W = np.array([0.5, 0.5])
 
 
 def d_of(A, A0, K0, m, n):
@@ -61,7 +61,7 @@ def fluctuation_parts(QL, QR, parL, parR, m, n, rho):
     dQ = QR - QL
     C = np.zeros_like(QL)
     V = np.zeros_like(QL)
-    for s, w in zip(GL3_S, GL3_W):
+    for s, w in zip(GL_S, GL_W):
         Q = QL + s * dQ
         A0 = parL["A0"] + s * (parR["A0"] - parL["A0"])
         K0 = parL["K0"] + s * (parR["K0"] - parL["K0"])
