@@ -69,7 +69,7 @@ def test_blow_up_is_reported_with_vessel_cell_position_and_time(workers):
 
 
 @pytest.mark.parametrize("network, length, match", [
-    ("boileau_b3_thoracic_aorta", 1e-300, "too small or too large to compute with"),
+    ("boileau_b3_thoracic_aorta", 1e-300, "too small or too large to compute"),
     ("circle_of_willis", 1e-300, "time steps per cycle"),
     ("circle_of_willis", 1e-9, "time steps per cycle")])
 def test_a_vessel_too_short_to_run_is_refused_before_the_run(network, length, match):

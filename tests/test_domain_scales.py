@@ -55,3 +55,16 @@ def test_members_of_an_ensemble_keep_the_scales_of_their_own_network():
     for x, y in zip(alone, both.vessels):
         assert x["scales"] == y["scales"]
     assert both.vessels[0]["scales"] != both.vessels[-1]["scales"]
+
+
+def test_unusable_scales_name_the_vessel_with_the_most_extreme_size():
+    """Scales that underflow or overflow are refused in one line naming the vessel whose
+    length or lumen is furthest from 1 (m, m^2), not the network's first vessel."""
+    import pytest
+    from vesselnet.solver.layout import _check_scales
+    members = [{"name": "ok", "length": 0.1, "A0": np.array([3e-4])},
+               {"name": "tiny", "length": 1e-300, "A0": np.array([3e-4])}]
+    with pytest.raises(ValueError, match=r"vessel 'tiny'.*network of 2 vessels") as err:
+        _check_scales(members, (3e-4, 0.0, 0.0))
+    assert "\n" not in str(err.value)
+    _check_scales(members, (3e-4, 3e-5, 10.0))            # usable scales pass

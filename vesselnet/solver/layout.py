@@ -167,16 +167,15 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
     members_of = {}
     for v, d in zip(vessels, domain):
         members_of.setdefault(d, []).append(v)
-    domain_scales = {d: _domain_scales(vs) for d, vs in members_of.items()}
+    domain_scales = {}
+    for d, vs in members_of.items():
+        domain_scales[d] = _domain_scales(vs)
+        _check_scales(vs, domain_scales[d])
     par = np.zeros((L.NPAR, n))
     for iv, v in enumerate(vessels):
         o, N = v["offset"], v["ncells"]
         cols = slice(o - NG, o + N + NG)
         scales = domain_scales[domain[iv]]
-        if not all(np.isfinite(x) and x > 0 for x in scales):
-            raise ValueError(f"vessel {v['name']!r}: its lumen ({np.mean(v['A0']):.3g} m^2) or "
-                             f"length ({v['length']:.3g} m) is too small or too large to "
-                             f"compute with")
         v["scales"] = scales
         padded = {k: flat[k][cols] for k in ("A0", "K0", "Kinf", "p0", "tau")}
         rpar = reconstruct_params(padded, scales, weno_eps, weno)
@@ -205,6 +204,23 @@ def _domain_scales(members: list) -> tuple:
     Abar = float(sum(np.sum(v["A"]) * v["dx"] for v in members) / length)
     U = length / T_BAR
     return (Abar, Abar * U, RHO_BAR * U * U)
+
+
+def _check_scales(members: list, scales: tuple) -> None:
+    """ValueError naming the vessel that makes one domain's scales unusable (not finite or
+    not positive): the one with the most extreme length or lumen of that domain."""
+    if all(np.isfinite(x) and x > 0 for x in scales):
+        return
+
+    def extreme(v):
+        logs = [abs(np.log10(x)) if np.isfinite(x) and x > 0 else np.inf
+                for x in (v["length"], float(np.mean(v["A0"])))]
+        return max(logs)
+    v = max(members, key=extreme)
+    where = f" (its network of {len(members)} vessels shares one set)" if len(members) > 1 else ""
+    raise ValueError(f"vessel {v['name']!r}: its lumen ({np.mean(v['A0']):.3g} m^2) or "
+                     f"length ({v['length']:.3g} m) is too small or too large to compute "
+                     f"the reconstruction scales with{where}")
 
 
 def locate(vessels: list, cell: int):
