@@ -216,7 +216,8 @@ def test_a_join_between_different_rates_is_solved_as_a_junction():
 
 def test_a_mixed_node_puts_its_imbalance_into_the_end_cell_that_holds_most_blood():
     """ADAN56's closed loop on the pulse mesh: at every node whose ends step at different
-    rates, the cell that takes the mass imbalance (NI_SINK) holds at least as much blood
+    rates, the sink cell (NI_SINK: the one that takes the mass imbalance where no slowest
+    end shares it, and whose join ghosts are kept equal to it) holds at least as much blood
     (A0 dx) as the end cell of every other end not taken by another node, so that the
     correction moves the pressure least.  (The slowest end, the rule before, put the
     imbalance of aortic junctions into intercostal arteries with 1/50 of the aorta's area,
@@ -248,3 +249,47 @@ def test_a_mixed_node_puts_its_imbalance_into_the_end_cell_that_holds_most_blood
                                       for vi, _ in s.nodes[k].ends) >= 2]
     assert len(aortic) >= 8
     assert all("aort" in s.vessels[sinks[k][0]]["name"] for k in aortic)
+
+
+@pytest.mark.slow
+def test_a_mixed_node_shares_its_imbalance_among_its_slowest_end_cells():
+    """PWDB-116 on the pulse mesh at N = 60 (what --accuracy 0.25% picks for it): its celiac
+    junction n31 joins a 3-cell vessel at rate 1 to two at rate 2.  With the whole imbalance
+    in the end cell holding most blood (the fast vessel's) the correction and the next
+    macro step's imbalance fed each other: an odd-even oscillation stopped the run at
+    t = 0.044 s (CFL 0.9).  Shared out among the slowest ends' cells in proportion to their
+    blood, the run goes on.  Every mixed node shares among its slowest ends (but those a
+    join's ghosts repeat), or else puts it all into its sink."""
+    net = vn.load_network("pwdb116").pulse_meshed(60)
+    s = net.build_solver(multirate=True)
+    ends, ni = s._dev.ends.to_numpy(), s._node_i_host
+    rates = [s.rates[v["name"]] for v in s.vessels]
+    mixed = [k for k in range(len(s.nodes)) if ni[L.NI_SINK, k] >= 0]
+    assert mixed
+    for k in mixed:
+        e0 = int(ni[L.NI_END0, k])
+        share = [int(ends[L.END_SHARE, e0 + i]) for i in range(len(s.nodes[k].ends))]
+        slowest = max(rates[vi] for vi, _ in s.nodes[k].ends)
+        assert sum(share) >= 1
+        assert all(rates[vi] == slowest for (vi, _), sh in zip(s.nodes[k].ends, share) if sh) \
+            or share == [int(e0 + i == ni[L.NI_SINK, k]) for i in range(len(share))]
+    n31 = next(k for k, nd in enumerate(s.nodes) if nd.name == "n31")
+    e0 = int(ni[L.NI_END0, n31])
+    names = [s.vessels[vi]["name"] for vi, _ in s.nodes[n31].ends]
+    assert names[0].startswith("Celiac Artery II")
+    assert list(ends[L.END_SHARE, e0:e0 + 3]) == [0, 1, 1]
+    s.run(0.06)                                   # past the failure at 0.044 s
+    assert s.t == pytest.approx(0.06)
+
+
+def test_a_split_join_between_two_rates_stays_stable():
+    """Two arteries in series (stiffness 4e4 and 1.6e5 Pa) at dx = 5 cm: multirate steps them
+    at rates 2 and 1 and makes their join a junction.  With the imbalance in the fast
+    vessel's end cell (sharing it among all ends, tried) the join blew up at t = 0.40 s;
+    into the slow one's it runs its cycle."""
+    from test_mesh import _network
+    s = _network().build_solver(dx=0.05, multirate=True)
+    assert sorted(s.rates.values()) == [1, 2]
+    s.run(0.9)
+    assert s.t == pytest.approx(0.9)
+    assert np.all(np.isfinite(s.state(0)["p"])) and np.all(np.isfinite(s.state(1)["p"]))

@@ -93,7 +93,10 @@ STATUS_OK, STATUS_NONPHYSICAL, STATUS_NODE = 0, 1, 2
 # ----------------------------------------------------------------------- vessel ends
 END_CELL, END_SIDE = 0, 1
 END_RATE = 2                        # multirate: the end's vessel's step in base steps
-NEND = 3
+# multirate, at a node whose ends step at different rates: 1 where the end's cell takes
+# its share of the node's mass imbalance (kernels/multirate.py)
+END_SHARE = 3
+NEND = 4
 # node Newton scratch per end: boundary-extrapolated A, u; Gamma_3 = p_b - psi_E0(A_b);
 # the face's A0, K0; the iterate A and its u
 EB_A, EB_U, EB_G3, EB_A0, EB_K0, EB_AIT, EB_UIT, EB_CB, EB_H, EB_DH = range(10)

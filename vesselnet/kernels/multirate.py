@@ -20,11 +20,16 @@ ahead, extrapolation where it is behind):
 The ends then see slightly different node states, so the mass the ends pass to the node,
 M_e = sum over the end's steps of dt sum_j b_j s_e q*_e,j (b: the explicit weights of the
 new solution, eq. (57)), no longer sums to zero exactly.  At the end of every macro step,
-when all vessels are at one time, the node's imbalance goes into the end cell of its sink
-end (the end cell that holds most blood, solver/multirate.sink_ends): A += (sum_e M_e) /
-dx, with p moved along the relaxed tube law by the same fraction as the implicit stage
-update would (dt a / (tau + dt a)).  So the volume of the network is conserved to
-round-off, as with one rate.
+when all vessels are at one time, the node's imbalance is shared out among the end cells
+of its slowest ends (END_SHARE, solver/multirate.mark_nodes) in proportion to the blood
+each holds, so every one changes by the same fraction: A += A0 (sum_e M_e) / sum_e' A0 dx,
+with p moved along the relaxed tube law by the same fraction as the implicit stage update
+would (dt a / (tau + dt a)).  So the volume of the network is conserved to round-off, as
+with one rate.  (Into the one end cell holding most blood, the rule before, the
+correction and the next macro step's imbalance fed each other where that cell was a fast
+end's: PWDB-116 at N = 60 grew an odd-even oscillation at its celiac junction and failed
+at CFL 0.9.)  Only the sink end's cell (solver/multirate.sink_ends) may be one that ghosts
+across a join repeat: they are kept equal to it.
 
 The 0D part steps with the base step.  A vessel end of rate r > 1 at it (NI_MR_LUMP: a
 coupled end at a compliance compartment, an RCR draining into one) is solved at its own
@@ -38,7 +43,8 @@ import taichi as ti
 from . import tubelaw as T
 from .lanes import pack_of, uniform
 from .layout import (AT_GAUSS_M, AT_GAUSS_P, EB_M, EB_R, EB_T1, EB_T2, EB_TN, EB_V1, EB_V2,
-                     END_CELL, END_RATE, END_SIDE, I_MICRO, I_NNODE, I_NNP, I_PAR, NF_PC, NF_Q2,
+                     END_CELL, END_RATE, END_SHARE, END_SIDE, I_MICRO, I_NNODE, I_NNP, I_PAR,
+                     NF_PC, NF_Q2,
                      NI_END0, NI_LA, NI_MR_LUMP, NI_NENDS, NI_SINK, NI_SINK_G, NI_TYPE,
                      NODE_COUPLED, NSINK_G, NVAR, P_A0C, P_INV_DX, P_KI, P_M, P_N, P_RATE, P_TAU,
                      S_DT, V_A, V_P, V_Q)
@@ -131,27 +137,44 @@ def _reflux_node(st: ti.template(), par: ti.template(), node_i: ti.template(),
     if sink >= 0:
         e0 = node_i[NI_END0, nd]
         M = eb[EB_M, e0] * 0.0
+        held = M                                # the blood its sharing end cells hold
         for e in range(e0, e0 + node_i[NI_NENDS, nd]):
             M += eb[EB_M, e]
             eb[EB_M, e] = eb[EB_M, e] * 0.0
-        c = ends[END_CELL, sink]
-        A = st[b, V_A, c]
-        dA = M * par[P_INV_DX, c]
-        m = uniform(par[P_M, c], cfg)
-        n = uniform(par[P_N, c], cfg)
-        _e, g = T.law_terms(A / par[P_A0C, c], m, n)
-        Ki = 0.5 * (par[P_KI + AT_GAUSS_M, c] + par[P_KI + AT_GAUSS_P, c])
-        dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)] * ti.cast(ends[END_RATE, sink], ti.f64)
-        akk = AI[4][4]
-        tau = par[P_TAU, c]
-        f = dt * akk / (tau + dt * akk + ti.select(dt > 0.0, 0.0, 1.0))
-        st[b, V_A, c] = A + dA
-        st[b, V_P, c] = st[b, V_P, c] + f * Ki * g / A * dA
-        for gi in ti.static(range(NSINK_G)):   # ghosts that repeat it (across joins)
-            gc = node_i[NI_SINK_G + gi, nd]
-            if gc >= 0:
-                st[b, V_A, gc] = st[b, V_A, c]
-                st[b, V_P, gc] = st[b, V_P, c]
+            if ends[END_SHARE, e] == 1:
+                c = ends[END_CELL, e]
+                held += par[P_A0C, c] / par[P_INV_DX, c]
+        for e in range(e0, e0 + node_i[NI_NENDS, nd]):
+            if ends[END_SHARE, e] == 1:
+                _share(st, par, scal, ints, ends, b, nd, e, M / held, cfg)
+                if e == sink:
+                    c = ends[END_CELL, e]
+                    for gi in ti.static(range(NSINK_G)):   # ghosts that repeat it (joins)
+                        gc = node_i[NI_SINK_G + gi, nd]
+                        if gc >= 0:
+                            st[b, V_A, gc] = st[b, V_A, c]
+                            st[b, V_P, gc] = st[b, V_P, c]
+
+
+@ti.func
+def _share(st: ti.template(), par: ti.template(), scal: ti.template(), ints: ti.template(),
+           ends: ti.template(), b, nd, e, frac, cfg: ti.template()):
+    """End e's cell takes its share of its node's imbalance: A += frac A0 (frac = M / the
+    blood the sharing cells hold, the same relative change in every one), p moved along the
+    relaxed tube law as the implicit stage update would (module docstring)."""
+    c = ends[END_CELL, e]
+    A = st[b, V_A, c]
+    dA = frac * par[P_A0C, c]
+    m = uniform(par[P_M, c], cfg)
+    n = uniform(par[P_N, c], cfg)
+    _e, g = T.law_terms(A / par[P_A0C, c], m, n)
+    Ki = 0.5 * (par[P_KI + AT_GAUSS_M, c] + par[P_KI + AT_GAUSS_P, c])
+    dt = scal[S_DT, pack_of(nd, ints, I_NNP, cfg)] * ti.cast(ends[END_RATE, e], ti.f64)
+    akk = AI[4][4]
+    tau = par[P_TAU, c]
+    f = dt * akk / (tau + dt * akk + ti.select(dt > 0.0, 0.0, 1.0))
+    st[b, V_A, c] = A + dA
+    st[b, V_P, c] = st[b, V_P, c] + f * Ki * g / A * dA
 
 
 @ti.func

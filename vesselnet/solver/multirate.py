@@ -216,8 +216,9 @@ def base_plan(built: list, joins: list, nodes: list, cfl: float, nu: float) -> d
 
 def sink_ends(built: list, nodes: list, rates: list) -> list:
     """At each node whose ends step at different rates, the position (in the node's ends)
-    of its sink end, the end whose cell takes the node's mass imbalance (kernels/multirate.py);
-    -1 at the other nodes.  The sink is the end whose end cell holds the most blood (A0 dx),
+    of its sink end, the end whose cell may be one that join ghosts repeat and that takes
+    the node's whole mass imbalance where none of its slowest ends can share it
+    (mark_nodes, kernels/multirate.py); -1 at the other nodes.  The sink is the end whose end cell holds the most blood (A0 dx),
     so that the correction moves its area and pressure least, of the ends whose cell no
     earlier node has taken where there is one (a one-cell vessel between two such nodes), so
     that two nodes rarely correct one cell (they may: the corrections run one after the
@@ -252,7 +253,12 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
     0D part (node_i row NI_MR_LUMP) and, at each node whose ends have different rates,
     its sink end (node_i row NI_SINK; sink_ends),
     with the ghost cells that repeat the sink's cell (src and bf of the flat layout: across
-    a join; node-end ghosts are never read), which the correction must keep equal to it.
+    a join; node-end ghosts are never read), which the correction must keep equal to it,
+    and the ends whose cells share the node's imbalance (ends row END_SHARE,
+    kernels/multirate.py): those of the slowest rate whose cell no ghost repeats (in a fast
+    end's cell the correction and the next imbalance fed each other: a split join of two
+    arteries at rates 1 and 2, and PWDB-116's celiac junction at N = 60, blew up at CFL 0.9).
+    Where none is left the sink's cell takes it all, as before.
     Returns the number of such nodes."""
     nmixed = 0
     sinks = sink_ends(built, nodes, rates)
@@ -267,14 +273,25 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
         if j < 0:                        # the ends step at one rate
             continue
         node_i[L.NI_SINK, k] = idx[j]
-        cell = int(ends[L.END_CELL, idx[j]])
-        ghosts = [int(g) for g in np.flatnonzero(src == cell)
-                  if g != cell and bf[0, g] != L.GHOST_SKIP]
+        ghosts = _repeats(int(ends[L.END_CELL, idx[j]]), src, bf)
         if len(ghosts) > L.NSINK_G:      # two per joined side at most (NG = 2)
-            raise AssertionError(f"cell {cell} repeated by {len(ghosts)} ghosts")
+            raise AssertionError(f"cell {ends[L.END_CELL, idx[j]]} repeated by {len(ghosts)} "
+                                 f"ghosts")
         node_i[L.NI_SINK_G:L.NI_SINK_G + L.NSINK_G, k] = (ghosts + [-1] * L.NSINK_G)[:L.NSINK_G]
+        slowest = max(rates[vi] for vi, _side in nd.ends)
+        for (vi, _side), e in zip(nd.ends, idx):
+            ends[L.END_SHARE, e] = int(rates[vi] == slowest
+                                       and not _repeats(int(ends[L.END_CELL, e]), src, bf))
+        if not any(ends[L.END_SHARE, e] for e in idx):
+            ends[L.END_SHARE, idx[j]] = 1
         nmixed += 1
     return nmixed
+
+
+def _repeats(cell: int, src: np.ndarray, bf: np.ndarray) -> list:
+    """The ghost cells that repeat a cell and are read (across a join)."""
+    return [int(g) for g in np.flatnonzero(src == cell)
+            if g != cell and bf[0, g] != L.GHOST_SKIP]
 
 
 def level_starts(built: list, rates: list, ncells: int, members: int = 1) -> list:
