@@ -118,22 +118,27 @@ def test_resume_after_killing_the_client_finishes_only_the_rest(tmp_path):
     var = variants(48)
     csv.write_text("name,stiffness,R\n" + "".join(f"{v['name']},{v['stiffness']!r},{v['R']!r}\n"
                                                     for v in var))
-    out = tmp_path / "sw"
-    cmd = [sys.executable, "-m", "vesselnet", "sweep", B4, str(csv), "--out", str(out),
-           "--cycles", "3", "--dx", "0.02", "--workers", "2", "--quiet"]
     env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
-    p = subprocess.Popen(cmd, env=env, start_new_session=True)
-    chunks = out / "chunks"
-    t0 = time.time()
-    while time.time() - t0 < 120:
-        if len(list(chunks.glob("c*.json"))) >= 1:
+    # a busy machine can let every chunk land before the kill (this test's own poll
+    # starved of CPU): then once more with longer chunks, so that it is interrupted
+    for cycles in ("3", "12"):
+        out = tmp_path / f"sw{cycles}"
+        cmd = [sys.executable, "-m", "vesselnet", "sweep", B4, str(csv), "--out", str(out),
+               "--cycles", cycles, "--dx", "0.02", "--workers", "2", "--quiet"]
+        p = subprocess.Popen(cmd, env=env, start_new_session=True)
+        chunks = out / "chunks"
+        t0 = time.time()
+        while time.time() - t0 < 120:
+            if len(list(chunks.glob("c*.json"))) >= 1:
+                break
+            time.sleep(0.2)
+        os.killpg(p.pid, signal.SIGKILL)               # the client and its cluster
+        p.wait()
+        n_before = len(list(chunks.glob("c*.json")))
+        assert n_before >= 1
+        plan = json.loads((chunks / "plan.json").read_text())
+        if n_before < len(plan["chunks"]):
             break
-        time.sleep(0.2)
-    os.killpg(p.pid, signal.SIGKILL)                   # the client and its cluster
-    p.wait()
-    n_before = len(list(chunks.glob("c*.json")))
-    assert n_before >= 1
-    plan = json.loads((chunks / "plan.json").read_text())
     assert n_before < len(plan["chunks"])              # it was interrupted
     # resumed on one worker: the chunks stay those of the plan on disk
     resume = [c if c != "2" or cmd[i - 1] != "--workers" else "1" for i, c in enumerate(cmd)]
