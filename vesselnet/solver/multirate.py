@@ -218,8 +218,9 @@ def sink_ends(built: list, nodes: list, rates: list) -> list:
     """At each node whose ends step at different rates, the position (in the node's ends)
     of its sink end, the end whose cell may be one that join ghosts repeat and that takes
     the node's whole mass imbalance where none of its slowest ends can share it
-    (mark_nodes, kernels/multirate.py); -1 at the other nodes.  The sink is the end whose end cell holds the most blood (A0 dx),
-    so that the correction moves its area and pressure least, of the ends whose cell no
+    (mark_nodes, kernels/multirate.py); -1 at the other nodes.  The sink is the end whose
+    end cell holds the most blood (A0 dx), so that the correction moves its area and
+    pressure least, of the ends whose cell no
     earlier node has taken where there is one (a one-cell vessel between two such nodes), so
     that two nodes rarely correct one cell (they may: the corrections run one after the
     other).  (The slowest end, chosen before, was often a thin side branch beside
@@ -262,6 +263,7 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
     Returns the number of such nodes."""
     nmixed = 0
     sinks = sink_ends(built, nodes, rates)
+    repeats = _repeats(src, bf)
     for k, nd in enumerate(nodes):
         idx = [end_of[(vi, side)] for vi, side in nd.ends]
         for (vi, side), e in zip(nd.ends, idx):
@@ -273,7 +275,7 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
         if j < 0:                        # the ends step at one rate
             continue
         node_i[L.NI_SINK, k] = idx[j]
-        ghosts = _repeats(int(ends[L.END_CELL, idx[j]]), src, bf)
+        ghosts = repeats.get(int(ends[L.END_CELL, idx[j]]), [])
         if len(ghosts) > L.NSINK_G:      # two per joined side at most (NG = 2)
             raise AssertionError(f"cell {ends[L.END_CELL, idx[j]]} repeated by {len(ghosts)} "
                                  f"ghosts")
@@ -281,17 +283,20 @@ def mark_nodes(built: list, nodes: list, end_of: dict, rates: list, ends: np.nda
         slowest = max(rates[vi] for vi, _side in nd.ends)
         for (vi, _side), e in zip(nd.ends, idx):
             ends[L.END_SHARE, e] = int(rates[vi] == slowest
-                                       and not _repeats(int(ends[L.END_CELL, e]), src, bf))
+                                       and int(ends[L.END_CELL, e]) not in repeats)
         if not any(ends[L.END_SHARE, e] for e in idx):
             ends[L.END_SHARE, idx[j]] = 1
         nmixed += 1
     return nmixed
 
 
-def _repeats(cell: int, src: np.ndarray, bf: np.ndarray) -> list:
-    """The ghost cells that repeat a cell and are read (across a join)."""
-    return [int(g) for g in np.flatnonzero(src == cell)
-            if g != cell and bf[0, g] != L.GHOST_SKIP]
+def _repeats(src: np.ndarray, bf: np.ndarray) -> dict:
+    """{cell: the ghost cells that repeat it and are read (across a join)}, for every cell
+    that has any, found in one pass over the flat layout."""
+    out = {}
+    for g in np.flatnonzero((src != np.arange(len(src))) & (bf[0] != L.GHOST_SKIP)):
+        out.setdefault(int(src[g]), []).append(int(g))
+    return out
 
 
 def level_starts(built: list, rates: list, ncells: int, members: int = 1) -> list:
