@@ -41,7 +41,7 @@ def one_mesh(name: str, dx: float, cycles: int, every: int = 20) -> dict:
         for k, v in enumerate(sol.vessels):
             s = sol.state(k)
             built.append(dict(v, A=s["A"], q=s["q"]))
-        own = np.minimum(own, vessel_time_steps(built, sol.cfl, sol.nu))
+        own = np.minimum(own, vessel_time_steps(built, sol.cfl, sol.nu, sol.joins))
     steps = (sol.steps - steps0) * T / (sol.t - t0)
     dt_global = T / steps
     cells = np.array([v["ncells"] for v in sol.vessels], float)

@@ -84,3 +84,52 @@ def test_the_run_line_of_a_0d_network_names_no_cfl(tmp_path, capsys):
                  str(tmp_path / "r")]) == 0
     line = capsys.readouterr().out.splitlines()[0]
     assert line.startswith("regazzoni2020: 1 cycles") and "(dt " in line and "CFL" not in line
+
+
+def test_a_join_to_a_stiffer_vessel_shortens_the_softer_end_cells_step():
+    """At a join the scheme's fluctuations integrate the system along the straight path
+    between the two cells (K0 linear along it), so the soft end cell of a join to a
+    100-fold stiffer vessel carries waves faster than its own: its step is its own CFL
+    step over the mean path speed at the DOT's two Gauss points (numpy's Gauss-Legendre
+    nodes here), the stiff cell's and the other cells' stay their own."""
+    import numpy as np
+    from vesselnet.solver.timestep import cell_speed_factors, join_speed_factors
+    net = vn.Network("stent")
+    for vid, a, b, E in (("soft_a", "in", "j1", 4e5), ("stiff", "j1", "j2", 4e7),
+                         ("soft_b", "j2", "out", 4e5)):
+        net.add_vessel(vid, a, b, length=0.1, radius=0.01, thickness=1e-3,
+                       wall={"law": "elastic", "E": E}, dx=0.01)
+    net.add_inlet("in", period=1.0, t=[0.0, 0.1, 0.3, 1.0], q=[0.0, 100.0, 0.0, 0.0],
+                  q_unit="mL/s")
+    net.add_outlet("out", "resistance", R=1e8)
+    s = net.build_solver(multirate=False)
+    assert s.joins == [(0, 1), (1, 2)]
+    x, w = np.polynomial.legendre.leggauss(2)
+    path = np.sum(w * np.sqrt(1.0 + 0.5 * (x + 1.0) * 99.0)) / np.sum(w)   # K0 from 1 to 100
+    f = join_speed_factors(s.vessels, s.joins)
+    assert abs(f[0, 1] / path - 1) < 1e-12 and abs(f[2, 0] / path - 1) < 1e-12
+    assert 6.7 < path < 6.9
+    assert list(f[1]) == [1.0, 1.0] and f[0, 0] == 1.0 and f[2, 1] == 1.0
+    fac = cell_speed_factors(s.vessels, s.joins)
+    assert list(fac[0][:-1]) == [1.0] * 9 and fac[0][-1] == f[0, 1]
+    own = s.vessel_time_steps()
+    # the soft vessel's end cell now sets its step: its cells' own step over the factor
+    alone = vn.Network.from_dict(dict(net.data, vessels=net.data["vessels"][:1],
+                                      outlets=[{"node": "j1", "type": "resistance",
+                                                "R": 1e8}])).build_solver()
+    assert abs(own["soft_a"] * path / alone.vessel_time_steps()["soft_a"] - 1) < 1e-12
+    # and the kernels' first step is the smallest of them, as before
+    assert abs(s.dt / min(own.values()) - 1) < 1e-12
+
+
+def test_the_stented_aorta_runs_on_the_pulse_meshes_that_blew_up():
+    """thoracic_aorta_stented (a stent 100 times stiffer than the aorta, joined to it) on
+    the pulse mesh at 40 and 45 cells per wavelength: the aorta's end cells at the stent
+    stepped at CFL 0.8-0.9 by their own wave speed and the run blew up at t = 0.03 s
+    (A < 0 in 'proximal' next to the stent); with the path's speed in their step it runs
+    its beat with pressures between those of the inflow and the outlet."""
+    import numpy as np
+    for N in (40.0, 45.0):
+        res = vn.simulate("thoracic_aorta_stented", cycles=1, cells_per_wavelength=N)
+        P = res.values("P") / 133.322
+        assert np.all(np.isfinite(P)) and -1.0 < P.min() and P.max() < 80.0, (N, P.min(), P.max())

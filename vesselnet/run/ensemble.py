@@ -155,7 +155,8 @@ def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "au
     sim = network.data.get("simulation", {})
     cfl_ = cfl if cfl is not None else sim.get("cfl", 0.9)
     groups = [list(range(len(members)))]
-    dts = np.array([cfl_time_step([v.build() for v in p[0]], cfl_) for p in parts])   # own CFL step
+    dts = np.array([cfl_time_step([v.build() for v in p[0]], cfl_, joins=p[1])
+                    for p in parts])                                   # own CFL step
     if dt_spread is not None and len(members) > 1:
         if not dt_spread >= 1.0:
             raise ValueError(f"dt_spread must be >= 1, got {dt_spread!r}")

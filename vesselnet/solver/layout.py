@@ -134,7 +134,8 @@ def _line(v0, v1, k, positive):
 
 def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps: float,
                  weno: str, node_ends=(), linear_ghosts: bool = True,
-                 rates=None, members: int = 1, node_groups=()) -> FlatLayout:
+                 rates=None, members: int = 1, node_groups=(), speed_factors=None
+                 ) -> FlatLayout:
     """Lay out built vessels (dicts of Vessel.build); sets each one's "offset" (its first
     cell in the flat array) and "scales" (its reconstruction scales A, q, p, those of its
     domain: see the module docstring; node_groups: the vessels at each node).  node_ends:
@@ -142,7 +143,9 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
     extrapolations when linear_ghosts (kernels/ghosts.py).  rates: each vessel's multirate
     rate (solver/multirate.py; None: 1 for all); the vessels are laid out by rate (a
     stable sort), so that each rate's cells are one range; `members` > 1 (SIMD lanes,
-    solver/lanes.py): within each member, whose cells stay one block."""
+    solver/lanes.py): within each member, whose cells stay one block.  speed_factors:
+    per vessel, the factor of each cell's wave speed in the time-step rule (the end cells
+    of joined vessels, solver/timestep.cell_speed_factors; None: 1)."""
     node_ends = set(node_ends)
     rates = [1] * len(vessels) if rates is None else list(rates)
     off = 0
@@ -189,6 +192,8 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
         P[L.P_A0C], P[L.P_K0C] = cell_values["A0"][cols], cell_values["K0"][cols]
         P[L.P_DTPAR] = nu * (v["dx"] / v["length"]) ** 2 * T_BAR
         P[L.P_CFLDX] = cfl * v["dx"]
+        if speed_factors is not None:
+            P[L.P_CFLDX, NG:NG + N] /= speed_factors[iv]
         P[L.P_FRIC] = v["fric"]
         P[L.P_RATE] = rates[iv]
         par[:, cols] = P

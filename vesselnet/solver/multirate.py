@@ -86,7 +86,7 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
     rates 1 and 4 fail: extrapolating over four steps of the fast side is not stable), and
     a chain of joined vessels shares one rate."""
     pinned = set(pinned)
-    dts = np.array(vessel_time_steps(built, cfl, nu))
+    dts = np.array(vessel_time_steps(built, cfl, nu, joins))
     cells = np.array([b["ncells"] for b in built], float)
     members = {}
     for i, c in enumerate(chains(len(built), joins)):

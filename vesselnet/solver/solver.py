@@ -39,7 +39,7 @@ from .modes import WorkerControl, cell_costs, choose_mode, partition
 from . import multirate as MR
 from .nodepack import pack_nodes
 from .sampling import sample_arrays
-from .timestep import check_cfl, vessel_time_steps
+from .timestep import cell_speed_factors, check_cfl, vessel_time_steps
 from .topology import check_topology
 
 WENO_VARIANTS = {"z": L.WENO_Z, "js": L.WENO_JS}
@@ -136,7 +136,8 @@ class Solver:
                             weno=weno, node_ends=[e for nd in self.nodes for e in nd.ends],
                             linear_ghosts=self.linear_ghosts, rates=rates,
                             members=lane_members,
-                            node_groups=[[vi for vi, _side in nd.ends] for nd in self.nodes])
+                            node_groups=[[vi for vi, _side in nd.ends] for nd in self.nodes],
+                            speed_factors=cell_speed_factors(self.vessels, self.joins))
         packed = pack_nodes(self.vessels, self.nodes, flat.ncells, flat.st0,
                             skip_ghosts=self.linear_ghosts)
         self.nmicro = 1
@@ -225,7 +226,8 @@ class Solver:
     def vessel_time_steps(self) -> dict:
         """{vessel name: the time step it would allow on its own} [s] in the initial state:
         the global step is the smallest, so that vessel sets the pace of all the others."""
-        return dict(zip(self._names, vessel_time_steps(self.vessels, self.cfl, self.nu)))
+        return dict(zip(self._names, vessel_time_steps(self.vessels, self.cfl, self.nu,
+                                                     self.joins)))
 
     def _set_end(self, t_end: float, split: bool, new_samples: bool = False):
         """The end time of every pack and lane, whether all are there already, whether the
