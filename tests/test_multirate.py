@@ -293,3 +293,24 @@ def test_a_split_join_between_two_rates_stays_stable():
     s.run(0.9)
     assert s.t == pytest.approx(0.9)
     assert np.all(np.isfinite(s.state(0)["p"])) and np.all(np.isfinite(s.state(1)["p"]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", __import__("vesselnet.bundled", fromlist=["x"]).network_names())
+def test_every_bundled_network_runs_multirate_on_coarse_and_fine_pulse_meshes(name):
+    """Each bundled network of more than one vessel, multirate on the pulse mesh at 10, 45
+    and 60 cells per wavelength (coarse: one-cell vessels everywhere; fine: what
+    --accuracy picks for 0.25%) at CFL 1, the largest the scheme takes, runs a whole beat
+    (the networks of ten vessels or more with their vessels at several rates).  Meshes
+    found by running made the coupling at a node unstable twice (the test above, and the
+    split join) and a join to a stiff stent once (test_time_steps.py);
+    benchmarks/stability.py sweeps more meshes and CFL numbers."""
+    nv = len(vn.load_network(name).vessel_ids)
+    if nv < 2:
+        pytest.skip("one vessel: a single rate")
+    for N in (10.0, 45.0, 60.0):
+        res = vn.simulate(name, cycles=1, cells_per_wavelength=N, cfl=1.0)
+        mr = res.summary["multirate"]
+        assert mr["on"], (name, N)
+        assert nv < 10 or len(mr["vessels_per_rate"]) > 1, (name, N, mr)
+        assert np.all(np.isfinite(res.values("P"))), (name, N)
