@@ -106,3 +106,52 @@ def test_a_tapered_network_at_rest_stays_at_rest():
         assert np.max(np.abs(st["q"])) < 1e-15
         np.testing.assert_allclose(st["A"], b["A0"], rtol=1e-12)
         np.testing.assert_allclose(st["p"], 8000.0, rtol=1e-11)
+
+
+def _soft_to_stiff_cell(E_stiff=1.91e7, inflow=0.8):
+    """A soft artery joined (one law: an interior face) to a 5 mm vessel 55 times stiffer,
+    one cell on the pulse mesh, at an RCR outlet."""
+    net = vn.Network("stiff_end")
+    net.add_vessel("soft", "in", "j", length=0.0755, radius=0.0035, thickness=3.5e-4,
+                   wall={"law": "elastic", "E": 3.45e5})
+    net.add_vessel("stiff", "j", "out", length=0.0052, radius=0.003, thickness=3e-4,
+                   wall={"law": "elastic", "E": E_stiff})
+    net.add_outlet("out", "rcr", R1=5e7, R2=2e9, C=1e-9, p_out=0.0)
+    net.add_inlet("in", period=1.0, t=[0.0, 0.1, 0.3, 1.0],
+                  q=[0.0, np.pi * 0.0035 ** 2 * inflow, 0.0, 0.0])
+    return net
+
+
+def test_a_one_cell_vessel_joined_to_a_softer_one_keeps_copies_beyond_its_node():
+    """Its ghosts beyond the outlet were extrapolated from its cell and the soft vessel's
+    last one, across the 55-fold jump in stiffness (and so were its wall parameters: K0 at
+    the outlet face nearly twice the cell's): single rate on the pulse mesh it blew up
+    (N = 10: A < 0 at t = 0.25 s; N = 20: the RCR found no star state at t = 1.46 s).  With
+    copies of its cell, as a one-cell vessel between two nodes has, it runs two beats with
+    pressures between those of the inflow and the outlet.  (Random trees found it:
+    benchmarks/random_networks.py, seeds 1021, 1025, 1036.)"""
+    from vesselnet.kernels import layout as L
+    for N in (10.0, 20.0):
+        s = _soft_to_stiff_cell().pulse_meshed(N).build_solver(multirate=False)
+        assert [v["ncells"] for v in s.vessels][1] == 1 and s.joins == [(0, 1)]
+        c = s.vessels[1]["offset"]
+        bf = s._dev.bf.to_numpy()
+        assert bf[0, c] == L.JOIN_ONE and bf[1, c] >= 0
+        res = vn.simulate(_soft_to_stiff_cell(), cycles=2, cells_per_wavelength=N,
+                          multirate=False)
+        P = res.values("P") / 133.322
+        assert np.all(np.isfinite(P)) and 10.0 < P.min() and P.max() < 70.0, (N, P.min(), P.max())
+
+
+def test_a_one_cell_vessel_joined_to_a_softer_one_stays_at_rest():
+    """Its state's ghosts and its wall parameters' are copies alike: at rest (no inflow, the
+    outlet at p0) nothing moves."""
+    net = _soft_to_stiff_cell(inflow=0.0)
+    net.data["outlets"] = [{"node": "out", "type": "resistance", "R": 1e8, "p_out": 0.0}]
+    s = vn.Network.from_dict(net.data).pulse_meshed(10.0).build_solver(multirate=False)
+    s.run(0.2)
+    assert s.steps > 100
+    for k, b in enumerate(s.vessels):
+        st = s.state(k)
+        assert np.max(np.abs(st["q"])) < 1e-15
+        np.testing.assert_allclose(st["A"], b["A0"], rtol=1e-12)

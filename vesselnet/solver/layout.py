@@ -91,6 +91,25 @@ def ghost_sources(vessels: list, joins: list, ncells: int) -> np.ndarray:
 
 
 GHOST_FLOOR = 0.5   # kernels/ghosts.py FLOOR: an extrapolated area or stiffness at least this
+# a join where the wall's area or stiffness changes by more than this factor is a jump: a
+# one-cell vessel there keeps copies beyond its node end instead of extrapolating across it
+WALL_JUMP = 1.5
+
+
+def copies_beyond_node(one: dict, other: dict, other_end: int) -> bool:
+    """Whether the built one-cell vessel `one`, joined at one end to cell `other_end` (0:
+    first, -1: last) of built vessel `other` and at a node at its other end, keeps copies
+    of its cell beyond the node (kernels/ghosts.py, mode 4).  Its only neighbour along the
+    chain is the other vessel's cell; extrapolating the state and the wall parameters
+    through it is second order where the wall is smooth (a vessel cut into joined pieces
+    stays exactly one vessel) and wrong by the jump where the wall jumps (random trees with
+    a one-cell vessel 50 times stiffer than the one it is joined to failed at its node:
+    benchmarks/random_networks.py, seeds 1021, 1025, 1036): A0 or K0 of the two cells
+    differing by more than a factor WALL_JUMP."""
+    if int(one["ncells"]) != 1:
+        return False
+    ratios = [float(one[k][0]) / float(other[k][other_end]) for k in ("A0", "K0")]
+    return any(not (1.0 / WALL_JUMP <= r <= WALL_JUMP) for r in ratios)
 
 
 def node_ghost_values(vessels: list, joins: list, flat: dict, node_ends) -> None:
@@ -114,10 +133,15 @@ def node_ghost_values(vessels: list, joins: list, flat: dict, node_ends) -> None
         if not (left or right) or len(cells) < 2:
             continue                          # copies (a one-cell chain has no neighbour)
         starts = np.cumsum([0] + [vessels[i]["ncells"] for i in chain])
+        # a one-cell vessel at the chain's end across a jump in the wall keeps copies
+        joined = len(chain) > 1
+        lin_lo = left and not (joined and copies_beyond_node(vessels[first], vessels[chain[1]], 0))
+        lin_hi = right and not (joined and copies_beyond_node(vessels[chain[-1]],
+                                                              vessels[chain[-2]], -1))
         for key, positive in (("A0", True), ("K0", True), ("Kinf", True), ("p0", False)):
             x = flat[key][cells]
-            lo = [_line(x[0], x[1], k, positive) if left else x[0] for k in (2, 1)]
-            hi = [_line(x[-1], x[-2], k, positive) if right else x[-1] for k in (1, 2)]
+            lo = [_line(x[0], x[1], k, positive) if lin_lo else x[0] for k in (2, 1)]
+            hi = [_line(x[-1], x[-2], k, positive) if lin_hi else x[-1] for k in (1, 2)]
             ext = np.concatenate([lo, x, hi])     # chain positions -2 .. len + 1
             for iv, s0 in zip(chain, starts):
                 o = vessels[iv]["offset"]
