@@ -94,3 +94,33 @@ def test_the_step_limit_can_be_raised_or_lowered(monkeypatch):
     monkeypatch.setenv("VESSELNET_MAX_STEPS_PER_CYCLE", "100")
     with pytest.raises(ValueError, match="over the limit of 100"):
         vn.simulate("boileau_b4_aortic_bifurcation", cycles=1)
+
+
+def test_a_node_that_fails_under_a_supersonic_inflow_says_how_fast_the_flow_was():
+    """1 L/s into a 3 mm artery runs faster than its pressure waves (|u| / c = 4.3 in the
+    inlet cell at the start of the failing step, from the wave speed of its own wall at
+    that area, vesselnet.tubelaw): the inlet's Newton finds no star state, and the message
+    gives that ratio and what it means, where before it named only the node and the time."""
+    from vesselnet.model import tubelaw
+    net = vn.Network("choke")
+    net.add_vessel("a", "in", "j", length=0.1, radius=0.003, thickness=3e-4,
+                   wall={"law": "elastic", "E": 4e5})
+    for o in ("o1", "o2"):
+        net.add_vessel(o, "j", o, length=0.1, radius=0.002, thickness=2e-4,
+                       wall={"law": "elastic", "E": 4e5})
+        net.add_outlet(o, "rcr", R1=1e8, R2=1e9, C=1e-10, p_out=0.0)
+    net.add_inlet("in", period=1.0, t=[0, 0.1, 0.3, 1.0], q=[0, 1000, 0, 0], q_unit="mL/s")
+    s = net.build_solver()
+    with pytest.raises(vn.SimulationError) as err:
+        s.run(1.0)
+    msg = str(err.value)
+    assert err.value.node == "in" and "did not converge" in msg
+    assert "|u|/c in its end cells: a " in msg and "outruns its pressure waves" in msg
+    shown = float(msg.split("|u|/c in its end cells: a ")[1].split()[0])
+    # the ratio from the state the failing step started from, recomputed here
+    from vesselnet.kernels import layout as L
+    st = s._dev.cells_np(s._dev.st)[1 - int(s._dev.ints.to_numpy()[L.I_PAR])]
+    v = s.vessels[0]
+    A, q = st[0, v["offset"]], st[1, v["offset"]]
+    c = tubelaw.wave_speed(A, v["A0"][0], v["K0"][0], v["m"], v["n"], v["rho"])
+    assert shown == pytest.approx(abs(q / A) / c, abs=0.006) and shown > 1.0

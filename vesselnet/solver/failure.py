@@ -6,6 +6,7 @@ import numpy as np
 from ..kernels import layout as L
 from ..kernels import nodes as KN
 from ..kernels.timestep import HUGE
+from ..model import tubelaw
 from . import hostio
 from .errors import SimulationError
 from .layout import locate
@@ -34,7 +35,8 @@ def diagnose(dev, vessels: list, nodes: list, ints: np.ndarray) -> SimulationErr
                f"condition has no solution with A > 0 near this state)")
         return SimulationError(
             f"{nd.kind} node {nd.name!r} (vessels {', '.join(names)}) did not converge at "
-            f"t = {t:.6g} s: {why}", vessels=names, node=nd.name, t=t)
+            f"t = {t:.6g} s: {why}{_speeds(dev, vessels, nd)}", vessels=names, node=nd.name,
+            t=t)
     cell = int(ints[L.I_BADCELL])
     # the new (rejected) state: the step that failed still ended with the parity flip, so
     # it is the current slot
@@ -54,3 +56,31 @@ def diagnose(dev, vessels: list, nodes: list, ints: np.ndarray) -> SimulationErr
         f"non-physical state in vessel {v['name']!r} at cell {i} (x = {v['x'][i]:.6g} m) "
         f"at t = {t:.6g} s: A = {A:.6g} m^2, q = {q:.6g} m^3/s, p = {p:.6g} Pa "
         f"(A <= 0 or NaN)", vessels=[v["name"]], t=t)
+
+
+CHOKE = 0.5          # |u|/c at a node's end cells above which the message says what it means
+
+
+def _speeds(dev, vessels: list, nd) -> str:
+    """'; |u|/c in its end cells: ...' at the start of the step in which the node failed
+    (scalar mode; '' in lanes or where that state is not finite): a flow near the wave
+    speed is where the Riemann invariants of the node have no star state (it chokes)."""
+    if dev.sh is not None:
+        return ""
+    # the state the failed step started from (the step still ended with the parity flip)
+    st = dev.cells_np(dev.st)[1 - int(hostio.read(dev.ints)[L.I_PAR])]
+    parts, worst = [], 0.0
+    for vi, side in nd.ends:
+        v = vessels[vi]
+        i = v["ncells"] - 1 if side > 0 else 0
+        A, q = st[L.V_A, v["offset"] + i], st[L.V_Q, v["offset"] + i]
+        c = tubelaw.wave_speed(A, v["A0"][i], v["K0"][i], v["m"], v["n"], v["rho"])
+        mach = abs(q / A) / c if A > 0 and np.isfinite(q) and np.isfinite(c) and c > 0 else np.nan
+        if not np.isfinite(mach):
+            return ""
+        worst = max(worst, mach)
+        parts.append(f"{v['name']} {mach:.2f}")
+    hint = (" (near or above 1 the flow outruns its pressure waves and the node has no "
+            "star state: less inflow, or wider or stiffer vessels there)" if worst > CHOKE
+            else "")
+    return f"; |u|/c in its end cells: {', '.join(parts)}{hint}"
