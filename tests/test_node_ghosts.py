@@ -96,16 +96,21 @@ def test_a_tapered_network_at_rest_stays_at_rest():
              Node("j", "junction", [(0, 1), (1, -1), (2, -1)]),
              Node("o1", "resistance", [(1, 1)], R1=1e8, p_out=8000.0),
              Node("o2", "resistance", [(2, 1)], R1=1e8, p_out=8000.0)]
-    s = vn.Solver(vs, nodes=nodes)
+    _assert_stays_at_rest(vn.Solver(vs, nodes=nodes), p0=8000.0)
+
+
+def _assert_stays_at_rest(s, p0=None):
+    """After 0.2 s (over 100 steps) no flow and every area at A0 (and p at p0), to
+    round-off: the node faces' A and A0 come from the kernels' and the host's WENO, in
+    different orders of operations (1e-13 of A; copies: 1e-15); a flow scale is 1e-3."""
     s.run(0.2)
     assert s.steps > 100
     for k, b in enumerate(s.vessels):
         st = s.state(k)
-        # round-off: the node faces' A and A0 come from the kernels' and the host's WENO, in
-        # different orders of operations (1e-13 of A; copies: 1e-15); a flow scale is 1e-3
         assert np.max(np.abs(st["q"])) < 1e-15
         np.testing.assert_allclose(st["A"], b["A0"], rtol=1e-12)
-        np.testing.assert_allclose(st["p"], 8000.0, rtol=1e-11)
+        if p0 is not None:
+            np.testing.assert_allclose(st["p"], p0, rtol=1e-11)
 
 
 def _soft_to_stiff_cell(E_stiff=1.91e7, inflow=0.8):
@@ -148,10 +153,5 @@ def test_a_one_cell_vessel_joined_to_a_softer_one_stays_at_rest():
     outlet at p0) nothing moves."""
     net = _soft_to_stiff_cell(inflow=0.0)
     net.data["outlets"] = [{"node": "out", "type": "resistance", "R": 1e8, "p_out": 0.0}]
-    s = vn.Network.from_dict(net.data).pulse_meshed(10.0).build_solver(multirate=False)
-    s.run(0.2)
-    assert s.steps > 100
-    for k, b in enumerate(s.vessels):
-        st = s.state(k)
-        assert np.max(np.abs(st["q"])) < 1e-15
-        np.testing.assert_allclose(st["A"], b["A0"], rtol=1e-12)
+    _assert_stays_at_rest(vn.Network.from_dict(net.data).pulse_meshed(10.0)
+                          .build_solver(multirate=False))

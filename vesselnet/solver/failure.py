@@ -63,10 +63,9 @@ CHOKE = 0.5          # |u|/c at a node's end cells above which the message says 
 
 def _speeds(dev, vessels: list, nd) -> str:
     """'; |u|/c in its end cells: ...' at the start of the step in which the node failed
-    (scalar mode; '' in lanes or where that state is not finite): a flow near the wave
-    speed is where the Riemann invariants of the node have no star state (it chokes)."""
-    if dev.sh is not None:
-        return ""
+    ('' where that state is not finite; in lanes, the failing member's cells, the same
+    numbers as its run alone): a flow near the wave speed is where the Riemann invariants
+    of the node have no star state (it chokes)."""
     # the state the failed step started from (the step still ended with the parity flip)
     st = dev.cells_np(dev.st)[1 - int(hostio.read(dev.ints)[L.I_PAR])]
     parts, worst = [], 0.0
