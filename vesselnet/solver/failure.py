@@ -79,7 +79,7 @@ def _speeds(dev, vessels: list, nd) -> str:
             return ""
         worst = max(worst, mach)
         parts.append(f"{v['name']} {mach:.2f}")
-    hint = (" (near or above 1 the flow outruns its pressure waves and the node has no "
-            "star state: less inflow, or wider or stiffer vessels there)" if worst > CHOKE
-            else "")
+    hint = (" (from about 0.5 the flow at the node itself can reach its wave speed, where "
+            "it outruns its pressure waves and the node has no star state: less inflow, or "
+            "wider or stiffer vessels there)" if worst > CHOKE else "")
     return f"; |u|/c in its end cells: {', '.join(parts)}{hint}"
