@@ -111,7 +111,8 @@ def main():
     failed = sum(not r["ok"] for r in report["runs"])
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(report, indent=1))
-    print(f"{len(report['runs']) - failed} ran, {failed} failed ({report['wall_s']} s) -> {args.out}")
+    print(f"{len(report['runs']) - failed} ran, {failed} failed ({report['wall_s']} s) "
+          f"-> {args.out}")
 
 
 if __name__ == "__main__":

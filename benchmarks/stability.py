@@ -9,8 +9,9 @@ found by running (PWDB-116 at 60 cells per wavelength, a split join at dx = 5 cm
 that correction unstable where single-rate stepping ran.  This sweep runs each network
 (default: every bundled network with vessels) on the pulse mesh at each N of --pulse and
 on the file's own mesh, at each CFL, for --cycles heart beats, multirate where it
-applies (the default stepping, "auto") or single rate, and records whether it ran: a failure keeps the solver's message
-(vessel, position and time, or the node and its residual).  All runs share one process
+applies (the default stepping, "auto") or single rate, and records whether it ran: a
+failure keeps the solver's message (vessel, position and time, or the node and its
+residual).  All runs share one process
 (the kernels compile once).  JSON to benchmarks/output/stability.json (--out), one line
 per run on stdout; the exit status is 1 when any run failed.
 """

@@ -8,7 +8,8 @@ Q(s) = Q_L + s (Q_R - Q_L), the fluctuations are D+- = (C +- V)/2 with
 M the system matrix of (A, Au, p) with the instantaneous modulus E0, integrated by
 2-point Gauss-Legendre (exact for cubics along the path; the paper does not fix the rule,
 and 3 points gave the same errors to three digits, 6% slower: docs/numerics.md).
-|M| = a1 M + a2 M^2 with the eigenvalues u - c, 0, u + c, so no eigenvectors are needed.  The NumPy twin is vesselnet/reference/dot.py.
+|M| = a1 M + a2 M^2 with the eigenvalues u - c, 0, u + c, so no eigenvectors are needed.
+The NumPy twin is vesselnet/reference/dot.py.
 """
 import taichi as ti
 

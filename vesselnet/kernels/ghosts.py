@@ -17,7 +17,7 @@ exactly at rest.  An area (and a stiffness) is kept above half the end cell's, s
 steep end cannot make a ghost negative.  A vessel of one cell between two nodes keeps
 copies (it has no neighbour to extrapolate with), and so does a one-cell vessel joined to
 another across a jump in the wall at its other end (its only neighbour is the other
-vessel's cell: solver/layout.copies_beyond_node).
+vessel's cell: solver/layout.copy_node_ends).
 
 With linear ghosts nothing reads the ghost cells beyond node ends, so the cell loops skip
 them (bf = GHOST_SKIP, solver/nodepack.py): at coarse meshes they were a large part of
@@ -46,8 +46,8 @@ def modes(bf: ti.template(), src: ti.template(), i):
     used for A, q and p): 0 as stored; 1 i starts (ends) its chain at a node: both ghosts
     extrapolated; 2 its neighbour does: the second one; 3 a one-cell chain between two
     nodes: copies of cell i; 4 i is a one-cell vessel joined across a jump in the wall on
-    its other side (bf = JOIN_ONE there): copies of cell i on the node's side.  A neighbour that is such a
-    vessel has copies beyond it, which its ghosts hold as stored (mode 0)."""
+    its other side (bf = JOIN_ONE there): copies of cell i on the node's side.  A neighbour
+    that is such a vessel has copies beyond it, which its ghosts hold as stored (mode 0)."""
     eL = bf[0, i]
     eR = bf[1, i]
     jm = src[i - 1]
@@ -105,7 +105,8 @@ def end_stencil(bf: ti.template(), c, s, v_end, v_inner, v_ghost, positive: ti.t
     """(inner, ghost): the values on either side of end cell c (side s: +1 the vessel's
     end, -1 its start) for the reconstruction at its node face: its inner neighbour and the
     extrapolation of the two; a one-cell chain between two nodes, and a one-cell vessel
-    joined across a jump on its other side (JOIN_ONE), have copies of v_end on both sides (the ghost cells themselves are not kept); with linear_ghosts off, the cells'."""
+    joined across a jump on its other side (JOIN_ONE), have copies of v_end on both sides
+    (the ghost cells themselves are not kept); with linear_ghosts off, the cells'."""
     a, g = v_inner, v_ghost
     if ti.static(linear_ghosts(cfg)):
         other = bf[0, c] if s > 0 else bf[1, c]

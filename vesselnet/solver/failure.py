@@ -35,7 +35,7 @@ def diagnose(dev, vessels: list, nodes: list, ints: np.ndarray) -> SimulationErr
                f"condition has no solution with A > 0 near this state)")
         return SimulationError(
             f"{nd.kind} node {nd.name!r} (vessels {', '.join(names)}) did not converge at "
-            f"t = {t:.6g} s: {why}{_speeds(dev, vessels, nd)}", vessels=names, node=nd.name,
+            f"t = {t:.6g} s: {why}{_speeds(dev, vessels, nd, ints)}", vessels=names, node=nd.name,
             t=t)
     cell = int(ints[L.I_BADCELL])
     # the new (rejected) state: the step that failed still ended with the parity flip, so
@@ -61,13 +61,13 @@ def diagnose(dev, vessels: list, nodes: list, ints: np.ndarray) -> SimulationErr
 CHOKE = 0.5          # |u|/c at a node's end cells above which the message says what it means
 
 
-def _speeds(dev, vessels: list, nd) -> str:
+def _speeds(dev, vessels: list, nd, ints: np.ndarray) -> str:
     """'; |u|/c in its end cells: ...' at the start of the step in which the node failed
     ('' where that state is not finite; in lanes, the failing member's cells, the same
     numbers as its run alone): a flow near the wave speed is where the Riemann invariants
     of the node have no star state (it chokes)."""
     # the state the failed step started from (the step still ended with the parity flip)
-    st = dev.cells_np(dev.st)[1 - int(hostio.read(dev.ints)[L.I_PAR])]
+    st = dev.cells_np(dev.st)[1 - int(ints[L.I_PAR])]
     parts, worst = [], 0.0
     for vi, side in nd.ends:
         v = vessels[vi]

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import layout as L
-from .layout import copies_beyond_node
 
 KIND_CODES = {"junction": L.NODE_JUNCTION, "flow": L.NODE_FLOW, "pressure": L.NODE_PRESSURE,
               "rcr": L.NODE_RCR, "resistance": L.NODE_RESIST, "reflection": L.NODE_REFLECT,
@@ -43,13 +42,13 @@ def end_cell(v: dict, side: int) -> int:
 
 
 def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
-               skip_ghosts: bool = False, joins=()) -> NodeArrays:
+               skip_ghosts: bool = False, copy_ends=()) -> NodeArrays:
     """The node arrays of checked nodes on laid-out vessels (st0: the initial flat state,
     whose end-cell pressure starts an RCR's capacitor unless the node gives P_C0).
     skip_ghosts: the ghost cells beyond node ends get bf = GHOST_SKIP, so that the cell
     loops skip them (with linear ghosts no kernel reads them: kernels/ghosts.py), and the
-    joined face of a one-cell vessel across a jump in the wall gets JOIN_ONE (joins: the
-    pairs (a, b) of vessels joined a -> b)."""
+    joined face of a one-cell vessel with an end in copy_ends (FlatLayout.copy_ends) gets
+    JOIN_ONE."""
     nn = len(nodes)
     nreal = sum(len(nd.ends) for nd in nodes)
     nlump = sum(nd.kind in ("compartment", "element", "coupled") for nd in nodes)
@@ -109,20 +108,12 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
             if ends[L.END_SIDE, k] != 0:
                 for g in (1, 2):
                     bf[:, ends[L.END_CELL, k] + g * ends[L.END_SIDE, k]] = L.GHOST_SKIP
-        # a one-cell vessel with a node at one face and a join across a jump in the wall
-        # at the other keeps copies beyond the node (solver/layout.copies_beyond_node)
-        after = {a: b for a, b in joins}
-        before = {b: a for a, b in joins}
-        for vi, v in enumerate(vessels):
-            c = v["offset"]
-            if v["ncells"] != 1 or (bf[0, c] >= 0) == (bf[1, c] >= 0):
-                continue
-            if bf[0, c] >= 0 and vi in after:            # node on the left, join on the right
-                if copies_beyond_node(v, vessels[after[vi]], 0):
-                    bf[1, c] = L.JOIN_ONE
-            elif bf[1, c] >= 0 and vi in before:
-                if copies_beyond_node(v, vessels[before[vi]], -1):
-                    bf[0, c] = L.JOIN_ONE
+        # a one-cell vessel joined across a jump in the wall keeps copies beyond its node
+        # (solver/layout.copy_node_ends): JOIN_ONE on its joined face
+        for vi, side in copy_ends:
+            c = vessels[vi]["offset"]
+            if bf[0 if side < 0 else 1, c] >= 0:
+                bf[1 if side < 0 else 0, c] = L.JOIN_ONE
     wave = np.stack([np.concatenate(t_list), np.concatenate(v_list)])
     return NodeArrays(node_i=node_i, node_f=node_f, ends=ends, bf=bf, wave=wave, end_of=end_of,
                       nnodes=nn, nends=ne, nlump=nlump)

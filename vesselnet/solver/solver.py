@@ -139,7 +139,7 @@ class Solver:
                             node_groups=[[vi for vi, _side in nd.ends] for nd in self.nodes],
                             speed_factors=cell_speed_factors(self.vessels, self.joins))
         packed = pack_nodes(self.vessels, self.nodes, flat.ncells, flat.st0,
-                            skip_ghosts=self.linear_ghosts, joins=self.joins)
+                            skip_ghosts=self.linear_ghosts, copy_ends=flat.copy_ends)
         self.nmicro = 1
         levels = None
         if self.multirate:
