@@ -6,6 +6,7 @@ import pytest
 
 import vesselnet as vn
 from vesselnet import Node, Vessel, tubelaw, wall
+from vesselnet.bundled import network_names
 from vesselnet.kernels import layout as L
 from vesselnet.solver import multirate as MR
 
@@ -296,7 +297,7 @@ def test_a_split_join_between_two_rates_stays_stable():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", __import__("vesselnet.bundled", fromlist=["x"]).network_names())
+@pytest.mark.parametrize("name", network_names())
 def test_every_bundled_network_runs_multirate_on_coarse_and_fine_pulse_meshes(name):
     """Each bundled network of more than one vessel, multirate on the pulse mesh at 10, 45
     and 60 cells per wavelength (coarse: one-cell vessels everywhere; fine: what

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels.dot import GL_S                 # the DOT path's Gauss-Legendre nodes on [0, 1]
 from ..model import tubelaw
 from .layout import T_BAR
 
@@ -21,10 +22,6 @@ def check_cfl(cfl, what: str = "cfl"):
     if not (0 < cfl <= 1):
         raise ValueError(f"{what} must be in (0, 1], got {cfl!r}")
     return cfl
-
-
-# the two Gauss-Legendre nodes of the DOT path integrals on [0, 1] (kernels/dot.py)
-DOT_NODES = (0.5 - 0.5 / 3 ** 0.5, 0.5 + 0.5 / 3 ** 0.5)
 
 
 def cfl_time_step(built: list, cfl: float, nu: float = 0.0, joins=()) -> float:
@@ -66,7 +63,7 @@ def join_speed_factors(built: list, joins) -> np.ndarray:
     for a, b in joins:
         Ka, Kb = float(built[a]["K0"][-1]), float(built[b]["K0"][0])
         for vi, col, Kc in ((a, 1, Ka), (b, 0, Kb)):
-            lam = float(np.mean([np.sqrt(max(Ka + s * (Kb - Ka), 0.0) / Kc) for s in DOT_NODES]))
+            lam = float(np.mean([np.sqrt(max(Ka + s * (Kb - Ka), 0.0) / Kc) for s in GL_S]))
             f[vi, col] = max(f[vi, col], lam)
     return f
 
