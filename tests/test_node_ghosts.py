@@ -127,30 +127,54 @@ def _soft_to_stiff_cell(E_stiff=1.91e7, inflow=0.8):
     return net
 
 
-def test_a_one_cell_vessel_joined_to_a_softer_one_keeps_copies_beyond_its_node():
-    """Its ghosts beyond the outlet were extrapolated from its cell and the soft vessel's
-    last one, across the 55-fold jump in stiffness (and so were its wall parameters: K0 at
-    the outlet face nearly twice the cell's): single rate on the pulse mesh it blew up
-    (N = 10: A < 0 at t = 0.25 s; N = 20: the RCR found no star state at t = 1.46 s).  With
-    copies of its cell, as a one-cell vessel between two nodes has, it runs two beats with
-    pressures between those of the inflow and the outlet.  (Random trees found it:
-    benchmarks/random_networks.py, seeds 1021, 1025, 1036.)"""
-    from vesselnet.kernels import layout as L
+def test_a_one_cell_vessel_joined_across_a_wall_jump_is_coupled_by_a_junction():
+    """Joined, its ghosts beyond the outlet were extrapolated from its cell and the soft
+    vessel's last one, across the 55-fold jump in stiffness (and so were its wall
+    parameters: K0 at the outlet face nearly twice the cell's): single rate on the pulse
+    mesh it blew up (N = 10: A < 0 at t = 0.25 s; N = 20: the RCR found no star state at
+    t = 1.46 s).  Coupled by a junction it keeps copies of its cell beyond both ends, as a
+    one-cell vessel between two nodes does, and runs two beats with pressures between those
+    of the inflow and the outlet.  (Random trees found it: benchmarks/random_networks.py,
+    seeds 1021, 1025, 1036.)  Where the same vessel has two cells the join stays a join."""
     for N in (10.0, 20.0):
         s = _soft_to_stiff_cell().pulse_meshed(N).build_solver(multirate=False)
-        assert [v["ncells"] for v in s.vessels][1] == 1 and s.joins == [(0, 1)]
-        c = s.vessels[1]["offset"]
-        bf = s._dev.bf.to_numpy()
-        assert bf[0, c] == L.JOIN_ONE and bf[1, c] >= 0
+        assert [v["ncells"] for v in s.vessels][1] == 1 and s.joins == []
+        junction = [nd for nd in s.nodes if nd.kind == "junction"]
+        assert len(junction) == 1 and sorted(junction[0].ends) == [(0, 1), (1, -1)]
         res = vn.simulate(_soft_to_stiff_cell(), cycles=2, cells_per_wavelength=N,
                           multirate=False)
         P = res.values("P") / 133.322
         assert np.all(np.isfinite(P)) and 10.0 < P.min() and P.max() < 70.0, (N, P.min(), P.max())
+    s = _soft_to_stiff_cell().build_solver(dx=0.002, multirate=False)
+    assert s.vessels[1]["ncells"] == 3 and s.joins == [(0, 1)]
+
+
+def test_a_one_cell_vessel_joined_on_both_sides_across_a_wall_jump():
+    """A one-cell vessel in a chain of joins, 120 times softer than the next vessel (the
+    shape of random tree 1075, which failed single rate at N = 10 while its last join was a
+    join): the join across the jump becomes a junction, the smooth one stays a join, and the
+    beat runs with pressures between those of the inflow and the outlet."""
+    net = vn.Network("chain_jump")
+    net.add_vessel("soft", "in", "j1", length=0.08, radius=0.0035, thickness=3.5e-4,
+                   wall={"law": "elastic", "E": 4e5})
+    net.add_vessel("short", "j1", "j2", length=0.006, radius=0.0034, thickness=3.4e-4,
+                   wall={"law": "elastic", "E": 4e5})
+    net.add_vessel("stiff", "j2", "out", length=0.05, radius=0.003, thickness=3e-4,
+                   wall={"law": "elastic", "E": 4.8e7})
+    net.add_outlet("out", "rcr", R1=5e7, R2=2e9, C=1e-9, p_out=0.0)
+    net.add_inlet("in", period=1.0, t=[0.0, 0.1, 0.3, 1.0],
+                  q=[0.0, np.pi * 0.0035 ** 2 * 0.8, 0.0, 0.0])
+    s = net.pulse_meshed(10.0).build_solver(multirate=False)
+    assert s.vessels[1]["ncells"] == 1 and s.joins == [(0, 1)]
+    assert [sorted(nd.ends) for nd in s.nodes if nd.kind == "junction"] == [[(1, 1), (2, -1)]]
+    res = vn.simulate(net, cycles=1, cells_per_wavelength=10.0, multirate=False)
+    P = res.values("P") / 133.322
+    assert np.all(np.isfinite(P)) and -5.0 < P.min() and P.max() < 80.0, (P.min(), P.max())
 
 
 def test_a_one_cell_vessel_joined_to_a_softer_one_stays_at_rest():
-    """Its state's ghosts and its wall parameters' are copies alike: at rest (no inflow, the
-    outlet at p0) nothing moves."""
+    """Coupled by a junction, with copies of its cell beyond both ends (its state's ghosts
+    and its wall parameters' alike): at rest (no inflow, the outlet at p0) nothing moves."""
     net = _soft_to_stiff_cell(inflow=0.0)
     net.data["outlets"] = [{"node": "out", "type": "resistance", "R": 1e8, "p_out": 0.0}]
     _assert_stays_at_rest(vn.Network.from_dict(net.data).pulse_meshed(10.0)

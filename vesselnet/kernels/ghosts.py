@@ -15,9 +15,7 @@ value reconstructed in the end cell is second-order accurate.  The wall paramete
 extrapolated the same way (solver/layout.py), so a state at rest (A = A0, p = p0) stays
 exactly at rest.  An area (and a stiffness) is kept above half the end cell's, so a
 steep end cannot make a ghost negative.  A vessel of one cell between two nodes keeps
-copies (it has no neighbour to extrapolate with), and so does a one-cell vessel joined to
-another across a jump in the wall at its other end (its only neighbour is the other
-vessel's cell: solver/layout.copy_node_ends).
+copies (it has no neighbour to extrapolate with).
 
 With linear ghosts nothing reads the ghost cells beyond node ends, so the cell loops skip
 them (bf = GHOST_SKIP, solver/nodepack.py): at coarse meshes they were a large part of
@@ -26,7 +24,7 @@ make_cfg(..., linear_ghosts=False) gives the copies of earlier versions.
 """
 import taichi as ti
 
-from .layout import JOIN_ONE, linear_ghosts
+from .layout import linear_ghosts
 
 FLOOR = 0.5          # an extrapolated area is at least this fraction of the end cell's
 
@@ -45,9 +43,7 @@ def modes(bf: ti.template(), src: ti.template(), i):
     """How the reads beyond cell i's neighbours change on each side (read once per cell,
     used for A, q and p): 0 as stored; 1 i starts (ends) its chain at a node: both ghosts
     extrapolated; 2 its neighbour does: the second one; 3 a one-cell chain between two
-    nodes: copies of cell i; 4 i is a one-cell vessel joined across a jump in the wall on
-    its other side (bf = JOIN_ONE there): copies of cell i on the node's side.  A neighbour
-    that is such a vessel has copies beyond it, which its ghosts hold as stored (mode 0)."""
+    nodes: copies of cell i."""
     eL = bf[0, i]
     eR = bf[1, i]
     jm = src[i - 1]
@@ -60,15 +56,11 @@ def modes(bf: ti.template(), src: ti.template(), i):
     else:
         if eL >= 0:
             mL = 1
-            if eR == JOIN_ONE:
-                mL = 4
-        elif bf[0, jm] >= 0 and bf[1, jm] < 0 and bf[1, jm] != JOIN_ONE:
+        elif bf[0, jm] >= 0 and bf[1, jm] < 0:
             mL = 2
         if eR >= 0:
             mR = 1
-            if eL == JOIN_ONE:
-                mR = 4
-        elif bf[1, jp] >= 0 and bf[0, jp] < 0 and bf[0, jp] != JOIN_ONE:
+        elif bf[1, jp] >= 0 and bf[0, jp] < 0:
             mR = 2
     return mL, mR
 
@@ -87,15 +79,11 @@ def stencil(mL, mR, vm2, vm1, v0, vp1, vp2, positive: ti.template(), cfg: ti.tem
                 a2 = _line(v0, vp1, 2.0, positive)
             elif mL == 2:
                 a2 = _line(vm1, v0, 1.0, positive)
-            elif mL == 4:
-                a2, a1 = v0, v0
             if mR == 1:
                 b1 = _line(v0, vm1, 1.0, positive)
                 b2 = _line(v0, vm1, 2.0, positive)
             elif mR == 2:
                 b2 = _line(vp1, v0, 1.0, positive)
-            elif mR == 4:
-                b1, b2 = v0, v0
     return a2, a1, b1, b2
 
 
@@ -104,13 +92,12 @@ def end_stencil(bf: ti.template(), c, s, v_end, v_inner, v_ghost, positive: ti.t
                 cfg: ti.template()):
     """(inner, ghost): the values on either side of end cell c (side s: +1 the vessel's
     end, -1 its start) for the reconstruction at its node face: its inner neighbour and the
-    extrapolation of the two; a one-cell chain between two nodes, and a one-cell vessel
-    joined across a jump on its other side (JOIN_ONE), have copies of v_end on both sides
-    (the ghost cells themselves are not kept); with linear_ghosts off, the cells'."""
+    extrapolation of the two; a one-cell chain between two nodes has copies of v_end on both
+    sides (the ghost cells themselves are not kept); with linear_ghosts off, the cells'."""
     a, g = v_inner, v_ghost
     if ti.static(linear_ghosts(cfg)):
         other = bf[0, c] if s > 0 else bf[1, c]
         a, g = v_end, v_end
-        if other < 0 and other != JOIN_ONE:
+        if other < 0:
             a, g = v_inner, _line(v_end, v_inner, 1.0, positive)
     return a, g

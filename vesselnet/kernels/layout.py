@@ -166,10 +166,6 @@ WENO_Z, WENO_JS = 0, 1
 
 GHOSTS_LINEAR = 64   # flag of make_cfg: node-end ghost cells as linear extrapolations
 GHOST_SKIP = -2      # bf of a node-end ghost cell that no kernel reads (linear ghosts)
-# bf of the joined face of a one-cell vessel whose other face is a node end, where the wall
-# jumps across the join (linear ghosts; solver/layout.copy_node_ends): its ghosts beyond
-# the node are copies of its cell, not extrapolated across the jump
-JOIN_ONE = -3
 
 
 def make_cfg(weno: int, lanes: int = 0, linear_ghosts: bool = True) -> int:

@@ -53,6 +53,7 @@ from ..network import Network
 from ..solver import SimulationError, Solver, hostio
 from ..solver import multirate as MR
 from ..solver.timestep import cfl_time_step, check_cfl
+from ..solver.topology import apply_split, split_wall_jumps
 from .progress import progress_bar
 from .stats import cycle_change_mmHg, foot_time, heart_stats, pressure_stats
 from .variants import SCALINGS, scaled
@@ -152,11 +153,15 @@ def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "au
         check_cfl(cfl)
     members = [scaled(network, v) for v in variants]
     parts = [m.build_parts(dx=dx, prefix=f"m{k}:") for k, m in enumerate(members)]
+    built = [[v.build() for v in p[0]] for p in parts]
+    # a one-cell vessel joined across a jump in the wall is coupled by a junction (as the
+    # Solver does); decided per member, so that lanes only group members of one topology
+    parts = [(p[0], *split_wall_jumps(b, p[1], p[2])) for p, b in zip(parts, built)]
     sim = network.data.get("simulation", {})
     cfl_ = cfl if cfl is not None else sim.get("cfl", 0.9)
     groups = [list(range(len(members)))]
-    dts = np.array([cfl_time_step([v.build() for v in p[0]], cfl_, joins=p[1])
-                    for p in parts])                                   # own CFL step
+    dts = np.array([cfl_time_step(b, cfl_, joins=p[1])
+                    for p, b in zip(parts, built)])                    # own CFL step
     if dt_spread is not None and len(members) > 1:
         if not dt_spread >= 1.0:
             raise ValueError(f"dt_spread must be >= 1, got {dt_spread!r}")
@@ -179,8 +184,9 @@ def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "au
     else:
         raise ValueError(f"lanes must be 'auto', 0 or an integer >= 2, got {lanes!r}")
     if auto:
-        # lanes need one mesh: split each group by the members' cells per vessel
-        mesh = [tuple(v.ncells for v in p[0]) for p in parts]
+        # lanes need one mesh and topology: split each group by the members' cells per
+        # vessel and joins
+        mesh = [(tuple(v.ncells for v in p[0]), tuple(p[1])) for p in parts]
         groups = [[k for k in g if mesh[k] == key] for g in groups
                   for key in dict.fromkeys(mesh[k] for k in g)]
     out = []
@@ -209,7 +215,7 @@ def run_group(network: Network, variants: list, members: dict, parts: dict, g: l
     "summary" (None when every member failed), "waveforms": {"m<k>": ...}}."""
     failed = {}
     if multirate:
-        parts = {k: (parts[k][0], *MR.apply_split([v.name for v in parts[k][0]], parts[k][1],
+        parts = {k: (parts[k][0], *apply_split([v.name for v in parts[k][0]], parts[k][1],
                                                   parts[k][2], multirate["split"])) for k in g}
     owner = {item.name: k for k in g for item in (*parts[k][0], *parts[k][2])}
     res, g = _run_isolating_failures(

@@ -44,7 +44,6 @@ class FlatLayout:
     src: np.ndarray          # (ncells,) i32
     par: np.ndarray          # (NPAR, ncells)
     st0: np.ndarray          # (NVAR, ncells): initial A, q, p
-    copy_ends: frozenset = frozenset()   # copy_node_ends (linear ghosts), for nodepack
 
 
 def ghost_sources(vessels: list, joins: list, ncells: int) -> np.ndarray:
@@ -92,42 +91,14 @@ def ghost_sources(vessels: list, joins: list, ncells: int) -> np.ndarray:
 
 
 GHOST_FLOOR = 0.5   # kernels/ghosts.py FLOOR: an extrapolated area or stiffness at least this
-# a join where the wall's area or stiffness changes by more than this factor is a jump: a
-# one-cell vessel there keeps copies beyond its node end instead of extrapolating across it
-WALL_JUMP = 1.5
 
 
-def copy_node_ends(vessels: list, joins: list) -> set:
-    """The ends (vessel, side: -1 inlet, +1 outlet) of one-cell vessels joined at their
-    other end only, across a jump in the wall, which keep copies of their cell beyond them
-    (kernels/ghosts.py, mode 4; the wall parameters' ghosts alike, node_ghost_values).  Such
-    a vessel's only neighbour along the chain is the joined vessel's cell; extrapolating the
-    state and the wall parameters through it is second order where the wall is smooth (a
-    vessel cut into joined pieces stays exactly one vessel) and wrong by the jump where the
-    wall jumps (random trees with a one-cell vessel 50 times stiffer than the one it is
-    joined to failed at its node: benchmarks/random_networks.py, seeds 1021, 1025, 1036):
-    A0 or K0 of the two cells differing by more than a factor WALL_JUMP."""
-    after = {a: b for a, b in joins}
-    before = {b: a for a, b in joins}
-    out = set()
-    for vi, v in enumerate(vessels):
-        if int(v["ncells"]) != 1 or (vi in after) == (vi in before):
-            continue
-        other, end, side = ((vessels[after[vi]], 0, -1) if vi in after
-                            else (vessels[before[vi]], -1, 1))
-        ratios = [float(v[k][0]) / float(other[k][end]) for k in ("A0", "K0")]
-        if any(not (1.0 / WALL_JUMP <= r <= WALL_JUMP) for r in ratios):
-            out.add((vi, side))
-    return out
-
-
-def node_ghost_values(vessels: list, joins: list, flat: dict, node_ends, copy_ends=()) -> None:
+def node_ghost_values(vessels: list, joins: list, flat: dict, node_ends) -> None:
     """The wall parameters' ghosts beyond the node ends of each chain of joined vessels as
     linear extrapolations of its end cell and the next one along it, as the kernels read
     the state's (kernels/ghosts.py), written into every padded copy (the ghosts of a
-    vessel in the chain that alias cells beyond the chain's end); copies at `copy_ends`
-    (copy_node_ends); `flat`: {key: per-cell values of the flat layout, ghosts aliased},
-    in place."""
+    vessel in the chain that alias cells beyond the chain's end); `flat`: {key: per-cell
+    values of the flat layout, ghosts aliased}, in place."""
     after = {a: b for a, b in joins}
     before = {b: a for a, b in joins}
     for first in range(len(vessels)):
@@ -143,12 +114,10 @@ def node_ghost_values(vessels: list, joins: list, flat: dict, node_ends, copy_en
         if not (left or right) or len(cells) < 2:
             continue                          # copies (a one-cell chain has no neighbour)
         starts = np.cumsum([0] + [vessels[i]["ncells"] for i in chain])
-        lin_lo = left and (first, -1) not in copy_ends
-        lin_hi = right and (chain[-1], 1) not in copy_ends
         for key, positive in (("A0", True), ("K0", True), ("Kinf", True), ("p0", False)):
             x = flat[key][cells]
-            lo = [_line(x[0], x[1], k, positive) if lin_lo else x[0] for k in (2, 1)]
-            hi = [_line(x[-1], x[-2], k, positive) if lin_hi else x[-1] for k in (1, 2)]
+            lo = [_line(x[0], x[1], k, positive) if left else x[0] for k in (2, 1)]
+            hi = [_line(x[-1], x[-2], k, positive) if right else x[-1] for k in (1, 2)]
             ext = np.concatenate([lo, x, hi])     # chain positions -2 .. len + 1
             for iv, s0 in zip(chain, starts):
                 o = vessels[iv]["offset"]
@@ -195,9 +164,8 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
             arr[v["offset"]:v["offset"] + v["ncells"]] = v[key]
         flat[key] = arr[src]
     cell_values = {k: flat[k].copy() for k in ("A0", "K0")}
-    copy_ends = frozenset(copy_node_ends(vessels, joins)) if linear_ghosts else frozenset()
     if linear_ghosts:
-        node_ghost_values(vessels, joins, flat, node_ends, copy_ends)
+        node_ghost_values(vessels, joins, flat, node_ends)
     domain = domains(len(vessels), joins, node_groups)
     members_of = {}
     for v, d in zip(vessels, domain):
@@ -230,7 +198,7 @@ def build_layout(vessels: list, joins: list, *, cfl: float, nu: float, weno_eps:
         P[L.P_RATE] = rates[iv]
         par[:, cols] = P
     st0 = np.stack([flat["A"], flat["q"], flat["p"]])
-    return FlatLayout(ncells=n, src=src, par=par, st0=st0, copy_ends=copy_ends)
+    return FlatLayout(ncells=n, src=src, par=par, st0=st0)
 
 
 def _domain_scales(members: list) -> tuple:

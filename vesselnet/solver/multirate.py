@@ -17,9 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..kernels import layout as L
-from ..model.nodes import Node
 from .layout import NG
-from .topology import chains
+from .topology import apply_split, chains, split_wall_jumps
 from .timestep import vessel_time_steps
 
 MAX_RATE = 1 << (L.NLEVELS - 1)
@@ -169,7 +168,9 @@ def plan(built: list, joins: list, nodes: list, cfl: float, nu: float) -> tuple:
     """(joins, nodes, rates) of a multirate run: the joins between vessels of different
     rates split into junctions (split_joins), then every vessel's rate (choose_rates), the
     vessels at the heart pinned to the base step and the ends of a node within a factor of
-    two."""
+    two.  The joins to a one-cell vessel across a jump in the wall are junctions already
+    (topology.split_wall_jumps; the Solver makes them so at any stepping)."""
+    joins, nodes = split_wall_jumps(built, joins, nodes)
     joins, nodes = split_joins(built, joins, nodes, cfl, nu)
     rates = choose_rates(built, joins, cfl, nu, pinned=lumped_vessels(nodes),
                          groups=node_groups(nodes))
@@ -190,16 +191,6 @@ def split_joins(built: list, joins: list, nodes: list, cfl: float, nu: float) ->
                         groups=node_groups(nodes) + [list(j) for j in joins])
     split = [(a, b) for a, b in joins if free[a] != free[b]]
     return apply_split([v["name"] for v in built], joins, nodes, split)
-
-
-def apply_split(names: list, joins: list, nodes: list, split: list) -> tuple:
-    """(joins, nodes) with the joins (a, b) of `split` made junctions (a's outlet meets b's
-    inlet), appended to the nodes; names: the vessels' names."""
-    split = {tuple(j) for j in split}
-    keep = [tuple(j) for j in joins if tuple(j) not in split]
-    added = [Node(f"join {names[a]} - {names[b]}", "junction", [(a, 1), (b, -1)]).check()
-             for a, b in (tuple(j) for j in joins) if (a, b) in split]
-    return keep, list(nodes) + added
 
 
 def base_plan(built: list, joins: list, nodes: list, cfl: float, nu: float) -> dict:

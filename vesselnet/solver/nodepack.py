@@ -28,7 +28,6 @@ class NodeArrays:
     node_f: np.ndarray       # (NNF, max(nnodes, 1))
     ends: np.ndarray         # (NEND, max(nends, 1)) i32: END_CELL, END_SIDE
     bf: np.ndarray           # (2, ncells) i32: the end at a cell's left / right face, or -1
-                             # (GHOST_SKIP, JOIN_ONE: kernels/layout.py)
     wave: np.ndarray         # (2, 1 + samples): WAVE_T, WAVE_V; column 0 a dummy
     end_of: dict             # (vessel index, side) -> end index
     nnodes: int
@@ -42,13 +41,11 @@ def end_cell(v: dict, side: int) -> int:
 
 
 def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
-               skip_ghosts: bool = False, copy_ends=()) -> NodeArrays:
+               skip_ghosts: bool = False) -> NodeArrays:
     """The node arrays of checked nodes on laid-out vessels (st0: the initial flat state,
     whose end-cell pressure starts an RCR's capacitor unless the node gives P_C0).
     skip_ghosts: the ghost cells beyond node ends get bf = GHOST_SKIP, so that the cell
-    loops skip them (with linear ghosts no kernel reads them: kernels/ghosts.py), and the
-    joined face of a one-cell vessel with an end in copy_ends (FlatLayout.copy_ends) gets
-    JOIN_ONE."""
+    loops skip them (with linear ghosts no kernel reads them: kernels/ghosts.py)."""
     nn = len(nodes)
     nreal = sum(len(nd.ends) for nd in nodes)
     nlump = sum(nd.kind in ("compartment", "element", "coupled") for nd in nodes)
@@ -108,12 +105,6 @@ def pack_nodes(vessels: list, nodes: list, ncells: int, st0: np.ndarray,
             if ends[L.END_SIDE, k] != 0:
                 for g in (1, 2):
                     bf[:, ends[L.END_CELL, k] + g * ends[L.END_SIDE, k]] = L.GHOST_SKIP
-        # a one-cell vessel joined across a jump in the wall keeps copies beyond its node
-        # (solver/layout.copy_node_ends): JOIN_ONE on its joined face
-        for vi, side in copy_ends:
-            c = vessels[vi]["offset"]
-            if bf[0 if side < 0 else 1, c] >= 0:
-                bf[1 if side < 0 else 0, c] = L.JOIN_ONE
     wave = np.stack([np.concatenate(t_list), np.concatenate(v_list)])
     return NodeArrays(node_i=node_i, node_f=node_f, ends=ends, bf=bf, wave=wave, end_of=end_of,
                       nnodes=nn, nends=ne, nlump=nlump)

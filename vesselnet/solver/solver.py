@@ -40,7 +40,7 @@ from . import multirate as MR
 from .nodepack import pack_nodes
 from .sampling import sample_arrays
 from .timestep import cell_speed_factors, check_cfl, vessel_time_steps
-from .topology import check_topology
+from .topology import check_topology, split_wall_jumps
 
 WENO_VARIANTS = {"z": L.WENO_Z, "js": L.WENO_JS}
 WENO_EPS_RANGE = (1e-30, 1e30)   # the kernels scale the smoothness indicators by 1/eps
@@ -123,6 +123,8 @@ class Solver:
         self.joins = [tuple(j) for j in joins]
         self.nodes = [nd.check() for nd in nodes]
         check_topology(self.vessels, self.joins, self.nodes)
+        # a one-cell vessel joined across a jump in the wall is coupled by a junction
+        self.joins, self.nodes = split_wall_jumps(self.vessels, self.joins, self.nodes)
         self.linear_ghosts = node_ghosts == "linear"
         given = None if multirate is None or isinstance(multirate, (bool, np.bool_)) else multirate
         self.multirate = given is not None or bool(multirate)
@@ -139,7 +141,7 @@ class Solver:
                             node_groups=[[vi for vi, _side in nd.ends] for nd in self.nodes],
                             speed_factors=cell_speed_factors(self.vessels, self.joins))
         packed = pack_nodes(self.vessels, self.nodes, flat.ncells, flat.st0,
-                            skip_ghosts=self.linear_ghosts, copy_ends=flat.copy_ends)
+                            skip_ghosts=self.linear_ghosts)
         self.nmicro = 1
         levels = None
         if self.multirate:

@@ -1,6 +1,12 @@
 """Checks of how vessels are coupled, the chains of vessels glued by joins and the
-connected domains they make with the junctions."""
+connected domains they make with the junctions, and the joins solved as junctions."""
 from __future__ import annotations
+
+from ..model.nodes import Node
+
+# a join where the wall's area or stiffness changes by more than this factor is a jump: a
+# one-cell vessel there is coupled through a junction instead (wall_jump_joins)
+WALL_JUMP = 1.5
 
 
 def end_name(side: int) -> str:
@@ -39,6 +45,47 @@ def check_topology(vessels: list, joins: list, nodes: list) -> None:
                 raise ValueError(f"vessel {vessels[vi]['name']!r} is periodic and "
                                  f"cannot have boundary nodes")
             used[(vi, side)] = nd.name
+
+
+def wall_jump_joins(vessels: list, joins: list) -> list:
+    """The joins (a, b) with a one-cell vessel on either side across a jump in the wall
+    (A0 or K0 of the two cells facing each other differing by more than a factor
+    WALL_JUMP), which split_wall_jumps makes junctions.  Across a join the cells read each
+    other (their reconstructions and the ghosts beyond a node end are lines through the
+    neighbouring cells, kernels/ghosts.py); a one-cell vessel's only neighbour along the
+    chain is then the other vessel's cell, and where the wall jumps, lines through it are
+    wrong by the jump: random trees with a one-cell vessel 50 to 120 times stiffer than the
+    one joined to it failed next to it (benchmarks/random_networks.py, seeds 1021, 1025,
+    1036, 1075).  A junction couples the two by the node solve instead, as at any
+    branching, and the one-cell vessel keeps copies of its cell beyond its ends.  Smooth
+    joins stay joins (a vessel cut into joined pieces is still exactly one vessel).
+    `vessels`: built vessels (Vessel.build)."""
+    out = []
+    for a, b in joins:
+        va, vb = vessels[a], vessels[b]
+        if int(va["ncells"]) != 1 and int(vb["ncells"]) != 1:
+            continue
+        ratios = [float(va[k][-1]) / float(vb[k][0]) for k in ("A0", "K0")]
+        if any(not (1.0 / WALL_JUMP <= r <= WALL_JUMP) for r in ratios):
+            out.append((a, b))
+    return out
+
+
+def apply_split(names: list, joins: list, nodes: list, split: list) -> tuple:
+    """(joins, nodes) with the joins (a, b) of `split` made junctions (a's outlet meets b's
+    inlet, the file format's coupling "riemann"), appended to the nodes; names: the
+    vessels' names."""
+    split = {tuple(j) for j in split}
+    keep = [tuple(j) for j in joins if tuple(j) not in split]
+    added = [Node(f"join {names[a]} - {names[b]}", "junction", [(a, 1), (b, -1)]).check()
+             for a, b in (tuple(j) for j in joins) if (a, b) in split]
+    return keep, list(nodes) + added
+
+
+def split_wall_jumps(vessels: list, joins: list, nodes: list) -> tuple:
+    """(joins, nodes) with the joins of wall_jump_joins made junctions."""
+    return apply_split([v["name"] for v in vessels], joins, nodes,
+                       wall_jump_joins(vessels, joins))
 
 
 def chains(nvessels: int, joins: list) -> list:
