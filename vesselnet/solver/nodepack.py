@@ -28,6 +28,7 @@ class NodeArrays:
     node_f: np.ndarray       # (NNF, max(nnodes, 1))
     ends: np.ndarray         # (NEND, max(nends, 1)) i32: END_CELL, END_SIDE
     bf: np.ndarray           # (2, ncells) i32: the end at a cell's left / right face, or -1
+                             # (GHOST_SKIP: kernels/layout.py)
     wave: np.ndarray         # (2, 1 + samples): WAVE_T, WAVE_V; column 0 a dummy
     end_of: dict             # (vessel index, side) -> end index
     nnodes: int
