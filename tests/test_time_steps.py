@@ -124,12 +124,16 @@ def test_a_join_to_a_stiffer_vessel_shortens_the_softer_end_cells_step():
 
 def test_the_stented_aorta_runs_on_the_pulse_meshes_that_blew_up():
     """thoracic_aorta_stented (a stent 100 times stiffer than the aorta, joined to it) on
-    the pulse mesh at 40 and 45 cells per wavelength: the aorta's end cells at the stent
-    stepped at CFL 0.8-0.9 by their own wave speed and the run blew up at t = 0.03 s
-    (A < 0 in 'proximal' next to the stent); with the path's speed in their step it runs
-    its beat with pressures between those of the inflow and the outlet."""
+    the pulse mesh at 80 and 100 cells per wavelength, where the stent has two cells and
+    stays joined: with the aorta's end cells at the stent stepping by their own wave speed
+    the run blew up within 0.08 s (A < 0 in 'proximal' next to the stent; at 35-55 cells
+    per wavelength too, where the one-cell stent is now coupled by junctions,
+    topology.split_wall_jumps); with the path's speed in their step it runs its beat with
+    pressures between those of the inflow and the outlet."""
     import numpy as np
-    for N in (40.0, 45.0):
+    for N in (80.0, 100.0):
+        s = vn.load_network("thoracic_aorta_stented").pulse_meshed(N).build_solver()
+        assert len(s.joins) == 2, N
         res = vn.simulate("thoracic_aorta_stented", cycles=1, cells_per_wavelength=N)
         P = res.values("P") / 133.322
         assert np.all(np.isfinite(P)) and -1.0 < P.min() and P.max() < 80.0, (N, P.min(), P.max())
