@@ -84,6 +84,49 @@ def test_a_vessel_without_a_mesh_gets_cells_from_its_own_wave_speed():
     assert cells["a"] == pytest.approx(2 * cells["b"], abs=1)
 
 
+def _series(lengths, K):
+    """Arteries in series (lengths [m], direct stiffnesses [Pa]) from a 3-harmonic inflow."""
+    net = vn.Network("series", rho=RHO)
+    for k, (length, stiff) in enumerate(zip(lengths, K)):
+        net.add_vessel(f"v{k}", f"n{k}", f"n{k + 1}", length=length, radius=0.01,
+                       stiffness={"K": stiff}, wall={"law": "elastic", "E": 1.0})
+    t, q = _harmonic_wave(0.9, [0.5, 0.2, 0.1])
+    net.add_inlet("n0", period=0.9, t=list(t), q=list(q))
+    net.add_outlet(f"n{len(lengths)}", "rcr", R1=1e7, R2=1e8, C=1e-9)
+    return net
+
+
+def _transit(net):
+    """Each vessel's cell transit time at rest, dx / c [s] (c^2 = K / (2 rho))."""
+    return {v["id"]: v["length"] / v["ncells"] / np.sqrt(v["stiffness"]["K"] / (2 * RHO))
+            for v in net.validate()._validated["vessels"]}
+
+
+def test_one_cell_vessels_get_two_cells_where_no_cell_gets_quicker_than_the_quickest(monkeypatch):
+    """(Every vessel here has the same lumen: all are the trunk.)  At 30 cells per wavelength of the third harmonic a cell is 4.3 cm long here (c = 4.3
+    m/s), so a 1 cm and a 3 mm vessel have one cell each by ceil(L / dx): the 1 cm vessel's
+    halves (5 mm) are still crossed more slowly than the 3 mm cell, so it gets two; the 3 mm
+    one keeps its one, and the quickest transit (the network's shortest step) stays that of
+    the rule without two cells; twice the wave speed in the 1 cm vessel makes its halves
+    quicker than the 3 mm cell, and it keeps one cell too."""
+    net = _series((0.3, 0.01, 0.003), (4e4, 4e4, 4e4))
+    assert _cells(net) == {"v0": 7, "v1": 2, "v2": 1}
+    with_two = min(_transit(net).values())
+    monkeypatch.setattr(mesh, "MIN_CELLS", 1)
+    net = _series((0.3, 0.01, 0.003), (4e4, 4e4, 4e4))
+    assert _cells(net) == {"v0": 7, "v1": 1, "v2": 1}
+    assert min(_transit(net).values()) == with_two
+    monkeypatch.undo()
+    assert _cells(_series((0.3, 0.01, 0.003), (4e4, 1.6e5, 4e4))) == {"v0": 7, "v1": 1, "v2": 1}
+    a = [3e-4] * 3
+    assert mesh.two_cells_where_free([0.3, 0.01, 0.003], [4.3] * 3, a, [7, 1, 1]) == [7, 2, 1]
+    assert mesh.two_cells_where_free([0.3, 0.01], [4.3] * 2, a[:2], [7, 1]) == [7, 1]  # the quickest
+    # a side branch of less than TRUNK_AREA of the largest lumen keeps its one cell
+    narrow = 0.99 * mesh.TRUNK_AREA * 3e-4
+    assert mesh.two_cells_where_free([0.3, 0.01, 0.003], [4.3] * 3, [3e-4, narrow, 3e-4],
+                                     [7, 1, 1]) == [7, 1, 1]
+
+
 def test_cells_per_wavelength_scales_every_vessel():
     net = _network(simulation={"cells_per_wavelength": 60})
     assert net.validate()._validated["mesh"]["cells_per_wavelength"] == 60

@@ -34,6 +34,9 @@ SPECTRUM_SAMPLES = 4096       # samples of one period for the inflow's spectrum
 HARMONICS_WARN = 100          # more harmonics than this: a warning (a noisy waveform?); a
                               # single pulse over a long period (Boileau's B1) needs 60
 MAX_HARMONIC = SPECTRUM_SAMPLES // 2 - 1
+MIN_CELLS = 2                 # a one-cell vessel of the trunk gets these where it costs no
+                              # shorter step (two_cells_where_free)
+TRUNK_AREA = 0.1              # the trunk: lumen at least this fraction of the largest one
 
 
 def pulse_harmonics(inflows: list, period: float) -> int:
@@ -71,6 +74,31 @@ def pulse_cells(length: float, c: float, period: float, harmonics: int,
         raise NetworkError(f"a vessel of {length:g} m with wave speed {c:g} m/s meshed at "
                            f"{cells_per_wavelength:g} cells per wavelength has too many cells")
     return max(1, int(np.ceil(n)))
+
+
+def lumen_area_at_rest(vessel) -> float:
+    """The largest A0 over the cells of a built solver Vessel [m^2]."""
+    return float(np.max(vessel.build()["A0"]))
+
+
+def two_cells_where_free(lengths, speeds, areas, ncells) -> list:
+    """The cells of pulse-meshed vessels (lengths [m], wave speeds [m/s], lumen areas at
+    rest [m^2], their cells by pulse_cells) with a one-cell vessel of the trunk given
+    MIN_CELLS (two) where its cells are still crossed by the wave in no less time than the
+    mesh's quickest cell.  A one-cell vessel between two nodes has no neighbour to
+    extrapolate with, so its reconstruction is the flat, first-order one (kernels/
+    ghosts.py); on ADAN56 the aorta's chain of such segments, which every site's pulse
+    crosses, doubled the error of the whole network (docs/numerics.md, Mesh).  Two cells
+    give each end a neighbour; because the quickest cell keeps its transit, the network's
+    shortest step stays what it was.  The trunk: lumen at least TRUNK_AREA of the largest
+    (a vessel's share of the flow goes about as A^1.5): two cells cost a vessel four times
+    its cell-steps (twice the cells at half the step), which narrow side branches do not
+    pay back (PWDB-116: 26 of them given two cells cost 21% more cell-steps for 3% less
+    error)."""
+    quickest = min(length / n / c for length, c, n in zip(lengths, speeds, ncells))
+    trunk = TRUNK_AREA * max(areas)
+    return [MIN_CELLS if (n < MIN_CELLS and area >= trunk and length / MIN_CELLS / c >= quickest)
+            else n for length, c, area, n in zip(lengths, speeds, areas, ncells)]
 
 
 def describe(harmonics: int, cells_per_wavelength: float, period: float) -> dict:

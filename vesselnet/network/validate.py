@@ -227,6 +227,7 @@ def _mesh(vessels, data, nodes, period, W):
                           f"(a cell crossed by the wave in {rule['cell_transit_time_s'] * 1e3:.3g} "
                           f"ms); give simulation.dx or cells_per_wavelength for a coarser mesh",
                           NetworkWarning, stacklevel=3)
+    speeds = []                        # (vessel, wave speed, lumen) of the pulse mesh
     for v in vessels:
         if "ncells" in v:
             continue
@@ -235,7 +236,8 @@ def _mesh(vessels, data, nodes, period, W):
             v["ncells"] = cells_for(v["length"], dx)
             continue
         try:
-            c = mesh.wave_speed_at_rest(make_vessel(dict(v, ncells=1), data))
+            one = make_vessel(dict(v, ncells=1), data)
+            c, area = mesh.wave_speed_at_rest(one), mesh.lumen_area_at_rest(one)
         except ValueError as exc:                  # NetworkError included
             raise NetworkError(f"{W}{str(exc).removeprefix(W)}") from None
         try:
@@ -243,6 +245,12 @@ def _mesh(vessels, data, nodes, period, W):
                                            rule["cells_per_wavelength"])
         except NetworkError as exc:
             raise NetworkError(f"{W}vessel {v['id']!r}: {exc}") from None
+        speeds.append((v, c, area))
+    if speeds:
+        cells = mesh.two_cells_where_free(*zip(*[(v["length"], c, area, v["ncells"])
+                                                 for v, c, area in speeds]))
+        for (v, _c, _a), n in zip(speeds, cells):
+            v["ncells"] = n
     try:
         for v in vessels:
             check_cells(v["ncells"], f"vessel {v['id']!r}")
