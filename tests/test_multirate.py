@@ -170,6 +170,30 @@ def test_check_says_the_rates_that_run_uses(capsys):
         assert f"{n} at rate {r}" in line
 
 
+def _short_between(ncells):
+    """A 5 mm vessel of `ncells` cells between two 20 cm ones of 2 cm cells, at junctions."""
+    vs = [ves("a", N=10), ves("s", L=0.005, N=ncells), ves("b", N=10)]
+    nodes = [Node("in", "reflection", [(0, -1)], Rt=0.0), Node("j1", "junction", [(0, 1), (1, -1)]),
+             Node("j2", "junction", [(1, 1), (2, -1)]), Node("out", "reflection", [(2, 1)], Rt=0.0)]
+    return vn.Solver(vs, nodes=nodes, multirate=True)
+
+
+def test_rates_at_a_node_differ_by_four_but_by_two_beside_a_one_cell_vessel():
+    """The long vessels' own steps are 4 (one short cell) or 8 (two) times the short one's;
+    at a node the rates may differ by MR.NODE_RATIO = 4, by MR.SLOW_RATIO = 2 where a
+    one-cell vessel meets it (its state is flat, and extrapolating it over four fast steps
+    failed in a closed loop); given rates that break either bound are refused."""
+    assert _short_between(2).rates == {"a": 4, "s": 1, "b": 4}
+    assert _short_between(1).rates == {"a": 2, "s": 1, "b": 2}
+    vs, nodes = [ves("a", N=10), ves("s", L=0.005, N=1), ves("b", N=10)], _short_between(1).nodes
+    with pytest.raises(ValueError, match="factor of 2 at most"):
+        vn.Solver(vs, nodes=nodes, multirate=[4, 1, 4])
+    vs[1] = ves("s", L=0.005, N=2)
+    assert vn.Solver(vs, nodes=nodes, multirate=[4, 1, 4]).rates["a"] == 4
+    with pytest.raises(ValueError, match="factor of 4 at most"):
+        vn.Solver(vs, nodes=nodes, multirate=[8, 1, 8])
+
+
 def _joined_loop(multirate, junction=False, scale=1):
     """The loop of _loop with vessel a's outlet joined to a finely meshed vessel d (its
     cells 8x shorter) instead of meeting the junction itself; junction=True: that join
@@ -193,19 +217,25 @@ def _p(s):
 def test_a_join_between_different_rates_is_solved_as_a_junction():
     """Single rate keeps the join (one chain); multirate solves it as a junction, so the
     coarse vessel keeps its own rate.  Blood stays conserved to round-off; the pressures are
-    those of the single-rate run with that junction to 0.2% of the pulse (measured 0.08%);
-    and the junction's answer converges to the join's with the mesh (31 Pa apart, then 12 Pa
-    with twice the cells: the two couplings are two discretisations of one problem)."""
+    those of the single-rate run with that junction to 0.5% of the pulse with the planned
+    rates (measured 0.34%: vessels c and d, rates 4 and 1, meet at n2), to 0.2% with rates
+    at most two apart at every node (measured 0.07%: the slow ends' histories are lines
+    through their last two steps, extrapolated over up to four fast steps at a ratio of
+    4); and the junction's answer converges to the join's with the mesh (31 Pa apart, then
+    12 Pa with twice the cells: the two couplings are two discretisations of one problem)."""
     single, multi = _joined_loop(False), _joined_loop(True)
     assert single.joins == [(0, 3)] and multi.joins == []
-    assert multi.rates["a"] > multi.rates["d"] == 1
+    assert multi.rates == {"a": 4, "b": 2, "c": 4, "d": 1}
     assert any(nd.name == "join a - d" and nd.kind == "junction" for nd in multi.nodes)
     v0 = multi.volume()
     multi.run(0.05)
     assert abs(multi.volume() - v0) < 1e-12 * v0
     junction = _joined_loop(False, junction=True)
     junction.run(0.05)
-    assert np.max(np.abs(_p(multi) - _p(junction))) < 0.002 * 2000.0
+    assert np.max(np.abs(_p(multi) - _p(junction))) < 0.005 * 2000.0
+    by_two = _joined_loop([2, 2, 2, 1], junction=True)
+    by_two.run(0.05)
+    assert np.max(np.abs(_p(by_two) - _p(junction))) < 0.002 * 2000.0
     gaps = []
     for scale in (1, 2):
         join, jn = _joined_loop(False, scale=scale), _joined_loop(False, junction=True, scale=scale)

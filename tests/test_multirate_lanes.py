@@ -87,7 +87,7 @@ def test_multirate_lanes_and_given_rates_refuse_what_they_do_not_cover():
     cases = [([1, 2, 4, 4], "4 rates given for 5 vessels"),
              ([1, 2, 3, 3, 2], "rate 3 is not a power of two"),
              ([1, 2, 2, 4, 2], "are joined but have rates 2 and 4"),
-             ([1, 4, 2, 2, 2], "may differ by a factor of two at most")]
+             ([1, 8, 2, 2, 2], "may differ by a factor of 4 at most")]
     for rates, msg in cases:
         with pytest.raises(ValueError, match=msg):
             vn.Solver(vs, joins=js, nodes=ns, multirate=rates)

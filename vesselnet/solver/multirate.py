@@ -27,6 +27,15 @@ MAX_RATE = 1 << (L.NLEVELS - 1)
 # stage, the rest of a base step ~1 us); 5 plus 2 per node end-solve chose smaller base
 # steps and more cell-steps at the same speed (docs/performance.md)
 STEP_CELLS = 40
+# the rates of the ends at one node differ by at most NODE_RATIO, by SLOW_RATIO where a
+# one-cell vessel or a vessel at the heart meets the node: at 2 everywhere, a short
+# vessel's step held its neighbours' back in a cascade (ADAN56 with its one-cell aortic
+# segments given two cells: 299k instead of 279k cell-steps per cycle at N = 16,
+# docs/numerics.md); 4 failed between two one-cell aortic segments and between the
+# ascending aorta at the aortic valve and the next segment (ADAN86's closed loops), whose
+# states change within a few steps of the fast side
+NODE_RATIO = 4
+SLOW_RATIO = 2
 
 
 def node_groups(nodes: list) -> list:
@@ -57,14 +66,22 @@ def lumped_vessels(nodes: list) -> set:
     return out
 
 
-def _smooth(rates: np.ndarray, groups: list, chain_groups: list) -> np.ndarray:
-    """Lower rates until the ends of every node differ by at most a factor of two (a node's
-    slowest ends then extrapolate the fastest by at most two of their steps) and every chain
-    of joined vessels has one rate (its cells read across the joins)."""
+def node_ratio(group, cells, pinned=()) -> int:
+    """The largest ratio of the rates of the ends at one node (the vessels `group`, their
+    `cells`): NODE_RATIO, or SLOW_RATIO where a one-cell vessel or one of `pinned` (the
+    vessels at the heart, lumped_vessels) meets it."""
+    return SLOW_RATIO if any(cells[i] < 2 or i in pinned for i in group) else NODE_RATIO
+
+
+def _smooth(rates: np.ndarray, groups: list, chain_groups: list, cells, pinned) -> np.ndarray:
+    """Lower rates until the ends of every node differ by at most node_ratio (a node's
+    slowest ends then extrapolate the fastest by at most that many of their steps) and
+    every chain of joined vessels has one rate (its cells read across the joins)."""
+    limits = [(g, node_ratio(g, cells, pinned)) for g in groups] + [(g, 1) for g in chain_groups]
     changed = True
     while changed:
         changed = False
-        for g, ratio in [(g, 2) for g in groups] + [(g, 1) for g in chain_groups]:
+        for g, ratio in limits:
             lo = min(rates[i] for i in g)
             for i in g:
                 if rates[i] > ratio * lo:
@@ -80,10 +97,9 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
     with r d <= dt_own, and the candidate with the fewest cell-steps per unit of
     time wins, sum(cells / r) / d, with STEP_CELLS cells' worth added for the fixed work of
     each base step (node loops, barriers).  `pinned` vessels (lumped_vessels) take rate 1;
-    the vessels of each of `groups` (the vessels at one node) differ by at most a factor of
-    two (a larger ratio let a closed loop's junction of two one-cell aortic segments at
-    rates 1 and 4 fail: extrapolating over four steps of the fast side is not stable), and
-    a chain of joined vessels shares one rate."""
+    the vessels of each of `groups` (the vessels at one node) differ by at most node_ratio
+    (NODE_RATIO; SLOW_RATIO where a one-cell or pinned vessel is one of them), and a chain of
+    joined vessels shares one rate."""
     pinned = set(pinned)
     dts = np.array(vessel_time_steps(built, cfl, nu, joins))
     cells = np.array([b["ncells"] for b in built], float)
@@ -98,7 +114,7 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
             continue                       # the vessel with the smallest step sets d at most
         rates = np.minimum(2.0 ** np.floor(np.log2(dts / d) + 1e-12), max_rate)
         rates[list(pinned)] = 1.0
-        rates = _smooth(rates, groups, chain_groups)
+        rates = _smooth(rates, groups, chain_groups, cells, pinned)
         rates, d = rates / rates.min(), d * rates.min()      # the fastest at rate 1
         cost = float((np.sum(cells / rates) + STEP_CELLS) / d)
         if best is None or cost < best[0] * (1.0 - 1e-12):
@@ -139,7 +155,7 @@ def setup(built: list, joins: list, nodes: list, cfl: float, nu: float, given=No
 
 def check_rates(built: list, joins: list, nodes: list, given) -> list:
     """The given rates as ints, or ValueError: one per vessel, powers of two up to
-    MAX_RATE, equal across every join, within a factor of two at every node, 1 at the
+    MAX_RATE, equal across every join, within node_ratio at every node, 1 at the
     vessels of lumped_vessels (the rules plan() follows)."""
     rates = list(given)
     if len(rates) != len(built):
@@ -152,11 +168,14 @@ def check_rates(built: list, joins: list, nodes: list, given) -> list:
         if rates[a] != rates[b]:
             raise ValueError(f"multirate: vessels {built[a]['name']!r} and {built[b]['name']!r} "
                              f"are joined but have rates {rates[a]} and {rates[b]}")
+    cells = [b["ncells"] for b in built]
+    pinned = lumped_vessels(nodes)
     for nd in nodes:
         rs = [rates[vi] for vi, _side in nd.ends]
-        if rs and max(rs) > 2 * min(rs):
+        ratio = node_ratio([vi for vi, _side in nd.ends], cells, pinned)
+        if rs and max(rs) > ratio * min(rs):
             raise ValueError(f"multirate: the ends at node {nd.name!r} have rates {rs}: they "
-                             f"may differ by a factor of two at most")
+                             f"may differ by a factor of {ratio} at most")
     for vi in lumped_vessels(nodes):
         if rates[vi] != 1:
             raise ValueError(f"multirate: vessel {built[vi]['name']!r} meets the 0D part "
@@ -167,8 +186,8 @@ def check_rates(built: list, joins: list, nodes: list, given) -> list:
 def plan(built: list, joins: list, nodes: list, cfl: float, nu: float) -> tuple:
     """(joins, nodes, rates) of a multirate run: the joins between vessels of different
     rates split into junctions (split_joins), then every vessel's rate (choose_rates), the
-    vessels at the heart pinned to the base step and the ends of a node within a factor of
-    two.  The joins to a one-cell vessel across a jump in the wall are junctions already
+    vessels at the heart pinned to the base step and the ends of a node within node_ratio.
+    The joins to a one-cell vessel across a jump in the wall are junctions already
     (topology.split_wall_jumps; the Solver makes them so at any stepping)."""
     joins, nodes = split_wall_jumps(built, joins, nodes)
     joins, nodes = split_joins(built, joins, nodes, cfl, nu)
