@@ -16,10 +16,12 @@ those their own steps).
 H: the harmonics of the inlet waveforms (as the solver reads them: their samples joined
 by straight lines over one period) that hold ENERGY of the pulse's energy (the mean
 removed); a network without an inlet waveform (a heart model drives it) takes
-H_DEFAULT.  N: CELLS_PER_WAVELENGTH by default.  On ADAN56 and PWDB-116 alike (12 cycles,
-multirate, pressure at 12 sites against a run at dx = 2.5 mm; benchmarks/accuracy.py
---pulse, docs/performance.md) N = 20, 25, 30 err 0.25, 0.18-0.19, 0.15% (median site),
-where one dx of 1 cm errs 0.22% on one and 0.16% on the other at more cell-steps.
+H_DEFAULT.  N: CELLS_PER_WAVELENGTH by default.  A one-cell vessel of the trunk gets two
+cells where that costs no shorter step (two_cells_where_free).  On ADAN56 and PWDB-116 (12
+cycles, multirate, pressure at 12 sites against a run at dx = 2.5 mm; benchmarks/
+accuracy.py --pulse, docs/performance.md) N = 16, 20, 25, 30 err 0.24 and 0.33, 0.20 and
+0.22, 0.15 and 0.15, 0.14 and 0.12% (median site), where one dx of 1 cm errs 0.22% on one
+and 0.16% on the other at more cell-steps.
 """
 from __future__ import annotations
 
