@@ -103,8 +103,9 @@ def _transit(net):
 
 
 def test_one_cell_vessels_get_two_cells_where_no_cell_gets_quicker_than_the_quickest(monkeypatch):
-    """(Every vessel here has the same lumen: all are the trunk.)  At 30 cells per wavelength of the third harmonic a cell is 4.3 cm long here (c = 4.3
-    m/s), so a 1 cm and a 3 mm vessel have one cell each by ceil(L / dx): the 1 cm vessel's
+    """Every vessel here has one lumen (all are the trunk).  At 30 cells per wavelength of
+    the third harmonic a cell is 4.3 cm long here (c = 4.3 m/s), so a 1 cm and a 3 mm
+    vessel have one cell each by ceil(L / dx): the 1 cm vessel's
     halves (5 mm) are still crossed more slowly than the 3 mm cell, so it gets two; the 3 mm
     one keeps its one, and the quickest transit (the network's shortest step) stays that of
     the rule without two cells; twice the wave speed in the 1 cm vessel makes its halves
