@@ -58,12 +58,13 @@ def pulse_harmonics(inflows: list, period: float) -> int:
     return min(max(H, 1), MAX_HARMONIC)
 
 
-def wave_speed_at_rest(vessel) -> float:
-    """The smallest wave speed c = sqrt(K0 (m a^m - n a^n) / rho) at a = 1 over the cells
-    of a built solver Vessel (model/vessel.py) [m/s]."""
+def at_rest(vessel) -> tuple:
+    """(c, A) of a built solver Vessel (model/vessel.py), from one build: the smallest wave
+    speed c = sqrt(K0 (m a^m - n a^n) / rho) at a = 1 over its cells [m/s] and its largest
+    lumen A0 [m^2]."""
     b = vessel.build()
     c2 = np.asarray(b["K0"]) * (b["m"] - b["n"]) / b["rho"]
-    return float(np.sqrt(np.min(c2)))
+    return float(np.sqrt(np.min(c2))), float(np.max(b["A0"]))
 
 
 def pulse_cells(length: float, c: float, period: float, harmonics: int,
@@ -76,11 +77,6 @@ def pulse_cells(length: float, c: float, period: float, harmonics: int,
         raise NetworkError(f"a vessel of {length:g} m with wave speed {c:g} m/s meshed at "
                            f"{cells_per_wavelength:g} cells per wavelength has too many cells")
     return max(1, int(np.ceil(n)))
-
-
-def lumen_area_at_rest(vessel) -> float:
-    """The largest A0 over the cells of a built solver Vessel [m^2]."""
-    return float(np.max(vessel.build()["A0"]))
 
 
 def two_cells_where_free(lengths, speeds, areas, ncells) -> list:

@@ -236,8 +236,7 @@ def _mesh(vessels, data, nodes, period, W):
             v["ncells"] = cells_for(v["length"], dx)
             continue
         try:
-            one = make_vessel(dict(v, ncells=1), data)
-            c, area = mesh.wave_speed_at_rest(one), mesh.lumen_area_at_rest(one)
+            c, area = mesh.at_rest(make_vessel(dict(v, ncells=1), data))
         except ValueError as exc:                  # NetworkError included
             raise NetworkError(f"{W}{str(exc).removeprefix(W)}") from None
         try:

@@ -73,11 +73,11 @@ def node_ratio(group, cells, pinned=()) -> int:
     return SLOW_RATIO if any(cells[i] < 2 or i in pinned for i in group) else NODE_RATIO
 
 
-def _smooth(rates: np.ndarray, groups: list, chain_groups: list, cells, pinned) -> np.ndarray:
-    """Lower rates until the ends of every node differ by at most node_ratio (a node's
-    slowest ends then extrapolate the fastest by at most that many of their steps) and
-    every chain of joined vessels has one rate (its cells read across the joins)."""
-    limits = [(g, node_ratio(g, cells, pinned)) for g in groups] + [(g, 1) for g in chain_groups]
+def _smooth(rates: np.ndarray, limits: list) -> np.ndarray:
+    """Lower rates until the vessels of each group of `limits` (group, ratio) differ by at
+    most that ratio: node_ratio at a node (its slowest ends then extrapolate the fastest by
+    at most that many of their steps), 1 along a chain of joined vessels (its cells read
+    across the joins)."""
     changed = True
     while changed:
         changed = False
@@ -107,14 +107,15 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
     for i, c in enumerate(chains(len(built), joins)):
         members.setdefault(c, []).append(i)
     chain_groups = [g for g in members.values() if len(g) > 1]
-    groups = list(groups)
+    limits = ([(g, node_ratio(g, cells, pinned)) for g in groups]
+              + [(g, 1) for g in chain_groups])
     best = None
     for d in sorted({float(t) / (1 << k) for t in dts for k in range(L.NLEVELS)}):
         if d > dts.min():
             continue                       # the vessel with the smallest step sets d at most
         rates = np.minimum(2.0 ** np.floor(np.log2(dts / d) + 1e-12), max_rate)
         rates[list(pinned)] = 1.0
-        rates = _smooth(rates, groups, chain_groups, cells, pinned)
+        rates = _smooth(rates, limits)
         rates, d = rates / rates.min(), d * rates.min()      # the fastest at rate 1
         cost = float((np.sum(cells / rates) + STEP_CELLS) / d)
         if best is None or cost < best[0] * (1.0 - 1e-12):
