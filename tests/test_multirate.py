@@ -178,20 +178,32 @@ def _short_between(ncells):
     return vn.Solver(vs, nodes=nodes, multirate=True)
 
 
-def test_rates_at_a_node_differ_by_four_but_by_two_beside_a_one_cell_vessel():
+def _fork(cells):
+    """A 20 cm vessel of 2 cm cells into a junction with two 5 mm daughters of `cells`
+    cells each (a list of two), closed by reflections."""
+    vs = [ves("a", N=10), ves("s1", L=0.005, N=cells[0]), ves("s2", L=0.005, N=cells[1])]
+    nodes = [Node("in", "reflection", [(0, -1)], Rt=0.0),
+             Node("j", "junction", [(0, 1), (1, -1), (2, -1)]),
+             Node("o1", "reflection", [(1, 1)], Rt=0.0), Node("o2", "reflection", [(2, 1)], Rt=0.0)]
+    return vs, nodes
+
+
+def test_rates_at_a_node_differ_by_four_but_by_two_where_two_one_cell_vessels_meet():
     """The long vessels' own steps are 4 (one short cell) or 8 (two) times the short one's;
-    at a node the rates may differ by MR.NODE_RATIO = 4, by MR.SLOW_RATIO = 2 where a
-    one-cell vessel meets it (its state is flat, and extrapolating it over four fast steps
-    failed in a closed loop); given rates that break either bound are refused."""
+    at a node the rates may differ by MR.NODE_RATIO = 4, by MR.SLOW_RATIO = 2 where two
+    one-cell vessels meet (their states are flat, and reading them over four fast steps
+    failed between two one-cell aortic segments of a closed loop); one one-cell vessel
+    beside long ones takes 4.  Given rates that break either bound are refused."""
     assert _short_between(2).rates == {"a": 4, "s": 1, "b": 4}
-    assert _short_between(1).rates == {"a": 2, "s": 1, "b": 2}
-    vs, nodes = [ves("a", N=10), ves("s", L=0.005, N=1), ves("b", N=10)], _short_between(1).nodes
+    assert _short_between(1).rates == {"a": 4, "s": 1, "b": 4}
+    vs, nodes = _fork([1, 1])
+    assert vn.Solver(vs, nodes=nodes, multirate=True).rates == {"a": 2, "s1": 1, "s2": 1}
     with pytest.raises(ValueError, match="factor of 2 at most"):
-        vn.Solver(vs, nodes=nodes, multirate=[4, 1, 4])
-    vs[1] = ves("s", L=0.005, N=2)
-    assert vn.Solver(vs, nodes=nodes, multirate=[4, 1, 4]).rates["a"] == 4
+        vn.Solver(vs, nodes=nodes, multirate=[4, 1, 1])
+    vs, nodes = _fork([1, 2])
+    assert vn.Solver(vs, nodes=nodes, multirate=[4, 1, 1]).rates["a"] == 4
     with pytest.raises(ValueError, match="factor of 4 at most"):
-        vn.Solver(vs, nodes=nodes, multirate=[8, 1, 8])
+        vn.Solver(vs, nodes=nodes, multirate=[8, 2, 1])
 
 
 def _joined_loop(multirate, junction=False, scale=1):

@@ -27,13 +27,15 @@ MAX_RATE = 1 << (L.NLEVELS - 1)
 # stage, the rest of a base step ~1 us); 5 plus 2 per node end-solve chose smaller base
 # steps and more cell-steps at the same speed (docs/performance.md)
 STEP_CELLS = 40
-# the rates of the ends at one node differ by at most NODE_RATIO, by SLOW_RATIO where a
-# one-cell vessel or a vessel at the heart meets the node: at 2 everywhere, a short
+# the rates of the ends at one node differ by at most NODE_RATIO, by SLOW_RATIO where two
+# one-cell vessels or a vessel at the heart meet at the node: at 2 everywhere, a short
 # vessel's step held its neighbours' back in a cascade (ADAN56 with its one-cell aortic
 # segments given two cells: 299k instead of 279k cell-steps per cycle at N = 16,
 # docs/numerics.md); 4 failed between two one-cell aortic segments and between the
 # ascending aorta at the aortic valve and the next segment (ADAN86's closed loops), whose
-# states change within a few steps of the fast side
+# states change within a few steps of the fast side; 4 beside a single one-cell vessel
+# runs (every bundled network on 11 meshes, random trees) with the same errors and 8%
+# fewer cell-steps on ADAN56 at N = 16 than 2 there
 NODE_RATIO = 4
 SLOW_RATIO = 2
 
@@ -68,9 +70,10 @@ def lumped_vessels(nodes: list) -> set:
 
 def node_ratio(group, cells, pinned=()) -> int:
     """The largest ratio of the rates of the ends at one node (the vessels `group`, their
-    `cells`): NODE_RATIO, or SLOW_RATIO where a one-cell vessel or one of `pinned` (the
-    vessels at the heart, lumped_vessels) meets it."""
-    return SLOW_RATIO if any(cells[i] < 2 or i in pinned for i in group) else NODE_RATIO
+    `cells`): NODE_RATIO, or SLOW_RATIO where two one-cell vessels or one of `pinned` (the
+    vessels at the heart, lumped_vessels) meet at it."""
+    one_cell = sum(1 for i in group if cells[i] < 2)
+    return SLOW_RATIO if one_cell >= 2 or any(i in pinned for i in group) else NODE_RATIO
 
 
 def _smooth(rates: np.ndarray, limits: list) -> np.ndarray:
@@ -98,8 +101,8 @@ def choose_rates(built: list, joins: list, cfl: float, nu: float, max_rate: int 
     time wins, sum(cells / r) / d, with STEP_CELLS cells' worth added for the fixed work of
     each base step (node loops, barriers).  `pinned` vessels (lumped_vessels) take rate 1;
     the vessels of each of `groups` (the vessels at one node) differ by at most node_ratio
-    (NODE_RATIO; SLOW_RATIO where a one-cell or pinned vessel is one of them), and a chain of
-    joined vessels shares one rate."""
+    (NODE_RATIO; SLOW_RATIO where two one-cell vessels or a pinned one are among them),
+    and a chain of joined vessels shares one rate."""
     pinned = set(pinned)
     dts = np.array(vessel_time_steps(built, cfl, nu, joins))
     cells = np.array([b["ncells"] for b in built], float)
