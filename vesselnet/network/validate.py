@@ -227,7 +227,7 @@ def _mesh(vessels, data, nodes, period, W):
                           f"(a cell crossed by the wave in {rule['cell_transit_time_s'] * 1e3:.3g} "
                           f"ms); give simulation.dx or cells_per_wavelength for a coarser mesh",
                           NetworkWarning, stacklevel=3)
-    speeds = []                        # (vessel, wave speed, lumen) of the pulse mesh
+    pulse_meshed = []                  # (vessel, wave speed, lumen) of the pulse mesh
     for v in vessels:
         if "ncells" in v:
             continue
@@ -244,11 +244,11 @@ def _mesh(vessels, data, nodes, period, W):
                                            rule["cells_per_wavelength"])
         except NetworkError as exc:
             raise NetworkError(f"{W}vessel {v['id']!r}: {exc}") from None
-        speeds.append((v, c, area))
-    if speeds:
+        pulse_meshed.append((v, c, area))
+    if pulse_meshed:
         cells = mesh.two_cells_where_free(*zip(*[(v["length"], c, area, v["ncells"])
-                                                 for v, c, area in speeds]))
-        for (v, _c, _a), n in zip(speeds, cells):
+                                                 for v, c, area in pulse_meshed]))
+        for (v, _c, _a), n in zip(pulse_meshed, cells):
             v["ncells"] = n
     try:
         for v in vessels:

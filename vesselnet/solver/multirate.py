@@ -180,7 +180,7 @@ def check_rates(built: list, joins: list, nodes: list, given) -> list:
         if rs and max(rs) > ratio * min(rs):
             raise ValueError(f"multirate: the ends at node {nd.name!r} have rates {rs}: they "
                              f"may differ by a factor of {ratio} at most")
-    for vi in lumped_vessels(nodes):
+    for vi in pinned:
         if rates[vi] != 1:
             raise ValueError(f"multirate: vessel {built[vi]['name']!r} meets the 0D part "
                              f"where it changes fast and steps with the base step (rate 1)")
