@@ -211,6 +211,32 @@ def test_worker_control_is_not_misled_by_the_thread_start_of_its_first_short_lau
     assert spent[1] / (spent[1] + spent[2]) < 0.2
 
 
+def test_worker_control_makes_no_trial_while_its_workers_have_their_cores():
+    """Launches whose process got the CPU time of all its workers (a quiet machine) call for
+    no trial of one worker until HELD_INTERVAL of them have run, even when a launch is
+    slower than the last (a virtual CPU slowed by its host: one worker would be slower
+    still); a launch with a third of its CPU time missing (another process on a core, two
+    workers three times slower) is followed by a trial, and the controller moves to one."""
+    def drive(ctl, cost, share, launches):
+        seen = []
+        for i in range(launches):
+            nw, steps, trial = ctl.plan(10 ** 9)
+            c = cost(i) if callable(cost) else cost
+            sec = steps * c[nw]
+            ctl.record(nw, steps, sec, trial, share[nw] * nw * sec)
+            seen.append((nw, trial))
+        return seen
+    quiet = WorkerControl([2, 1])
+    jumpy = {1: 2e-4, 2: 1e-4}, {1: 2e-4, 2: 1.6e-4}        # mode changes of the host
+    seen = drive(quiet, lambda i: jumpy[(i // 5) % 2], {1: 1.0, 2: 0.99},
+                 1 + WorkerControl.HELD_INTERVAL)               # the first only sizes
+    assert all(nw == 2 and not trial for nw, trial in seen)
+    seen = drive(quiet, {1: 2e-4, 2: 1e-4}, {1: 1.0, 2: 0.99}, 3)
+    assert seen[0] == (1, True) and quiet.current == 2       # the rare check, confirming
+    drive(quiet, {1: 2e-4, 2: 6e-4}, {1: 1.0, 2: 0.66}, 4)   # another process takes a core
+    assert quiet.current == 1
+
+
 def test_sampling_in_many_short_launches_equals_one_long_launch(monkeypatch):
     import vesselnet.solver.solver as S
     net = vn.load_network("boileau_b4_aortic_bifurcation")

@@ -121,6 +121,15 @@ class WorkerControl:
     count with the lowest recent cost per step, with short trial launches of the other
     count, rarer while they keep confirming the choice (1 in 2 up to 1 in MAX_INTERVAL
     launches), and at once when the current cost jumps (the machine became busy).
+
+    A launch on several workers whose process got the CPU time of all of them
+    (`cpu_s` >= SHARE x workers x wall seconds) had no core taken by another process, so
+    it calls for no trial: then the trials come only every HELD_INTERVAL such launches
+    (what the process cannot see, such as a virtual machine's host taking time from a
+    CPU).  A trial of one worker leaves the other CPU idle, and on a virtual machine an
+    idle CPU may come back slower for a while (two workers on ADAN56 ran 30-50% slower
+    after one in about half the cases on a 2-CPU AMD EPYC): trials on a quiet machine cost
+    more than their own launch.
     """
     FIRST_STEPS = 32         # steps of a launch whose cost is not known yet: it only sizes
                              # the next one (the up to ~15 ms its threads may take to start
@@ -128,6 +137,10 @@ class WorkerControl:
     TRIAL = 0.25             # a trial launch is this fraction of target_s
     MAX_INTERVAL = 64        # launches between trials at most
     JUMP = 1.3               # a cost this much above its average triggers a trial
+    SHARE = 0.8              # CPU seconds per worker and wall second of a launch that had
+                             # every worker on a core (a busy core gives ~2/3, the ~15 ms
+                             # a launch may wait for its threads ~0.9 on short launches)
+    HELD_INTERVAL = 64       # launches that had their cores between trials
 
     def __init__(self, counts, target_s: float = 1.0):
         self.counts = list(dict.fromkeys(counts))
@@ -140,6 +153,7 @@ class WorkerControl:
         self.launches = {n: 0 for n in self.counts}
         self.sizing = {n: None for n in self.counts}   # cost per step of a sizing launch
         self._sizing_launch = False
+        self.held = 0            # launches since the last trial that had their cores
 
     def plan(self, cap: int):
         """(workers, max_steps, trial) of the next launch; cap: the most steps wanted."""
@@ -157,8 +171,10 @@ class WorkerControl:
             steps = int(self.target_s * (self.TRIAL if short else 1.0) / max(est, 1e-9))
         return nw, max(1, min(steps, cap)), trial
 
-    def record(self, nw: int, steps: int, seconds: float, trial: bool) -> None:
-        """The measured wall time of a launch of `steps` steps on nw workers."""
+    def record(self, nw: int, steps: int, seconds: float, trial: bool,
+               cpu_s: float = None) -> None:
+        """The measured wall time of a launch of `steps` steps on nw workers, and the CPU
+        seconds its process used meanwhile (None: not known)."""
         self.launches[nw] += 1
         if steps < 1:
             return
@@ -176,6 +192,11 @@ class WorkerControl:
             else:
                 self.interval = min(2 * self.interval, self.MAX_INTERVAL)
             self.wait = self.interval
+            self.held = 0
+        elif cpu_s is not None and nw > 1 and cpu_s >= self.SHARE * nw * seconds:
+            self.held += 1       # every worker had a core: nothing for a trial to find
+            if self.held >= self.HELD_INTERVAL:
+                self.wait = 0
         else:
             self.wait -= 1
             if old is not None and per > self.JUMP * old:

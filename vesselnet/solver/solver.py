@@ -271,12 +271,13 @@ class Solver:
         dev = self._dev
         steps0 = int(hostio.read(dev.ints)[L.I_STEPS]) if ctl else 0
         dev.sync.fill(0)             # the barrier counters start at zero in every launch
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         self._launch(kernel, *args_before, dev.sync, dev.part, *args_after, steps, nw)
         ints = hostio.read(dev.ints)
         if ctl:
             if kernel in self._warm:  # a first launch includes the kernel's compilation
-                ctl.record(nw, int(ints[L.I_STEPS]) - steps0, time.perf_counter() - t0, trial)
+                ctl.record(nw, int(ints[L.I_STEPS]) - steps0, time.perf_counter() - t0, trial,
+                           time.process_time() - c0)
             self._warm.add(kernel)
         return ints
 
