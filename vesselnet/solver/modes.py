@@ -125,11 +125,10 @@ class WorkerControl:
     A launch on several workers whose process got the CPU time of all of them
     (`cpu_s` >= SHARE x workers x wall seconds) had no core taken by another process, so
     it calls for no trial: then the trials come only every HELD_INTERVAL such launches
-    (what the process cannot see, such as a virtual machine's host taking time from a
-    CPU).  A trial of one worker leaves the other CPU idle, and on a virtual machine an
-    idle CPU may come back slower for a while (two workers on ADAN56 ran 30-50% slower
-    after one in about half the cases on a 2-CPU AMD EPYC): trials on a quiet machine cost
-    more than their own launch.
+    (for what the process cannot see, such as a virtual machine's host slowing a CPU).
+    On a quiet machine every trial of one worker is lost time, and a sampled run
+    launches once per cardiac cycle, so a trial took a whole cycle (ADAN56 at N = 16 on
+    2 CPUs: 0.22 s against 0.13) and a run of a few cycles spent a third of them on it.
     """
     FIRST_STEPS = 32         # steps of a launch whose cost is not known yet: it only sizes
                              # the next one (the up to ~15 ms its threads may take to start
