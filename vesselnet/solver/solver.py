@@ -274,11 +274,10 @@ class Solver:
         t0, c0 = time.perf_counter(), time.process_time()
         self._launch(kernel, *args_before, dev.sync, dev.part, *args_after, steps, nw)
         ints = hostio.read(dev.ints)
-        if ctl:
-            if kernel in self._warm:  # a first launch includes the kernel's compilation
-                ctl.record(nw, int(ints[L.I_STEPS]) - steps0, time.perf_counter() - t0, trial,
-                           time.process_time() - c0)
-            self._warm.add(kernel)
+        if ctl and kernel in self._warm:    # a first launch includes its compilation
+            ctl.record(nw, int(ints[L.I_STEPS]) - steps0, time.perf_counter() - t0, trial,
+                       time.process_time() - c0)
+        self._warm.add(kernel)
         return ints
 
     def _advance_fused(self, max_steps: int):
