@@ -171,7 +171,7 @@ class WorkerControl:
         return nw, max(1, min(steps, cap)), trial
 
     def record(self, nw: int, steps: int, seconds: float, trial: bool,
-               cpu_s: float = None) -> None:
+               cpu_s: float | None = None) -> None:
         """The measured wall time of a launch of `steps` steps on nw workers, and the CPU
         seconds its process used meanwhile (None: not known)."""
         self.launches[nw] += 1
