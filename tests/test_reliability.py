@@ -171,25 +171,31 @@ def test_pressures_out_of_physiology_are_reported(tmp_path):
     assert "None" not in out and "one cycle only" in out
 
 
+def _drive(ctl, cost, launches, share=None):
+    """Run a WorkerControl on simulated launches: cost[nw] seconds per step (or cost(i) of
+    launch i giving that dict); share[nw]: the CPU time of a launch per worker and wall
+    second (None: not reported).  Returns (seconds spent per count, [(nw, trial)])."""
+    spent, seen = {1: 0.0, 2: 0.0}, []
+    for i in range(launches):
+        nw, steps, trial = ctl.plan(10 ** 9)
+        sec = steps * (cost(i) if callable(cost) else cost)[nw]
+        spent[nw] += sec
+        ctl.record(nw, steps, sec, trial, None if share is None else share[nw] * nw * sec)
+        seen.append((nw, trial))
+    return spent, seen
+
+
 def test_worker_control_follows_the_machine():
     """The controller on simulated costs: two workers twice as fast (idle machine) are kept,
     with rare short trials of one; two workers three times slower (a busy core) are left
     after the first trial; a machine that becomes busy is noticed."""
-    def drive(ctl, cost, launches):
-        spent = {1: 0.0, 2: 0.0}
-        for _ in range(launches):
-            nw, steps, trial = ctl.plan(10 ** 9)
-            sec = steps * cost[nw]
-            spent[nw] += sec
-            ctl.record(nw, steps, sec, trial)
-        return spent
     idle = WorkerControl([2, 1])
-    spent = drive(idle, {1: 2e-4, 2: 1e-4}, 400)
+    spent, _ = _drive(idle, {1: 2e-4, 2: 1e-4}, 400)
     assert idle.current == 2 and spent[1] / (spent[1] + spent[2]) < 0.03
     busy = WorkerControl([2, 1])
-    spent = drive(busy, {1: 2e-4, 2: 6e-4}, 400)
+    spent, _ = _drive(busy, {1: 2e-4, 2: 6e-4}, 400)
     assert busy.current == 1 and spent[2] / (spent[1] + spent[2]) < 0.03
-    drive(idle, {1: 2e-4, 2: 6e-4}, 20)                  # the idle machine gets busy
+    _drive(idle, {1: 2e-4, 2: 6e-4}, 20)                 # the idle machine gets busy
     assert idle.current == 1
 
 
@@ -213,27 +219,18 @@ def test_worker_control_is_not_misled_by_the_thread_start_of_its_first_short_lau
 
 def test_worker_control_makes_no_trial_while_its_workers_have_their_cores():
     """Launches whose process got the CPU time of all its workers (a quiet machine) call for
-    no trial of one worker until HELD_INTERVAL of them have run, even when a launch is
+    no trial of one worker until MAX_INTERVAL of them have run, even when a launch is
     slower than the last (a virtual CPU slowed by its host: one worker would be slower
     still); a launch with a third of its CPU time missing (another process on a core, two
     workers three times slower) is followed by a trial, and the controller moves to one."""
-    def drive(ctl, cost, share, launches):
-        seen = []
-        for i in range(launches):
-            nw, steps, trial = ctl.plan(10 ** 9)
-            c = cost(i) if callable(cost) else cost
-            sec = steps * c[nw]
-            ctl.record(nw, steps, sec, trial, share[nw] * nw * sec)
-            seen.append((nw, trial))
-        return seen
     quiet = WorkerControl([2, 1])
     jumpy = {1: 2e-4, 2: 1e-4}, {1: 2e-4, 2: 1.6e-4}        # mode changes of the host
-    seen = drive(quiet, lambda i: jumpy[(i // 5) % 2], {1: 1.0, 2: 0.99},
-                 1 + WorkerControl.HELD_INTERVAL)               # the first only sizes
+    _, seen = _drive(quiet, lambda i: jumpy[(i // 5) % 2], 1 + WorkerControl.MAX_INTERVAL,
+                     {1: 1.0, 2: 0.99})                         # the first only sizes
     assert all(nw == 2 and not trial for nw, trial in seen)
-    seen = drive(quiet, {1: 2e-4, 2: 1e-4}, {1: 1.0, 2: 0.99}, 3)
+    _, seen = _drive(quiet, {1: 2e-4, 2: 1e-4}, 3, {1: 1.0, 2: 0.99})
     assert seen[0] == (1, True) and quiet.current == 2       # the rare check, confirming
-    drive(quiet, {1: 2e-4, 2: 6e-4}, {1: 1.0, 2: 0.66}, 4)   # another process takes a core
+    _drive(quiet, {1: 2e-4, 2: 6e-4}, 4, {1: 1.0, 2: 0.66})  # another process takes a core
     assert quiet.current == 1
 
 

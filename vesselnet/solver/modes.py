@@ -124,7 +124,7 @@ class WorkerControl:
 
     A launch on several workers whose process got the CPU time of all of them
     (`cpu_s` >= SHARE x workers x wall seconds) had no core taken by another process, so
-    it calls for no trial: then the trials come only every HELD_INTERVAL such launches
+    it calls for no trial: then the trials come only every MAX_INTERVAL such launches
     (for what the process cannot see, such as a virtual machine's host slowing a CPU).
     On a quiet machine every trial of one worker is lost time, and a sampled run
     launches once per cardiac cycle, so a trial took a whole cycle (ADAN56 at N = 16 on
@@ -134,12 +134,12 @@ class WorkerControl:
                              # the next one (the up to ~15 ms its threads may take to start
                              # would weigh in a short launch as it never does in a long one)
     TRIAL = 0.25             # a trial launch is this fraction of target_s
-    MAX_INTERVAL = 64        # launches between trials at most
+    MAX_INTERVAL = 64        # launches between trials at most (also of those that had
+                             # their cores)
     JUMP = 1.3               # a cost this much above its average triggers a trial
     SHARE = 0.8              # CPU seconds per worker and wall second of a launch that had
                              # every worker on a core (a busy core gives ~2/3, the ~15 ms
                              # a launch may wait for its threads ~0.9 on short launches)
-    HELD_INTERVAL = 64       # launches that had their cores between trials
 
     def __init__(self, counts, target_s: float = 1.0):
         self.counts = list(dict.fromkeys(counts))
@@ -194,7 +194,7 @@ class WorkerControl:
             self.held = 0
         elif cpu_s is not None and nw > 1 and cpu_s >= self.SHARE * nw * seconds:
             self.held += 1       # every worker had a core: nothing for a trial to find
-            if self.held >= self.HELD_INTERVAL:
+            if self.held >= self.MAX_INTERVAL:
                 self.wait = 0
         else:
             self.wait -= 1
