@@ -16,6 +16,9 @@ instead of one dx; `--new-cfl C ...` runs it at each of these CFL numbers (each 
 then new at each; default the network's own, 0.9; the old runs keep theirs).
 
 JSON to benchmarks/output/against_commit.json (--out), the ranges on stdout.
+With more than one thread each run also probes the host's placement of the two CPUs after
+every cycle (benchmarks/cross_cpu.py, left out of the cycle times): `round_trip_us` per
+run, and the ratios of the rounds whose old and new runs met the same state.
 """
 import argparse
 import json
@@ -36,18 +39,36 @@ if int(sys.argv[3]) == 1 and hasattr(os, "sched_setaffinity"):
 from vesselnet import backend
 backend.init("cpu", threads=int(sys.argv[3]) or None)
 import vesselnet as vn
-ends = []
+probe = None
+if int(sys.argv[3]) != 1 and len(os.sched_getaffinity(0)) > 1:   # two workers: the host state
+    sys.path.insert(0, sys.argv[6])
+    from cross_cpu import round_trip_us
+    round_trip_us(100)                                          # compiled before the run
+    probe = round_trip_us
+ends, trips, spent = [], [], [0.0]
+
+
+def on_cycle(c, ch):          # the end of a cycle on a clock that leaves out the probes
+    ends.append(time.perf_counter() - spent[0])
+    if probe is not None:
+        t0 = time.perf_counter()
+        trips.append(probe())
+        spent[0] += time.perf_counter() - t0
+
+
 kind, val = sys.argv[2].split(":")
 mesh = {"dx": float(val)} if kind == "dx" else {"cells_per_wavelength": float(val)}
 if sys.argv[5] != "None":
     mesh["cfl"] = float(sys.argv[5])
-res = vn.simulate(sys.argv[1], cycles=int(sys.argv[4]), **mesh,
-                  on_cycle=lambda c, ch: ends.append(time.perf_counter()))
+res = vn.simulate(sys.argv[1], cycles=int(sys.argv[4]), **mesh, on_cycle=on_cycle)
 s = res.summary
 per = sorted(b - a for a, b in zip(ends[:-1], ends[1:]))   # cycles after the first
+ok = [t for t in trips if t is not None]
 print(json.dumps({"wall_s_per_cycle": per[len(per) // 2], "fastest_cycle_s": per[0],
                   "steps_per_cycle": s["steps_per_cycle"], "cells": s["cells"],
-                  "workers": s["workers"], "threads": backend.cpu_threads()}))
+                  "workers": s["workers"], "threads": backend.cpu_threads(),
+                  "round_trip_us": sorted(ok)[len(ok) // 2] if ok else None,
+                  "round_trips_us": trips}))
 """
 
 
@@ -55,9 +76,45 @@ def run(src: Path, network, mesh, threads, cycles, cfl=None) -> dict:
     """One run in its own process; mesh 'dx:D' or 'pulse:N'; cfl None: the network's."""
     env = dict(os.environ, PYTHONPATH=str(src))
     out = subprocess.run([sys.executable, "-c", CHILD, network, mesh, str(threads), str(cycles),
-                          str(cfl)],
+                          str(cfl), str(ROOT / "benchmarks")],
                          check=True, capture_output=True, text=True, env=env, cwd=str(src))
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+# the host's two placements of the CPUs as the probe sees them on the CI kind of machine
+# (benchmarks/cross_cpu.py; AMD EPYC, 2 vCPUs): round trips of 0.05-0.07 us (near) or
+# 0.4-0.5 us (far); probes above FAR_MAX_US are blips of either state (one CPU held up
+# for a moment: two workers ran at the near state's speed after half of them) and count
+# for neither
+NEAR_MAX_US, FAR_MAX_US = 0.2, 0.55
+
+
+def state(run: dict):
+    """The host's placement of the two CPUs during a run, from the probes after its
+    cycles: 'near' or 'far' where all of them but at most one that count say so, else
+    'mixed' (the state changed within the run); None on one thread."""
+    trips = [t for t in run.get("round_trips_us") or [] if t is not None and t < FAR_MAX_US]
+    if not trips:
+        return None
+    near = sum(t < NEAR_MAX_US for t in trips)
+    far = len(trips) - near
+    if near > far and far <= 1:
+        return "near"
+    if far > near and near <= 1:
+        return "far"
+    return "mixed"
+
+
+def by_state(old: list, new: list) -> dict:
+    """Median ratio old / new over the rounds whose two runs each met one host state, the
+    same (near or far)."""
+    out = {}
+    for st in ("near", "far"):
+        r = sorted(o["wall_s_per_cycle"] / n["wall_s_per_cycle"] for o, n in zip(old, new)
+                   if state(o) == st and state(n) == st)
+        if r:
+            out[st] = {"rounds": len(r), "median_ratio": r[len(r) // 2], "range": [r[0], r[-1]]}
+    return out
 
 
 def main():
@@ -103,12 +160,17 @@ def main():
                 for k, c in news:
                     n = [r["wall_s_per_cycle"] for r in rows[k]]
                     rows[f"ratio_range_{k}"] = [min(o) / max(n), max(o) / min(n)]
+                    rows[f"ratio_by_host_state_{k}"] = by_state(rows["old"], rows[k])
                     at = "" if c is None else f", CFL {c:g}"
                     print(f"{key} thread(s): old {args.commit} at {args.old_dx * 1e3:g} mm "
                           f"{min(o):.3f}-{max(o):.3f} s/cycle, new at {new_name}{at} "
                           f"{min(n):.3f}-{max(n):.3f} s/cycle: {min(o) / max(n):.2f}-"
                           f"{max(o) / min(n):.2f}x (medians "
                           f"{sorted(o)[len(o) // 2] / sorted(n)[len(n) // 2]:.2f}x)", flush=True)
+                    for st, v in rows[f"ratio_by_host_state_{k}"].items():
+                        print(f"  rounds with both runs in host state '{st}': {v['rounds']}, "
+                              f"{v['range'][0]:.2f}-{v['range'][1]:.2f}x (median "
+                              f"{v['median_ratio']:.2f}x)", flush=True)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(old_src)], cwd=ROOT,
                            capture_output=True)
