@@ -40,7 +40,8 @@ from vesselnet import backend
 backend.init("cpu", threads=int(sys.argv[3]) or None)
 import vesselnet as vn
 probe = None
-if int(sys.argv[3]) != 1 and len(os.sched_getaffinity(0)) > 1:   # two workers: the host state
+cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+if int(sys.argv[3]) != 1 and (cpus or 1) > 1:                # two workers: the host state
     sys.path.insert(0, sys.argv[6])
     from cross_cpu import round_trip_us
     round_trip_us(100)                                          # compiled before the run
