@@ -15,16 +15,16 @@ from .lanes import pack6, row, uniform, zero
 from .layout import (AT_GAUSS_M, AT_LEFT, AT_RIGHT, P_A0, P_FRIC, P_INV_DX, P_K0, P_KI, P_M, P_N,
                      P_P0, P_RHO, P_SA, P_SP, P_SQ, V_A, V_P, V_Q, linear_ghosts)
 from .tubelaw import alpha_inv_area, law_terms
-from .weno import weno_cell, weno_left, weno_right
+from .weno import factors, left_face, weno_cell, weno_cell_g, weno_right
 
 
 @ti.func
 def residual(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.template(),
              bs: ti.template(), slot, i, ie, cfg: ti.template(), full: ti.template(), use, cf, cC,
-             cV, law):
+             cV, cg, law):
     """Residual parts of cell i for the state in `slot`.
 
-    Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR); with full = False only Lpnc and Fbar
+    Returns (LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR, gR); with full = False only Lpnc and Fbar
     are computed (they depend on A and q only).  See reference/scheme.py for the formulas.
     law = 0 (run time): the tube law at the Gauss points is not evaluated, and the Lpnc and
     Fbar returned mean nothing (the full passes of stages 2 and 3 do not use them: the
@@ -32,8 +32,9 @@ def residual(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.t
 
     Face reuse (loops over blocks of cells): with use = 1 the left face of cell i is taken from the
     previous cell's right face (cf: its reconstructed values on both sides, cC, cV: its
-    fluctuation parts), which the caller passes on from the last call; the same numbers,
-    computed once instead of twice.
+    fluctuation parts) and the WENO factors of its stencil from those the previous cell
+    computed for that face (cg: A, q, p, two each), which the caller passes on from the
+    last call (gR); the same numbers, computed once instead of twice.
 
     A face at a boundary node (bf[0 or 1, i] = end index >= 0) uses the star state of that
     end, bs[:, end], as its outer state; its p-row central part is then treated explicitly
@@ -57,18 +58,26 @@ def residual(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.t
     A_li = row(cf, 3, cfg)
     q_rm = row(cf, 1, cfg)
     q_li = row(cf, 4, cfg)
-    wA = weno_cell(Am1, A00, Ap1, sA, ie, cfg)
-    wq = weno_cell(qm1, q00, qp1, sq, ie, cfg)
+    gA0, gA1 = row(cg, 0, cfg), row(cg, 1, cfg)
+    gq0, gq1 = row(cg, 2, cfg), row(cg, 3, cfg)
+    if use == 0:
+        gA0, gA1 = factors(Am1, A00, Ap1, sA, ie, cfg)
+        gq0, gq1 = factors(qm1, q00, qp1, sq, ie, cfg)
+    wA = weno_cell_g(Am1, A00, Ap1, gA0, gA1)
+    wq = weno_cell_g(qm1, q00, qp1, gq0, gq1)
     if use == 0:
         A_rm = weno_right(Am2, Am1, A00, sA, ie, cfg)
         A_li = wA[0]
         q_rm = weno_right(qm2, qm1, q00, sq, ie, cfg)
         q_li = wq[0]
     A_ri = wA[1]
-    A_lp = weno_left(A00, Ap1, Ap2, sA, ie, cfg)
+    nA0, nA1 = factors(A00, Ap1, Ap2, sA, ie, cfg)   # the next cell's stencil
+    A_lp = left_face(A00, Ap1, Ap2, nA0, nA1)
     q_ri = wq[1]
-    q_lp = weno_left(q00, qp1, qp2, sq, ie, cfg)
-    p_rm, p_li, p_ri, p_lp, sp0, sp1 = _p_faces(st, par, mL, mR, slot, i, cf, use, ie, full, cfg)
+    nq0, nq1 = factors(q00, qp1, qp2, sq, ie, cfg)
+    q_lp = left_face(q00, qp1, qp2, nq0, nq1)
+    p_rm, p_li, p_ri, p_lp, sp0, sp1, np0, np1 = _p_faces(st, par, mL, mR, slot, i, cf, cg, use,
+                                                         ie, full, cfg)
     eL = bf[0, i]
     eR = bf[1, i]
     # outer states of the two faces: the neighbour's reconstruction, or at a boundary node
@@ -131,14 +140,16 @@ def residual(st: ti.template(), par: ti.template(), src: ti.template(), bf: ti.t
         Lpd = -1.0 * (0.5 * row(VL, 2, cfg) - 0.5 * row(VR, 2, cfg) + 0.5 * row(CL, 2, cfg) * bLf
                       + 0.5 * row(CR, 2, cfg) * bRf) * inv_dx
     faceR = pack6(A_ri, q_ri, p_ri, A_lp, q_lp, p_lp, cfg)
-    return LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR
+    gR = pack6(nA0, nA1, nq0, nq1, np0, np1, cfg)
+    return LA, Lq, Lpnc, Lpd, Fbar, faceR, CR, VR, gR
 
 
 @ti.func
-def _p_faces(st: ti.template(), par: ti.template(), mL, mR, slot, i, cf, use, ie,
+def _p_faces(st: ti.template(), par: ti.template(), mL, mR, slot, i, cf, cg, use, ie,
              full: ti.template(), cfg: ti.template()):
-    """p at the four faces around cell i (as residual's A and q) and its slopes at the
-    interior Gauss points; zeros when only the A, q part is wanted (full = False)."""
+    """p at the four faces around cell i (as residual's A and q), its slopes at the
+    interior Gauss points and the WENO factors of the next cell's stencil; zeros when only
+    the A, q part is wanted (full = False)."""
     if ti.static(full):
         sp = par[P_SP, i]
         pm2 = st[slot, V_P, i - 2]
@@ -149,14 +160,18 @@ def _p_faces(st: ti.template(), par: ti.template(), mL, mR, slot, i, cf, use, ie
         pm2, pm1, pp1, pp2 = stencil(mL, mR, pm2, pm1, p00, pp1, pp2, False, cfg)
         p_rm = row(cf, 2, cfg)
         p_li = row(cf, 5, cfg)
-        wp = weno_cell(pm1, p00, pp1, sp, ie, cfg)
+        g0, g1 = row(cg, 4, cfg), row(cg, 5, cfg)
+        if use == 0:
+            g0, g1 = factors(pm1, p00, pp1, sp, ie, cfg)
+        wp = weno_cell_g(pm1, p00, pp1, g0, g1)
         if use == 0:
             p_rm = weno_right(pm2, pm1, p00, sp, ie, cfg)
             p_li = wp[0]
-        return p_rm, p_li, wp[1], weno_left(p00, pp1, pp2, sp, ie, cfg), wp[4], wp[5]
+        n0, n1 = factors(p00, pp1, pp2, sp, ie, cfg)
+        return p_rm, p_li, wp[1], left_face(p00, pp1, pp2, n0, n1), wp[4], wp[5], n0, n1
     else:
         z = zero(cfg)
-        return z, z, z, z, z, z
+        return z, z, z, z, z, z, z, z
 
 
 @ti.func

@@ -167,6 +167,7 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
         cf = zeros(6, cfg)
         cC = zeros(3, cfg)
         cV = zeros(3, cfg)
+        cG = zeros(6, cfg)
         for j in range(c0 + blk * BLOCK, ti.min(c0 + (blk + 1) * BLOCK, c1)):
             if ti.static(linear_ghosts(cfg)):
                 if bf[0, j] == GHOST_SKIP:     # a ghost beyond a node end: read by no one
@@ -202,12 +203,14 @@ def cell_pass(st: ti.template(), res: ti.template(), par: ti.template(), src: ti
                 if ti.static(full):
                     if k > 0:
                         law = 0
-                LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR = residual(st, par, src, bf, bs, slot, s, ie,
-                                                              cfg, full, use, cf, cC, cV, law)
+                LA, Lq, Lpnc, Lpd, Fbar, fR, CR, VR, gR = residual(st, par, src, bf, bs, slot, s,
+                                                                  ie, cfg, full, use, cf, cC, cV,
+                                                                  cG, law)
                 cs = s
                 cf = fR
                 cC = CR
                 cV = VR
+                cG = gR
             if ti.static(full):
                 if k == 0:
                     _after_full(st, res, s, j, 0, b, dt, LA, Lq, Lpnc, Lpd, Fbar)

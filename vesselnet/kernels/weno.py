@@ -51,17 +51,23 @@ def _right_face(vm, v0, vp, g0, g1):
 
 
 @ti.func
-def weno_left(vm, v0, vp, s, ie, cfg: ti.template()):
-    """Value at the left face of the cell holding v0 (stencil vm, v0, vp)."""
-    g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
-    return _left_face(vm, v0, vp, g0, g1)
-
-
-@ti.func
 def weno_right(vm, v0, vp, s, ie, cfg: ti.template()):
     """Value at the right face of the cell holding v0."""
     g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
     return _right_face(vm, v0, vp, g0, g1)
+
+
+@ti.func
+def factors(vm, v0, vp, s, ie, cfg: ti.template()):
+    """The nonlinear factors (g0, g1) of the stencil vm, v0, vp (see _factors)."""
+    return _factors(vm, v0, vp, s, ie, cfg)
+
+
+@ti.func
+def left_face(vm, v0, vp, g0, g1):
+    """Value at the left face of the cell holding v0 (stencil vm, v0, vp), from the
+    stencil's factors (factors())."""
+    return _left_face(vm, v0, vp, g0, g1)
 
 
 @ti.func
@@ -71,6 +77,13 @@ def weno_cell(vm, v0, vp, s, ie, cfg: ti.template()):
     The interior weights use the normalised factors (sum 1), whose denominators lie in
     [1/2 - XI, 1/2 + XI], so the two slopes share one division."""
     g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
+    return weno_cell_g(vm, v0, vp, g0, g1)
+
+
+@ti.func
+def weno_cell_g(vm, v0, vp, g0, g1):
+    """weno_cell with the stencil's factors given (factors()): the cell loops pass on the
+    factors of the next cell's stencil, computed for its left face (stages.cell_pass)."""
     dm = v0 - vm
     dp = vp - v0
     inv_g = 1.0 / (g0 + g1)
