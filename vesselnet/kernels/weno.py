@@ -13,7 +13,7 @@ XIS = (-XI, XI)
 
 
 @ti.func
-def _factors(vm, v0, vp, s, ie, cfg: ti.template()):
+def factors(vm, v0, vp, s, ie, cfg: ti.template()):
     """Nonlinear factors g0, g1 of the two sub-stencils: a weight is d_k g_k / sum d_j g_j
     for linear weights d_k.  `s` is the INVERSE of the variable's reconstruction scale (par
     rows P_SA, P_SQ, P_SP hold 1/scale) and `ie` = 1/eps: the smoothness indicators are
@@ -37,7 +37,9 @@ def _factors(vm, v0, vp, s, ie, cfg: ti.template()):
 
 
 @ti.func
-def _left_face(vm, v0, vp, g0, g1):
+def left_face(vm, v0, vp, g0, g1):
+    """Value at the left face of the cell holding v0 (stencil vm, v0, vp), from the
+    stencil's factors (factors())."""
     a0 = (2.0 / 3.0) * g0
     a1 = (1.0 / 3.0) * g1
     return (a0 * (0.5 * vm + 0.5 * v0) + a1 * (1.5 * v0 - 0.5 * vp)) / (a0 + a1)
@@ -53,21 +55,8 @@ def _right_face(vm, v0, vp, g0, g1):
 @ti.func
 def weno_right(vm, v0, vp, s, ie, cfg: ti.template()):
     """Value at the right face of the cell holding v0."""
-    g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
+    g0, g1 = factors(vm, v0, vp, s, ie, cfg)
     return _right_face(vm, v0, vp, g0, g1)
-
-
-@ti.func
-def factors(vm, v0, vp, s, ie, cfg: ti.template()):
-    """The nonlinear factors (g0, g1) of the stencil vm, v0, vp (see _factors)."""
-    return _factors(vm, v0, vp, s, ie, cfg)
-
-
-@ti.func
-def left_face(vm, v0, vp, g0, g1):
-    """Value at the left face of the cell holding v0 (stencil vm, v0, vp), from the
-    stencil's factors (factors())."""
-    return _left_face(vm, v0, vp, g0, g1)
 
 
 @ti.func
@@ -76,7 +65,7 @@ def weno_cell(vm, v0, vp, s, ie, cfg: ti.template()):
     (left face, right face, value at -XI, value at +XI, slope at -XI, slope at +XI).
     The interior weights use the normalised factors (sum 1), whose denominators lie in
     [1/2 - XI, 1/2 + XI], so the two slopes share one division."""
-    g0, g1 = _factors(vm, v0, vp, s, ie, cfg)
+    g0, g1 = factors(vm, v0, vp, s, ie, cfg)
     return weno_cell_g(vm, v0, vp, g0, g1)
 
 
@@ -95,5 +84,5 @@ def weno_cell_g(vm, v0, vp, g0, g1):
     num = [(0.5 - XIS[k]) * w0 * dm + (0.5 + XIS[k]) * w1 * dp for k in ti.static(range(2))]
     den = [(0.5 - XIS[k]) * w0 + (0.5 + XIS[k]) * w1 for k in ti.static(range(2))]
     inv_dd = 1.0 / (den[0] * den[1])
-    return (_left_face(vm, v0, vp, g0, g1), _right_face(vm, v0, vp, g0, g1),
+    return (left_face(vm, v0, vp, g0, g1), _right_face(vm, v0, vp, g0, g1),
             val[0], val[1], num[0] * den[1] * inv_dd, num[1] * den[0] * inv_dd)
