@@ -93,3 +93,50 @@ def test_cells_are_shared_out_by_the_work_they_need():
         # by count the same split would be far off: the skipped run sits in one share
     by_count = partition(2, 400, [3, 1, 2], levels)
     assert abs(cost[:by_count[0, 1]].sum() - cost[by_count[0, 1]:].sum()) > 20
+
+
+def test_shares_hold_whole_chains_of_joined_vessels():
+    """A worker's share never parts a chain of joined vessels (the kernels then skip the
+    barrier between a stage's two cell passes): checked against the chains networkx finds
+    from the solver's joins, on ADAN56's multirate layout, for 2 and 3 workers."""
+    import networkx as nx
+    from vesselnet.kernels import layout as L
+    from vesselnet.kernels.workers import PART_LEVEL0, PART_WHOLE
+    from vesselnet.solver import hostio
+    from vesselnet.solver.layout import NG
+    from vesselnet.solver import multirate as MR
+    from vesselnet.solver.modes import cell_costs, partition, whole_cuts
+    backend.init()
+    s = vn.load_network(NET / "adan56.json").pulse_meshed(16).build_solver(multirate=True)
+    assert len(s.joins) > 5
+    g = nx.Graph()
+    g.add_nodes_from(range(len(s.vessels)))
+    g.add_edges_from((a, b) for a, b, *_ in s.joins)
+    spans = [(v["offset"] - NG, v["offset"] + v["ncells"] + NG) for v in s.vessels]
+    ncells = len(s._src)
+    allowed = whole_cuts(ncells, s.vessels, s._src)
+    chained = [c for c in nx.connected_components(g) if len(c) > 1]
+    assert chained
+    for c in range(ncells + 1):
+        parted = any(a < c < b for a, b in spans) or any(
+            len({spans[v][0] < c for v in chain}) > 1 for chain in chained)
+        assert allowed[c] == (not parted), c
+    cost = cell_costs(hostio.read(s._dev.bf))
+    levels = MR.level_starts(s.vessels, [s.rates[v["name"]] for v in s.vessels], ncells)
+    assert s.nmicro > 1 and len(set(levels)) > 2
+    biggest = max(sum(cost[spans[v][0]:spans[v][1]].sum() for v in chain)
+                  for chain in nx.connected_components(g))
+    for nw in (2, 3):
+        part = partition(nw, ncells, [1] * 4, levels, cost, allowed)
+        assert part[PART_WHOLE, 0] == 1
+        for lv in range(L.NLEVELS):
+            cuts = part[PART_LEVEL0 + lv, :nw + 1]
+            assert cuts[0] == levels[lv] and cuts[-1] == levels[lv + 1]
+            assert np.all(np.diff(cuts) >= 0) and all(allowed[c] for c in cuts)
+            shares = [cost[cuts[w]:cuts[w + 1]].sum() for w in range(nw)]
+            # each cut is the allowed one nearest to the equal share's: within a chain
+            assert max(shares) - min(shares) <= 2 * biggest, (lv, shares)
+    # a level starting inside a chain: plain shares, and the kernels keep the barrier
+    inside = [c for c in range(1, ncells) if not allowed[c]][0]
+    bad = [0, inside] + [ncells] * (L.NLEVELS - 1)
+    assert partition(2, ncells, [1] * 4, bad, cost, allowed)[PART_WHOLE, 0] == 0

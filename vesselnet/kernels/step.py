@@ -13,7 +13,7 @@ from .multirate import reflux
 from .nodes import solve_nodes, update_windkessels
 from .stages import cell_pass
 from .timestep import begin_step, end_step
-from .workers import WR_ID, WR_LEVEL0, WR_N0, WR_N1, barrier
+from .workers import WR_ID, WR_LEVEL0, WR_N0, WR_N1, WR_WHOLE, barrier
 
 
 @ti.func
@@ -24,15 +24,19 @@ def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.tem
           fused: ti.template(), sync: ti.template(), wr):
     """Stage k's residual loop and the implicit p that follows (k = 0, 1, 2); the last
     one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: k is a
-    run-time value and the cells are worker wr's (see worker_range), with barriers between
-    the loops and a barrier at the end; else k is a Python int, the loops are top-level
+    run-time value and the cells are worker wr's (see worker_range), with a barrier at the
+    end and one between the loops unless the worker's cells are whole chains of joined
+    vessels (the p pass reads the full pass's A, q of its cell's stencil only); else k is a Python int, the loops are top-level
     parallel loops over all cells and wr is unused.  No vector crosses from a kernel's
     serial part into its loops (Taichi's LLVM vectors cannot), so the parallel kernels get
     plain cell bounds."""
     b = ints[I_PAR]
     if ti.static(fused):
         _level_passes(st, res, par, src, bf, bs, scal, ints, k, True, b, cfg, wr)
-        barrier(sync, wr)
+        if wr[WR_WHOLE] == 0:
+            # the p pass reads the new A, q of a cell's stencil, which are the worker's own
+            # where its cells are whole chains of joined vessels (modes.whole_cuts)
+            barrier(sync, wr)
         _level_passes(st, res, par, src, bf, bs, scal, ints, k, False, b, cfg, wr)
     else:
         cell_pass(st, res, par, src, bf, bs, scal, ints, 0, ints[I_NCELL], k, True, b, cfg)

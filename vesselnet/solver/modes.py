@@ -10,9 +10,11 @@ from .. import backend
 from ..kernels import entry as K
 from ..kernels import layout as L
 from ..kernels.layout import NLEVELS
-from ..kernels.workers import NPART, PART_CELLS, PART_LEVEL0, PART_NODES, SYNC_STRIDE
+from ..kernels.workers import (NPART, PART_CELLS, PART_LEVEL0, PART_NODES, PART_WHOLE,
+                               SYNC_STRIDE)
 from . import hostio
 from .device import MAX_WORKERS
+from .layout import NG
 
 MODES = ("auto", "fused", "serial", "parallel")
 # cells per fused worker: below this a second worker gains little and can lose more
@@ -69,7 +71,8 @@ def choose_mode(mode: str, workers, *, ncells: int, lanes: int):
     return mode, concurrent_workers(int(workers)) if workers > 1 else 1
 
 
-def partition(nw: int, ncells: int, node_ends: list, levels=None, cost=None) -> np.ndarray:
+def partition(nw: int, ncells: int, node_ends: list, levels=None, cost=None,
+              allowed=None) -> np.ndarray:
     """Each fused worker's cells (row PART_CELLS: first cell of worker w, and the end) and
     nodes (row PART_NODES).  Cells and nodes are solved in different phases between
     barriers, so each is shared out on its own: cells by their cost (`cost`: the work of
@@ -78,13 +81,18 @@ def partition(nw: int, ncells: int, node_ends: list, levels=None, cost=None) -> 
     kernels see.  levels: the first cell of each multirate level and the end
     (solver/multirate.level_starts; None: every cell at level 0); each level's cells are
     shared out on their own (rows PART_LEVEL0 + lv), since a base step may step some
-    levels only."""
+    levels only.  allowed (whole_cuts): the positions where a share may start; with it
+    every share holds whole chains of joined vessels and part[PART_WHOLE, 0] = 1 (the
+    kernels then skip the barrier between a stage's two cell passes, kernels/step.py)."""
     part = np.zeros((NPART, MAX_WORKERS + 1), np.int32)
-    part[PART_CELLS, :nw + 1] = _split(0, ncells, nw, cost)
     if levels is None:
         levels = [0] + [ncells] * NLEVELS
+    if allowed is not None and not all(allowed[c] for c in list(levels) + [0, ncells]):
+        allowed = None                 # a level would start inside a chain: plain shares
+    part[PART_CELLS, :nw + 1] = _split(0, ncells, nw, cost, allowed)
     for lv in range(NLEVELS):
-        part[PART_LEVEL0 + lv, :nw + 1] = _split(levels[lv], levels[lv + 1], nw, cost)
+        part[PART_LEVEL0 + lv, :nw + 1] = _split(levels[lv], levels[lv + 1], nw, cost, allowed)
+    part[PART_WHOLE, 0] = int(allowed is not None)
     ends = np.concatenate([[0], np.cumsum(node_ends)])
     part[PART_NODES, :nw + 1] = [np.argmin(np.abs(ends - w * ends[-1] / nw))
                                  for w in range(nw + 1)]
@@ -92,14 +100,55 @@ def partition(nw: int, ncells: int, node_ends: list, levels=None, cost=None) -> 
     return part
 
 
-def _split(a: int, b: int, nw: int, cost=None) -> list:
+def _split(a: int, b: int, nw: int, cost=None, allowed=None) -> list:
     """Bounds of nw consecutive shares of the positions a <= j < b, of equal count or, with
-    `cost`, of about equal summed cost."""
-    if cost is None or b <= a:
+    `cost`, of about equal summed cost; with `allowed`, each inner bound is the allowed
+    position nearest (in summed cost) to that bound."""
+    if b <= a or (cost is None and allowed is None):
         return [a + w * (b - a) // nw for w in range(nw + 1)]
-    cum = np.concatenate([[0.0], np.cumsum(np.asarray(cost, float)[a:b])])
-    cuts = [a + int(np.searchsorted(cum, w * cum[-1] / nw)) for w in range(1, nw)]
-    return [a] + cuts + [b]
+    c = np.ones(b - a) if cost is None else np.asarray(cost, float)[a:b]
+    cum = np.concatenate([[0.0], np.cumsum(c)])
+    if allowed is None:
+        cuts = [a + int(np.searchsorted(cum, w * cum[-1] / nw)) for w in range(1, nw)]
+        return [a] + cuts + [b]
+    ok = np.flatnonzero(np.asarray(allowed)[a:b + 1])          # offsets from a; 0 and b - a
+    cuts = [a + int(ok[np.argmin(np.abs(cum[ok] - w * cum[-1] / nw))]) for w in range(1, nw)]
+    return [a] + list(np.maximum.accumulate(cuts)) + [b] if cuts else [a, b]
+
+
+def whole_cuts(ncells: int, vessels: list, src: np.ndarray) -> np.ndarray:
+    """allowed[c] for 0 <= c <= ncells: True where a worker's share of the flat layout may
+    start at position c without parting a chain of joined vessels.  vessels: built, with
+    their "offset" (solver/layout.py; a vessel's positions are its cells and NG ghost cells
+    each side); a ghost that repeats a cell of another vessel (src, across a join) ties the
+    two vessels.  The positions a cell pass reads at a cell (its stencil, through ghosts
+    across joins) then lie in its worker's share."""
+    spans = [(v["offset"] - NG, v["offset"] + v["ncells"] + NG) for v in vessels]
+    label = np.arange(ncells)
+    first = ncells + np.arange(len(spans))                     # one label per vessel
+    parent = np.concatenate([np.arange(ncells), first])
+    for i, (s0, s1) in enumerate(spans):
+        label[s0:s1] = first[i]
+
+    def root(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for g in np.flatnonzero(label[np.asarray(src)] != label):
+        ra, rb = root(label[g]), root(label[src[g]])
+        parent[max(ra, rb)] = min(ra, rb)
+    unit = np.array([root(x) for x in label])
+    lo = np.full(len(parent), ncells)
+    hi = np.full(len(parent), -1)
+    np.minimum.at(lo, unit, np.arange(ncells))
+    np.maximum.at(hi, unit, np.arange(ncells))
+    inside = np.zeros(ncells + 2, int)         # cuts lo < c <= hi part a unit
+    used = hi >= 0
+    np.add.at(inside, lo[used] + 1, 1)
+    np.add.at(inside, hi[used] + 1, -1)
+    return np.cumsum(inside)[:ncells + 1] == 0
 
 
 def cell_costs(bf: np.ndarray) -> np.ndarray:
@@ -107,6 +156,11 @@ def cell_costs(bf: np.ndarray) -> np.ndarray:
     cell loops skip (bf = GHOST_SKIP; ADAN56 at N = 21 has about as many as cells), 1 for a
     position they compute (a cell, or a ghost across a join that repeats its cell's work)."""
     return np.where(bf[0] == L.GHOST_SKIP, 0.0, 1.0)
+
+
+def cell_shares(bf: np.ndarray, vessels: list, src: np.ndarray) -> tuple:
+    """(cost, allowed) of partition for the flat layout: cell_costs and whole_cuts."""
+    return cell_costs(bf), whole_cuts(len(src), vessels, src)
 
 
 class WorkerControl:

@@ -35,7 +35,7 @@ from .device import DeviceArrays
 from .errors import RunInfo
 from .failure import diagnose
 from .layout import build_layout
-from .modes import WorkerControl, cell_costs, choose_mode, partition
+from .modes import WorkerControl, cell_shares, choose_mode, partition
 from . import multirate as MR
 from .nodepack import pack_nodes
 from .sampling import sample_arrays
@@ -172,8 +172,8 @@ class Solver:
         ends_k = [len(nd.ends) for nd in self.nodes[:self._dev.nnodes]]
         if self.multirate:           # a node's work per macro step: its ends times its solves
             ends_k = MR.node_work(self.nodes[:self._dev.nnodes], rates, self.nmicro)
-        cost = None if sh else cell_costs(packed.bf)
-        self._parts = {nw: partition(nw, ncells_k, ends_k, levels, cost) for nw in counts}
+        cost, cuts = (None, None) if sh else cell_shares(packed.bf, self.vessels, flat.src)
+        self._parts = {nw: partition(nw, ncells_k, ends_k, levels, cost, cuts) for nw in counts}
         self._part_nw = None
         self._use_workers(self._workers)
         self._warm = set()           # fused kernels launched once (compiled) already
