@@ -158,3 +158,27 @@ def test_resume_after_killing_the_client_finishes_only_the_rest(tmp_path):
 
 def line_batch(text):
     return text.splitlines()[0].split(",").index("batch")
+
+
+@pytest.mark.slow
+def test_a_sweep_whose_plan_names_no_cfl_resumes_at_the_default_it_ran_at(client, tmp_path):
+    """Sweeps started before open networks took CFL 1 name the number in their plan only
+    where it was given; one that names none ran at 0.9 and resumes at 0.9 (its rows equal
+    an in-process ensemble at 0.9), where a new sweep without --cfl records its 1."""
+    import json
+    net = vn.load_network(B4)
+    var = variants(16)
+    kw = dict(cycles=2, dx=0.02)
+    from vesselnet.run.cohort import sweep
+    new = sweep(net, var, tmp_path / "new", client=client, size=8, **kw)
+    plan_new = json.loads((tmp_path / "new" / "chunks" / "plan.json").read_text())
+    assert plan_new["options"]["cfl"] == 1.0 and new.summary["cfl"] == 1.0
+    sweep(net, var, tmp_path / "sw", client=client, size=8, cfl=0.9, **kw)
+    plan = tmp_path / "sw" / "chunks" / "plan.json"
+    m = json.loads(plan.read_text())
+    del m["options"]["cfl"]                        # as a plan made before 2026-12-18
+    plan.write_text(json.dumps(m))
+    (tmp_path / "sw" / "chunks" / "c00001.json").unlink()
+    res = sweep(net, var, tmp_path / "sw", client=client, size=8, resume=True, **kw)
+    assert res.summary["resumed_chunks"] == 1 and res.summary["cfl"] == 0.9
+    same_rows(vn.simulate_ensemble(net, var, cfl=0.9, **kw).rows, res.rows)

@@ -21,7 +21,9 @@ def test_identical_members_equal_a_single_run():
     c = single.rows[0]
     for key in a:
         if key.endswith("mmHg") or key.endswith("m_s"):
-            assert a[key] == b[key] == pytest.approx(c[key], rel=1e-12), key
+            # NaN where a figure is not resolved (a foot-to-foot PWV over a short path)
+            np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+            assert a[key] == pytest.approx(c[key], rel=1e-12, nan_ok=True), key
 
 
 def test_scalings_change_pressure_and_wave_speed_as_expected():
@@ -130,8 +132,8 @@ def test_a_member_that_blows_up_is_reported_and_the_others_still_run(tmp_path):
 
 
 def test_sweep_cfl_option_scales_the_steps_and_is_checked(tmp_path, capsys):
-    """vesselnet sweep --cfl C (in this process): 0.6 takes 0.9 / 0.6 = 1.5 times the steps
-    of the default and the summary records it; a value out of (0, 1] is refused in one line
+    """vesselnet sweep --cfl C (in this process): 0.6 takes 1 / 0.6 times the steps of the
+    default (1: no 0D part) and the summary records it; a value out of (0, 1] is refused in one line
     before anything runs."""
     import json
     var = tmp_path / "v.csv"
@@ -143,8 +145,8 @@ def test_sweep_cfl_option_scales_the_steps_and_is_checked(tmp_path, capsys):
         return rc, (json.loads((tmp_path / out / "run.json").read_text()) if rc == 0 else None)
 
     (rc0, base), (rc1, slow) = sweep("a"), sweep("b", "--cfl", "0.6")
-    assert rc0 == rc1 == 0 and base["cfl"] == 0.9 and slow["cfl"] == 0.6
-    assert abs(slow["steps"] / base["steps"] - 1.5) < 0.02
+    assert rc0 == rc1 == 0 and base["cfl"] == 1.0 and slow["cfl"] == 0.6
+    assert abs(slow["steps"] / base["steps"] - 1 / 0.6) < 0.03
     capsys.readouterr()
     rc, _ = sweep("c", "--cfl", "1.5")
     err = capsys.readouterr().err.strip().splitlines()

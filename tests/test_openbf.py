@@ -282,7 +282,9 @@ def test_export_then_import_gives_the_same_pressures(bundled, tmp_path):
     ref = vn.load_network(bundled)
     assert main(["export", bundled, "--openbf", "--out", str(tmp_path)]) == 0
     got = vn.load_network(tmp_path / f"{ref.name}.yaml")
-    a = vn.simulate(ref, cycles=2, dx=0.004)
+    # the export's Ccfl is openBF's default for openBF's scheme, which the import keeps
+    assert got.run_cfl() == 0.9 and ref.run_cfl() == 1.0
+    a = vn.simulate(ref, cycles=2, dx=0.004, cfl=0.9)
     b = vn.simulate(got, cycles=2, dx=0.004)
     for vid in ref.vessel_ids:
         pa, pb = a.probe(vid, "P", 0.5)[1], b.probe(vid, "P", 0.5)[1]

@@ -40,9 +40,9 @@ def test_the_run_summary_names_the_vessel_and_the_steps_each_would_need():
 
 def test_the_cfl_number_from_the_command_line_scales_the_step_and_stays_on_resume(tmp_path,
                                                                                    capsys):
-    """`vesselnet run --cfl C`: the step is C dx / (|u| + c), so 0.6 takes 0.9 / 0.6 = 1.5
-    times the steps of the default 0.9; the summary records it; a resumed run keeps it and
-    refuses another."""
+    """`vesselnet run --cfl C`: the step is C dx / (|u| + c), so 0.6 takes 1 / 0.6 times the
+    steps of the default 1 (a network without a 0D part); the summary records it; a resumed
+    run keeps it and refuses another."""
     import json
 
     from vesselnet.app.cli import main
@@ -55,8 +55,8 @@ def test_the_cfl_number_from_the_command_line_scales_the_step_and_stays_on_resum
         return json.loads((tmp_path / out / "summary.json").read_text())
 
     default, slow = run("a"), run("b", "--cfl", "0.6", "--checkpoint-every", "1")
-    assert default["cfl"] == 0.9 and slow["cfl"] == 0.6
-    assert abs(slow["steps_per_cycle"] / default["steps_per_cycle"] - 1.5) < 0.02
+    assert default["cfl"] == 1.0 and slow["cfl"] == 0.6
+    assert abs(slow["steps_per_cycle"] / default["steps_per_cycle"] - 1 / 0.6) < 0.03
     assert main(["run", "--resume", str(tmp_path / "b"), "--cycles", "2", "--quiet"]) == 0
     resumed = json.loads((tmp_path / "b" / "summary.json").read_text())
     assert resumed["cfl"] == 0.6 and resumed["cycles"] == 2
@@ -137,3 +137,51 @@ def test_the_stented_aorta_runs_on_the_pulse_meshes_that_blew_up():
         res = vn.simulate("thoracic_aorta_stented", cycles=1, cells_per_wavelength=N)
         P = res.values("P") / 133.322
         assert np.all(np.isfinite(P)) and -1.0 < P.min() and P.max() < 80.0, (N, P.min(), P.max())
+
+
+def test_the_default_cfl_is_one_without_a_0d_part_and_the_papers_with_one():
+    """A run that names no CFL number takes 1 on an open network (10% fewer steps than 0.9
+    for the same errors: docs/numerics.md), 0.9 where a heart or other 0D part is coupled,
+    and the file's simulation.cfl where it has one; the first step follows it."""
+    from pathlib import Path
+    from vesselnet.solver.timestep import CFL_LUMPED, CFL_OPEN
+    nets = Path(__file__).resolve().parents[1] / "networks"
+    open_ = _chain(0.02).build_solver()
+    paper = _chain(0.02).build_solver(cfl=0.9)
+    assert CFL_OPEN == open_.cfl == 1.0 and CFL_LUMPED == 0.9
+    assert abs(open_.dt / paper.dt - 1 / 0.9) < 1e-12
+    closed = vn.load_network(nets / "regazzoni2020.json")
+    assert closed.validate()._validated.get("lumped")
+    loop = vn.load_network(nets / "adan56_closed_loop.json").build_solver(dx=0.2)
+    assert loop.nlump > 0 and loop.cfl == 0.9
+    assert vn.load_network(nets / "thoracic_aorta_healthy.json").build_solver().cfl == 0.9
+
+
+def test_a_checkpoint_that_records_no_cfl_resumes_at_the_default_it_ran_at(tmp_path):
+    """Checkpoints made before open networks took CFL 1 record the number only where it was
+    given: one that records none ran at 0.9 and resumes at 0.9, with the steps of a run at
+    0.9 throughout (not 1's)."""
+    import json
+
+    from vesselnet.app.cli import main
+    from vesselnet.run.checkpoint import read_checkpoint, write_checkpoint
+    path = tmp_path / "chain.json"
+    _chain(0.02).save(path)
+
+    def run(out, *extra):
+        assert main(["run", str(path), "--quiet", "--single-rate", "--out", str(tmp_path / out),
+                     *extra]) == 0
+        return json.loads((tmp_path / out / "summary.json").read_text())
+
+    ref = run("ref", "--cycles", "2", "--cfl", "0.9")
+    run("old", "--cycles", "1", "--cfl", "0.9", "--checkpoint-every", "1")
+    ck_path = next((tmp_path / "old").rglob("checkpoint*.npz"))
+    ck = read_checkpoint(ck_path)
+    assert ck["meta"]["options"]["cfl"] == 0.9
+    ck["meta"]["options"]["cfl"] = None                      # as made before 2026-12-18
+    meta = {k: v for k, v in ck["meta"].items() if k not in ("format", "version")}
+    write_checkpoint(ck_path, ck["state"], ck["prev"], meta)
+    assert main(["run", "--resume", str(tmp_path / "old"), "--cycles", "2", "--quiet"]) == 0
+    resumed = json.loads((tmp_path / "old" / "summary.json").read_text())
+    # CFL 1 would take 10% fewer steps
+    assert resumed["cfl"] == 0.9 and abs(resumed["steps"] / ref["steps"] - 1) < 0.01

@@ -171,8 +171,9 @@ def cfl_option(p) -> None:
     """--cfl: the CFL number of the time step."""
     p.add_argument("--cfl", type=float, default=None, metavar="C",
                    help="CFL number of the time step, in (0, 1] (default: the file's "
-                        "simulation.cfl, else 0.9, the paper's); 1 takes 10%% fewer steps "
-                        "(docs/numerics.md: the error and the stability limits measured)")
+                        "simulation.cfl, else 1 on a network without a 0D part, 0.9 (the "
+                        "paper's) with a heart or other 0D part; docs/numerics.md: the error "
+                        "and the stability limits measured)")
 
 
 def checked_cfl(value):

@@ -19,6 +19,7 @@ from ..bundled import resolve_network
 from ..files import write_atomic
 from ..model.nodes import Node
 from ..solver import Solver
+from ..solver.timestep import default_cfl
 from ..units import MU_BLOOD, RHO_BLOOD
 from .errors import NetworkError, where
 from .lumped import lumped_nodes
@@ -288,11 +289,20 @@ class Network:
     def build_solver(self, *, cfl: float | None = None, dx: float | None = None,
                      arch: str | None = None, mode: str = "auto", **kw) -> Solver:
         """The Solver for this network (vessels, joins and boundary nodes) at rest; dx [m]
-        overrides every vessel's mesh, `kw` go to Solver."""
-        sim = self.data.get("simulation", {})
-        cfl = cfl if cfl is not None else sim.get("cfl", 0.9)
+        overrides every vessel's mesh, `kw` go to Solver.  cfl None: the network's own
+        (run_cfl)."""
         vessels, joins, nodes = self.build_parts(dx=dx)
+        cfl = self.run_cfl(nodes) if cfl is None else cfl
         return Solver(vessels, joins=joins, nodes=nodes, cfl=cfl, arch=arch, mode=mode, **kw)
+
+    def run_cfl(self, nodes=None) -> float:
+        """The CFL number of a run of this network that names none: the file's
+        simulation.cfl, else 1 without a 0D part and 0.9 with one
+        (solver/timestep.default_cfl; nodes: those of build_parts, made here if None)."""
+        sim = self.data.get("simulation", {})
+        if "cfl" in sim:
+            return sim["cfl"]
+        return default_cfl(self.build_parts()[2] if nodes is None else nodes)
 
     def build_parts(self, *, dx: float | None = None, prefix: str = "") -> tuple:
         """(vessels, joins, nodes) for the solver; vessel and node names get `prefix`

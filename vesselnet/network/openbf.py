@@ -403,6 +403,8 @@ def network_to_openbf(net) -> tuple:
     cfg = {"project_name": name, "inlet_file": f"{slug(name)}_inlet.dat",
            "write_results": ["P", "Q", "A", "u"],
            "blood": {"rho": float(blood.get("rho", 1060.0)), "mu": float(blood.get("mu", 0.004))},
+           # Ccfl: the file's CFL number, else openBF's own default, 0.9, for openBF's scheme
+           # (vesselnet's 1 on open networks is its own scheme's: docs/numerics.md)
            "solver": {"Ccfl": float(sim.get("cfl", 0.9)), "cycles": int(sim.get("cycles", 10)),
                       "jump": 100, "convergence_tolerance": float(sim.get("periodic_tol_mmHg", 1.0))},
            "network": network}

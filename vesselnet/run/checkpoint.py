@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..files import write_atomic
+from ..solver.timestep import CFL_LUMPED
 
 FORMAT = "vesselnet-checkpoint"
 # 2: the node solver's state grew (a junction's last head, the Newton's du/dA rows), so a
@@ -62,6 +63,14 @@ META_FIELDS = {"network": dict, "options": dict, "cycles_done": int, "cycles_ask
                "history": list, "converged": bool, "steps": int, "wall_s": (int, float)}
 
 
+def recorded(meta: dict, key: str):
+    """Option `key` of the checkpoint's run.  Checkpoints made before 2026-12-18 record the
+    CFL number only where it was given (None: the default of that day, 0.9 on every
+    network; now solver/timestep.default_cfl)."""
+    v = meta["options"].get(key)
+    return CFL_LUMPED if key == "cfl" and v is None else v
+
+
 def check_resumable(ck: dict, network: dict, options: dict, path) -> None:
     """ValueError unless the checkpoint was made by the same network (its self-contained
     description, Network.to_dict(self_contained=True)) and options."""
@@ -69,7 +78,7 @@ def check_resumable(ck: dict, network: dict, options: dict, path) -> None:
     if m["network"] != network:
         raise ValueError(f"{path}: the checkpoint was made with another network; resume with "
                          f"the network it records (vesselnet run --resume DIR)")
-    diff = {k: (m["options"].get(k), v) for k, v in options.items() if m["options"].get(k) != v}
+    diff = {k: (recorded(m, k), v) for k, v in options.items() if recorded(m, k) != v}
     if diff:
         k, (was, now) = next(iter(diff.items()))
         raise ValueError(f"{path}: the checkpoint was made with {k} = {was!r}, not {now!r}")

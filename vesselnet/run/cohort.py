@@ -33,6 +33,7 @@ from pathlib import Path
 
 from ..files import write_atomic
 from ..network import Network, load_network
+from ..solver.timestep import CFL_LUMPED
 from .ensemble import LANES, EnsembleResults, assemble, plan, run_group
 from .progress import progress_bar
 from .variants import scaled
@@ -240,13 +241,17 @@ def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int 
     cdir = out / "chunks"
     cdir.mkdir(parents=True, exist_ok=True)
     mpath = cdir / "plan.json"
-    if size is None and resume and mpath.exists():
-        # the chunks of the sweep being resumed, whatever the workers now
-        size = json.loads(mpath.read_text()).get("options", {}).get("size")
+    before = (json.loads(mpath.read_text()).get("options", {}) if resume and mpath.exists()
+              else None)
+    if size is None and before is not None:
+        size = before.get("size")      # the sweep's own chunks, whatever the workers now
     if size is None:
         size = chunk_size(len(variants), len(client.scheduler_info()["workers"]) or 1)
-    pl = plan(network, variants, dx=dx, cfl=cfl, mode="auto", arch=arch, lanes=lanes,
-              multirate=multirate)
+    # a sweep whose plan names no CFL number ran at the default of its day, 0.9 everywhere
+    # before open networks took 1 (solver/timestep.default_cfl): it resumes at that
+    legacy = cfl is None and before is not None and "cfl" not in before
+    pl = plan(network, variants, dx=dx, cfl=CFL_LUMPED if legacy else cfl, mode="auto",
+              arch=arch, lanes=lanes, multirate=multirate)
     tasks = chunks(pl, size)
     keys = [[member_key(k, variants[k]) for k in g] for g, _ in tasks]
     manifest = {"network": hashlib.sha1(json.dumps(network.to_dict(), sort_keys=True)
@@ -256,8 +261,8 @@ def _sweep_on(client, network: Network, variants: list, out_dir, *, cycles: int 
                 "chunks": keys}
     if multirate:         # only then: a sweep started before the option resumes as it was
         manifest["options"]["multirate"] = True
-    if cfl is not None:   # likewise
-        manifest["options"]["cfl"] = cfl
+    if cfl is not None or (not legacy and pl["cfl"] != CFL_LUMPED):   # likewise
+        manifest["options"]["cfl"] = pl["cfl"]
     done = {}
     if resume and mpath.exists():
         old = json.loads(mpath.read_text())

@@ -157,8 +157,7 @@ def plan(network: Network, variants: list, *, dx=None, cfl=None, mode: str = "au
     # a one-cell vessel joined across a jump in the wall is coupled by a junction (as the
     # Solver does); decided per member, so that lanes only group members of one topology
     parts = [(p[0], *split_wall_jumps(b, p[1], p[2])) for p, b in zip(parts, built)]
-    sim = network.data.get("simulation", {})
-    cfl_ = cfl if cfl is not None else sim.get("cfl", 0.9)
+    cfl_ = cfl if cfl is not None else network.run_cfl(parts[0][2])
     groups = [list(range(len(members)))]
     dts = np.array([cfl_time_step(b, cfl_, joins=p[1])
                     for p, b in zip(parts, built)])                    # own CFL step

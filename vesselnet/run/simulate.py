@@ -157,6 +157,7 @@ def simulate(network, *, cycles: int | None = None, until_periodic: bool = False
     t_setup = time.perf_counter()
     solver = network.build_solver(cfl=cfl, dx=dx, arch=arch, mode=mode, node_ghosts=node_ghosts,
                                   multirate=multirate)
+    options["cfl"] = solver.cfl      # the CFL number it runs at: given, the file's or the default
     steps_report = time_step_report(solver, T)
     check_steps(T / solver.base_dt,
                 f"vessel {steps_report['limited_by']!r} ({steps_report['limited_by_length_m']:.3g} "

@@ -59,8 +59,8 @@ class Solver:
         must share m, n and rho).  Such a chain is one vessel for the scheme.
     nodes : list of :class:`vesselnet.Node` (junctions, inflow, outlets).  A vessel end
         that is neither joined nor at a node is transmissive.
-    cfl, nu : stability constants of the time-step rule (paper: 0.9 and 0.5).  nu = 0
-        (default) turns the parabolic branch off; see the module docstring.
+    cfl, nu : stability constants of the time-step rule (paper: 0.9 and 0.5; a network's
+        run takes timestep.default_cfl).  nu = 0 (default) turns the parabolic branch off.
     weno_eps : WENO epsilon (paper: 1e-6; 1e-14 in the Riemann problems), 1e-30 to 1e30.
     weno : 'z' (WENO-Z weights, default) or 'js' (Jiang-Shu).
     mode : 'fused' (many steps per launch on `workers` CPU threads that meet at in-kernel

@@ -13,7 +13,22 @@ import numpy as np
 
 from ..kernels.dot import GL_S                 # the DOT path's Gauss-Legendre nodes on [0, 1]
 from ..model import tubelaw
+from ..model.nodes import LUMPED_KINDS
 from .layout import T_BAR
+
+
+# the CFL number of a run that names none: 1 where no 0D part is coupled (open networks: the
+# same errors as at 0.9 and 10% fewer steps, with at least 1.25x from every stability limit
+# measured), the paper's 0.9 with one (a heart's valve opens and closes within a step, so
+# the step counts there); docs/numerics.md, section "The CFL number"
+CFL_OPEN, CFL_LUMPED = 1.0, 0.9
+
+
+def default_cfl(nodes) -> float:
+    """The CFL number of a run on vessels with these nodes (model.nodes.Node) that names
+    none: CFL_LUMPED if any node is a lumped (0D) item or a vessel end coupled to one, else
+    CFL_OPEN."""
+    return CFL_LUMPED if any(nd.kind in LUMPED_KINDS for nd in nodes) else CFL_OPEN
 
 
 def check_cfl(cfl, what: str = "cfl"):
