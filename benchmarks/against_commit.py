@@ -13,7 +13,8 @@ the same build took 100 or 170 us per base step from one process to the next her
 benchmarks/accuracy.py (errors against each version's own finest run); `--new-pulse N`
 meshes this checkout's runs by the pulse rule (N cells per wavelength, network/mesh.py)
 instead of one dx; `--new-cfl C ...` runs it at each of these CFL numbers (each round: old,
-then new at each; default the network's own, 0.9; the old runs keep theirs).
+then new at each; default the network's own: 1 on open networks since 2026-12-18, 0.9
+before; the old runs keep theirs).
 
 JSON to benchmarks/output/against_commit.json (--out), the ranges on stdout.
 With more than one thread each run also probes the host's placement of the two CPUs after
