@@ -26,10 +26,10 @@ def stage(st: ti.template(), res: ti.template(), par: ti.template(), src: ti.tem
     one also completes the step (stage 4 p, stage 5, Windkessels, time).  fused: k is a
     run-time value and the cells are worker wr's (see worker_range), with a barrier at the
     end and one between the loops unless the worker's cells are whole chains of joined
-    vessels (the p pass reads the full pass's A, q of its cell's stencil only); else k is a Python int, the loops are top-level
-    parallel loops over all cells and wr is unused.  No vector crosses from a kernel's
-    serial part into its loops (Taichi's LLVM vectors cannot), so the parallel kernels get
-    plain cell bounds."""
+    vessels (the p pass reads the full pass's A, q of its cell's stencil only); else k is a
+    Python int, the loops are top-level parallel loops over all cells and wr is unused.
+    No vector crosses from a kernel's serial part into its loops (Taichi's LLVM vectors
+    cannot), so the parallel kernels get plain cell bounds."""
     b = ints[I_PAR]
     if ti.static(fused):
         _level_passes(st, res, par, src, bf, bs, scal, ints, k, True, b, cfg, wr)

@@ -139,7 +139,8 @@ def whole_cuts(ncells: int, vessels: list, src: np.ndarray) -> np.ndarray:
     for g in np.flatnonzero(label[np.asarray(src)] != label):
         ra, rb = root(label[g]), root(label[src[g]])
         parent[max(ra, rb)] = min(ra, rb)
-    unit = np.array([root(x) for x in label])
+    labels, inverse = np.unique(label, return_inverse=True)
+    unit = np.array([root(x) for x in labels])[inverse]
     lo = np.full(len(parent), ncells)
     hi = np.full(len(parent), -1)
     np.minimum.at(lo, unit, np.arange(ncells))
