@@ -203,7 +203,7 @@ def resume_options(path, args):
     """(network, simulate options, checkpoint_every) recorded in a checkpoint; --cycles,
     --until-periodic and --tol may change, the options that shape the run may not."""
     from ..network import Network
-    from ..run.checkpoint import read_checkpoint, recorded
+    from ..run.checkpoint import read_checkpoint
     if not path.exists():
         raise ValueError(f"{path}: no checkpoint here (run with --checkpoint-every N first)")
     m = read_checkpoint(path)["meta"]
@@ -218,7 +218,7 @@ def resume_options(path, args):
                 until_periodic=args.until_periodic or m["until_periodic"],
                 tol_mmHg=args.tol if args.tol is not None else m["tol_mmHg"],
                 sample_rate=o["sample_rate"], snapshots=o["snapshots"], dx=o["dx"],
-                cfl=recorded(m, "cfl"), multirate=o.get("multirate", False))
+                cfl=o.get("cfl"), multirate=o.get("multirate", False))
     return net, opts, args.checkpoint_every or m["checkpoint_every"]
 
 

@@ -54,6 +54,10 @@ def read_checkpoint(path) -> dict:
             raise ValueError(f"{path}: the checkpoint's array {name!r} holds "
                              f"{'non-numbers' if arr.dtype.kind not in 'fiu' else 'NaN or infinity'}"
                              f" (edited or damaged; run again without --resume)")
+    if meta["options"].get("cfl") is None:
+        # made before 2026-12-18, when the CFL number was recorded only where it was given:
+        # the run took that day's default, 0.9 on every network (now timestep.default_cfl)
+        meta["options"]["cfl"] = CFL_LUMPED
     return {"state": state, "prev": prev, "meta": meta}
 
 
@@ -63,14 +67,6 @@ META_FIELDS = {"network": dict, "options": dict, "cycles_done": int, "cycles_ask
                "history": list, "converged": bool, "steps": int, "wall_s": (int, float)}
 
 
-def recorded(meta: dict, key: str):
-    """Option `key` of the checkpoint's run.  Checkpoints made before 2026-12-18 record the
-    CFL number only where it was given (None: the default of that day, 0.9 on every
-    network; now solver/timestep.default_cfl)."""
-    v = meta["options"].get(key)
-    return CFL_LUMPED if key == "cfl" and v is None else v
-
-
 def check_resumable(ck: dict, network: dict, options: dict, path) -> None:
     """ValueError unless the checkpoint was made by the same network (its self-contained
     description, Network.to_dict(self_contained=True)) and options."""
@@ -78,7 +74,7 @@ def check_resumable(ck: dict, network: dict, options: dict, path) -> None:
     if m["network"] != network:
         raise ValueError(f"{path}: the checkpoint was made with another network; resume with "
                          f"the network it records (vesselnet run --resume DIR)")
-    diff = {k: (recorded(m, k), v) for k, v in options.items() if recorded(m, k) != v}
+    diff = {k: (m["options"].get(k), v) for k, v in options.items() if m["options"].get(k) != v}
     if diff:
         k, (was, now) = next(iter(diff.items()))
         raise ValueError(f"{path}: the checkpoint was made with {k} = {was!r}, not {now!r}")
